@@ -1,0 +1,349 @@
+//! Symbolic expressions: a hash-consed arena, canonicalising constructors,
+//! differentiation, substitution, printing, parsing and compilation to a tape.
+//!
+//! API CONTRACT (stub): every body below is `todo!()` and is being implemented.
+//! Signatures are fixed; the implementation may add private modules and helpers.
+
+use std::collections::HashMap;
+use std::fmt;
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+
+/// Handle of an expression node inside an [`Arena`]. Equal handles from one arena
+/// mean structurally equal (canonical) expressions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ExprId(pub(crate) u32);
+
+/// What a named symbol stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum SymbolKind {
+    /// A named constant with a value (`k`, `m`).
+    Parameter,
+    /// A state variable (`p_mass`, `q_spring`).
+    State,
+    /// An external input (`u`, `V_s`).
+    Input,
+    /// A signal computed elsewhere (a sensor output, a modulation).
+    Signal,
+}
+
+/// Built-in functions of one argument.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Func1 {
+    /// sin
+    Sin,
+    /// cos
+    Cos,
+    /// tan
+    Tan,
+    /// square root
+    Sqrt,
+    /// e^x
+    Exp,
+    /// natural logarithm
+    Ln,
+    /// absolute value
+    Abs,
+    /// sign: -1, 0 or 1 (the derivative of abs)
+    Sign,
+    /// Heaviside step: 0 for x < 0, 1 for x >= 0 (the derivative of min/max)
+    Step,
+}
+
+/// Built-in functions of two arguments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Func2 {
+    /// atan2(y, x)
+    Atan2,
+    /// smaller of two
+    Min,
+    /// larger of two
+    Max,
+}
+
+/// Handle of a registered external function.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ExternalId(pub(crate) u32);
+
+/// Numeric body of an external function: arguments in, value out.
+pub type ExternalEval = Arc<dyn Fn(&[f64]) -> f64 + Send + Sync>;
+
+/// One node of the arena. Constructors keep nodes canonical:
+/// subtraction is `Add[a, Mul[-1, b]]`, division is `Mul[a, Pow[b, -1]]`,
+/// `Add`/`Mul` are flat with at least two operands, at most one number (first),
+/// like terms/factors combined, operands in a deterministic order.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Node {
+    /// A number (never NaN-producing folding is attempted on purpose; -0.0 is 0.0).
+    Num(f64),
+    /// Time `t`.
+    Time,
+    /// A named symbol.
+    Symbol(SymbolKind, String),
+    /// Sum of two or more terms.
+    Add(Box<[ExprId]>),
+    /// Product of two or more factors.
+    Mul(Box<[ExprId]>),
+    /// base ^ exponent
+    Pow(ExprId, ExprId),
+    /// Built-in function of one argument.
+    Call1(Func1, ExprId),
+    /// Built-in function of two arguments.
+    Call2(Func2, ExprId, ExprId),
+    /// Registered external function.
+    External(ExternalId, Box<[ExprId]>),
+}
+
+/// The expression arena: owns every node, shares equal sub-expressions.
+#[derive(Clone, Default)]
+pub struct Arena {
+    _todo: (),
+}
+
+impl fmt::Debug for Arena {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Arena").finish_non_exhaustive()
+    }
+}
+
+impl Arena {
+    /// An empty arena.
+    pub fn new() -> Self {
+        todo!()
+    }
+    /// The node behind a handle.
+    pub fn node(&self, e: ExprId) -> &Node {
+        todo!("{e:?}")
+    }
+    /// Number of distinct nodes.
+    pub fn len(&self) -> usize {
+        todo!()
+    }
+    /// True when the arena holds no node.
+    pub fn is_empty(&self) -> bool {
+        todo!()
+    }
+
+    // ----- leaves -------------------------------------------------------------------
+    /// A number.
+    pub fn num(&mut self, v: f64) -> ExprId {
+        todo!("{v}")
+    }
+    /// Time `t`.
+    pub fn time(&mut self) -> ExprId {
+        todo!()
+    }
+    /// A named symbol of a kind. The same name with another kind is another symbol.
+    pub fn symbol(&mut self, kind: SymbolKind, name: &str) -> ExprId {
+        todo!("{kind:?}{name}")
+    }
+    /// The value when `e` is a number.
+    pub fn as_num(&self, e: ExprId) -> Option<f64> {
+        todo!("{e:?}")
+    }
+    /// Kind and name when `e` is a symbol.
+    pub fn as_symbol(&self, e: ExprId) -> Option<(SymbolKind, &str)> {
+        todo!("{e:?}")
+    }
+
+    // ----- canonicalising constructors ---------------------------------------------
+    /// a + b
+    pub fn add(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        todo!("{a:?}{b:?}")
+    }
+    /// a − b
+    pub fn sub(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        todo!("{a:?}{b:?}")
+    }
+    /// a · b
+    pub fn mul(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        todo!("{a:?}{b:?}")
+    }
+    /// a / b
+    pub fn div(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        todo!("{a:?}{b:?}")
+    }
+    /// −a
+    pub fn neg(&mut self, a: ExprId) -> ExprId {
+        todo!("{a:?}")
+    }
+    /// a ^ b
+    pub fn pow(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        todo!("{a:?}{b:?}")
+    }
+    /// Sum of any number of terms (0 for none).
+    pub fn sum(&mut self, terms: &[ExprId]) -> ExprId {
+        todo!("{terms:?}")
+    }
+    /// Product of any number of factors (1 for none).
+    pub fn product(&mut self, factors: &[ExprId]) -> ExprId {
+        todo!("{factors:?}")
+    }
+    /// A built-in function of one argument (folded when the argument is a number).
+    pub fn call1(&mut self, f: Func1, a: ExprId) -> ExprId {
+        todo!("{f:?}{a:?}")
+    }
+    /// A built-in function of two arguments (folded when both are numbers).
+    pub fn call2(&mut self, f: Func2, a: ExprId, b: ExprId) -> ExprId {
+        todo!("{f:?}{a:?}{b:?}")
+    }
+
+    // ----- external functions -------------------------------------------------------
+    /// Registers an external function by name and arity. Its partial derivatives are
+    /// unknown until set with [`Arena::set_partial`].
+    ///
+    /// # Errors
+    /// [`Error::DuplicateFunction`] when the name is taken (also by a built-in).
+    pub fn register_external(
+        &mut self,
+        name: &str,
+        arity: usize,
+        eval: ExternalEval,
+    ) -> Result<ExternalId> {
+        let _ = (name, arity, eval);
+        todo!()
+    }
+    /// Declares that ∂f/∂(argument `arg`) is the external function `partial`
+    /// (same arity, same arguments).
+    ///
+    /// # Errors
+    /// [`Error::Arity`] when the arities differ or `arg` is out of range.
+    pub fn set_partial(&mut self, f: ExternalId, arg: usize, partial: ExternalId) -> Result<()> {
+        let _ = (f, arg, partial);
+        todo!()
+    }
+    /// Looks up an external function by name.
+    pub fn external_by_name(&self, name: &str) -> Option<ExternalId> {
+        todo!("{name}")
+    }
+    /// Name of an external function.
+    pub fn external_name(&self, f: ExternalId) -> &str {
+        todo!("{f:?}")
+    }
+    /// A call of an external function (not folded: externals may be costly).
+    ///
+    /// # Errors
+    /// [`Error::Arity`] when the number of arguments is wrong.
+    pub fn external(&mut self, f: ExternalId, args: &[ExprId]) -> Result<ExprId> {
+        let _ = (f, args);
+        todo!()
+    }
+
+    // ----- transformations ----------------------------------------------------------
+    /// Replaces every occurrence of each key of `map` by its value, rebuilding
+    /// (and so re-canonicalising) every node above a replacement.
+    pub fn substitute(&mut self, e: ExprId, map: &HashMap<ExprId, ExprId>) -> ExprId {
+        let _ = (e, map);
+        todo!()
+    }
+    /// ∂e/∂var, simplified. `var` must be a symbol or `t`.
+    ///
+    /// # Errors
+    /// [`Error::NotDifferentiable`] for an external function without that partial.
+    pub fn diff(&mut self, e: ExprId, var: ExprId) -> Result<ExprId> {
+        let _ = (e, var);
+        todo!()
+    }
+    /// Re-canonicalises `e` (constructors already do; this is for callers that
+    /// want an explicit pass, e.g. after building nodes bottom-up by hand).
+    pub fn simplify(&mut self, e: ExprId) -> ExprId {
+        todo!("{e:?}")
+    }
+    /// Every symbol and `t` that `e` depends on, sorted by handle, no repeats.
+    pub fn free_symbols(&self, e: ExprId) -> Vec<ExprId> {
+        todo!("{e:?}")
+    }
+    /// True when `e` contains `var` anywhere.
+    pub fn depends_on(&self, e: ExprId, var: ExprId) -> bool {
+        todo!("{e:?}{var:?}")
+    }
+
+    // ----- evaluation and printing --------------------------------------------------
+    /// Evaluates `e` by walking the tree; `value` gives each symbol's or `t`'s value.
+    /// Slow; for tests and one-off evaluations. Use [`Tape`] in loops.
+    ///
+    /// # Errors
+    /// [`Error::UnboundSymbol`] when `value` returns `None` for a leaf.
+    pub fn eval(&self, e: ExprId, value: &dyn Fn(ExprId) -> Option<f64>) -> Result<f64> {
+        let _ = (e, value);
+        todo!()
+    }
+    /// Plain infix text that [`Arena::parse`] reads back to the same expression.
+    pub fn to_text(&self, e: ExprId) -> String {
+        todo!("{e:?}")
+    }
+    /// LaTeX math (no surrounding `$`).
+    pub fn to_latex(&self, e: ExprId) -> String {
+        todo!("{e:?}")
+    }
+    /// A Rust `f64` expression; symbols print as their names, `t` as `t`.
+    pub fn to_rust(&self, e: ExprId) -> String {
+        todo!("{e:?}")
+    }
+    /// Parses infix text: numbers (`2`, `1.5e-3`), names, `+ - * / ^` (`^` right
+    /// associative, binds tighter than unary minus: `-x^2 = -(x^2)`), parentheses,
+    /// calls of built-ins (`sin cos tan sqrt exp ln abs sign step atan2 min max`)
+    /// and registered externals. `resolve` maps every other name to an expression
+    /// (a symbol, `t`, or anything); `None` means the name is unknown.
+    ///
+    /// # Errors
+    /// [`Error::Syntax`] with a byte span into `src`.
+    pub fn parse(
+        &mut self,
+        src: &str,
+        resolve: &mut dyn FnMut(&mut Arena, &str) -> Option<ExprId>,
+    ) -> Result<ExprId> {
+        let _ = (src, resolve);
+        todo!()
+    }
+}
+
+/// Many expressions compiled together into one flat instruction list: shared
+/// sub-expressions are computed once, and evaluation allocates nothing.
+#[derive(Clone)]
+pub struct Tape {
+    _todo: (),
+}
+
+impl fmt::Debug for Tape {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Tape").finish_non_exhaustive()
+    }
+}
+
+impl Tape {
+    /// Compiles `roots`; `inputs` lists the leaves (symbols or `t`) whose values are
+    /// passed to [`Tape::eval`], in that order.
+    ///
+    /// # Errors
+    /// [`Error::UnboundSymbol`] when a root depends on a leaf not in `inputs`.
+    pub fn compile(arena: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> Result<Tape> {
+        let _ = (arena, roots, inputs);
+        Err(Error::UnboundSymbol {
+            name: String::new(),
+        })
+    }
+    /// Number of input slots.
+    pub fn n_inputs(&self) -> usize {
+        todo!()
+    }
+    /// Number of outputs (roots).
+    pub fn n_outputs(&self) -> usize {
+        todo!()
+    }
+    /// Length of the work buffer [`Tape::eval`] needs.
+    pub fn work_len(&self) -> usize {
+        todo!()
+    }
+    /// A work buffer of the right length.
+    pub fn new_work(&self) -> Vec<f64> {
+        vec![0.0; self.work_len()]
+    }
+    /// Evaluates every root. Panics only on slice lengths that differ from
+    /// `n_inputs`, `n_outputs` and `work_len` (a caller bug, not a data error).
+    pub fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
+        let _ = (inputs, outputs, work);
+        todo!()
+    }
+}

@@ -1,0 +1,1 @@
+//! Virtual bond graphs of multi-robot formations (being written).

@@ -1,0 +1,1 @@
+//! ODE and index-1 DAE integrators (being written).

@@ -1,0 +1,3 @@
+//! The `bondkit` command-line tool.
+
+fn main() {}
