@@ -1,7 +1,10 @@
 //! Bond graphs: model, expressions, causality and automatic state equations.
 //! (Crate documentation is written as the modules land.)
 
+pub mod causality;
+pub mod equations;
 pub mod error;
 pub mod expr;
+pub mod model;
 
 pub use error::{Error, Result};

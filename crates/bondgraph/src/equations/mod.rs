@@ -1,0 +1,176 @@
+//! State equations derived from a causal bond graph.
+//!
+//! Every bond variable becomes an expression in states, inputs, parameters and `t`,
+//! computed in causal order (a topological order of the zero-order dependencies).
+//! What does not come out explicitly is handled as follows:
+//! - **algebraic loops** are torn: a few loop variables become unknowns `z`, the
+//!   rest of the loop is expressed in them, and the loop closes in residuals
+//!   `r(z) = 0`. Linear and small (up to four unknowns) loops are solved
+//!   symbolically; the others stay as [`Equations::algebraic`] equations, solved
+//!   numerically at evaluation;
+//! - **derivative causality**: a storage element whose bond is forced has no state;
+//!   its output is the time derivative of its (linear) law of the input,
+//!   `e = I·ḟ` or `f = C·ė`, which brings state derivatives to the right-hand side.
+//!   That gives `E(x)·ẋ = f(x, u, t)`; when the coupled block is small it is solved
+//!   symbolically (two rigidly coupled masses become one state with their masses
+//!   summed), otherwise `E` is kept in [`Equations::mass`].
+
+mod derive;
+mod energy;
+mod linear;
+mod linsolve;
+mod print;
+
+pub use energy::Energy;
+pub use linear::LinearModel;
+
+use crate::causality::Causality;
+use crate::expr::{Arena, ExprId};
+use crate::model::ElementId;
+
+/// Whether a state is a displacement (C, displacement sensor) or a momentum (I,
+/// momentum sensor).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StateKind {
+    /// Generalised displacement `q`.
+    Q,
+    /// Generalised momentum `p`.
+    P,
+}
+
+/// One state variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// `q_NAME` or `p_NAME`.
+    pub name: String,
+    /// The element that stores it.
+    pub element: ElementId,
+    /// Displacement or momentum.
+    pub kind: StateKind,
+    /// Its symbol.
+    pub symbol: ExprId,
+    /// Initial value (from the model, zero by default).
+    pub initial: f64,
+}
+
+/// A named value with its symbol (parameters and inputs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Named {
+    /// Name.
+    pub name: String,
+    /// Its symbol.
+    pub symbol: ExprId,
+}
+
+/// An input: a symbol, and its value as an expression of `t` when the model has one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    /// Name.
+    pub name: String,
+    /// Its symbol.
+    pub symbol: ExprId,
+    /// Its value as an expression of `t` and parameters.
+    pub value: Option<ExprId>,
+}
+
+/// An implicit algebraic equation `0 = residual`, for the unknown `unknown`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Algebraic {
+    /// The unknown's symbol (`z_…`), a torn loop variable.
+    pub unknown: ExprId,
+    /// Name of the unknown.
+    pub name: String,
+    /// The residual, zero at the solution.
+    pub residual: ExprId,
+}
+
+/// An output: a sensor's signal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Output {
+    /// The sensor's name.
+    pub name: String,
+    /// The signal as an expression.
+    pub value: ExprId,
+}
+
+/// The derived equations of a bond graph.
+#[derive(Debug, Clone)]
+pub struct Equations {
+    /// The arena every expression here lives in.
+    pub arena: Arena,
+    /// The model's name.
+    pub name: String,
+    /// The causality the equations come from.
+    pub causality: Causality,
+    /// Names of elements, by element index (for reports).
+    pub element_names: Vec<String>,
+    /// Names of bonds, by bond index.
+    pub bond_names: Vec<String>,
+    /// States, in element order.
+    pub states: Vec<State>,
+    /// Inputs, in the order declared.
+    pub inputs: Vec<Input>,
+    /// Parameters with their values, in the order declared.
+    pub parameters: Vec<(Named, f64)>,
+    /// Right-hand sides: `ẋᵢ = rhs[i]` (or `E·ẋ = rhs` when `mass` is set).
+    pub rhs: Vec<ExprId>,
+    /// `E(x)` as (row, column, entry), for `E·ẋ = rhs`; `None` when explicit.
+    pub mass: Option<Vec<(usize, usize, ExprId)>>,
+    /// Implicit algebraic equations left from loops that were not solved
+    /// symbolically; `rhs` may depend on their unknowns.
+    pub algebraic: Vec<Algebraic>,
+    /// Sensor outputs.
+    pub outputs: Vec<Output>,
+    /// Effort of every bond, by bond index.
+    pub efforts: Vec<ExprId>,
+    /// Flow of every bond, by bond index.
+    pub flows: Vec<ExprId>,
+    /// Stored energy and power of sources and resistors.
+    pub energy: Energy,
+}
+
+impl Equations {
+    /// True when `ẋ = f(x, u, t)` is explicit: no mass matrix, no implicit equation.
+    pub fn is_explicit(&self) -> bool {
+        self.mass.is_none() && self.algebraic.is_empty()
+    }
+
+    /// Names of the storage elements in derivative causality.
+    pub fn derivative_elements(&self) -> Vec<&str> {
+        self.names(&self.causality.derivative)
+    }
+
+    /// Each algebraic loop as the names of its elements.
+    pub fn algebraic_loop_elements(&self) -> Vec<Vec<&str>> {
+        self.causality
+            .algebraic_loops
+            .iter()
+            .map(|l| self.names(&l.elements))
+            .collect()
+    }
+
+    fn names(&self, ids: &[ElementId]) -> Vec<&str> {
+        ids.iter()
+            .map(|id| self.element_names[id.index()].as_str())
+            .collect()
+    }
+
+    /// The parameter values as a substitution map (symbol → number).
+    pub fn parameter_values(&mut self) -> std::collections::HashMap<ExprId, ExprId> {
+        let pairs: Vec<(ExprId, f64)> = self
+            .parameters
+            .iter()
+            .map(|(p, v)| (p.symbol, *v))
+            .collect();
+        pairs
+            .into_iter()
+            .map(|(s, v)| (s, self.arena.num(v)))
+            .collect()
+    }
+
+    /// The state with this name.
+    pub fn state(&self, name: &str) -> Option<&State> {
+        self.states.iter().find(|s| s.name == name)
+    }
+}

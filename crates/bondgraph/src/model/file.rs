@@ -1,0 +1,1 @@
+//! RON model files (being written).

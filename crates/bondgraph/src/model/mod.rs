@@ -1,0 +1,461 @@
+//! The bond graph itself: elements, bonds, parameters, inputs and initial values,
+//! with a builder API that reports mistakes as errors.
+
+mod element;
+pub mod file;
+
+pub(crate) use element::CausalRole;
+pub use element::Element;
+pub use element::{CLaw, ElementKind, End, ILaw, RLaw};
+
+use std::collections::HashMap;
+
+use petgraph::Direction;
+use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
+use petgraph::visit::EdgeRef;
+
+use crate::error::{Error, Result};
+
+/// Handle of an element in a [`BondGraph`].
+pub type ElementId = NodeIndex<u32>;
+/// Handle of a bond in a [`BondGraph`].
+pub type BondId = EdgeIndex<u32>;
+
+/// A bond: carries one effort and one flow; it points in the direction of positive
+/// power (from `source` to `target` in the graph).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bond {
+    /// Name, `b1`, `b2`, … unless given.
+    pub name: String,
+    /// Causality fixed by the user: which end sets the effort.
+    pub effort_by: Option<End>,
+}
+
+/// A bond graph model.
+///
+/// # Example
+/// ```
+/// use bondgraph::model::{BondGraph, ElementKind};
+/// let mut g = BondGraph::new("mass-spring-damper");
+/// g.parameter("m", 2.0)?;
+/// g.parameter("k", 50.0)?;
+/// g.parameter("b", 3.0)?;
+/// g.input("F", Some("sin(t)"))?;
+/// g.add("force", ElementKind::se("F"))?;
+/// g.add("v", ElementKind::One)?;
+/// g.add("mass", ElementKind::inertance("m"))?;
+/// g.add("spring", ElementKind::stiffness("k"))?;
+/// g.add("damper", ElementKind::resistance("b"))?;
+/// g.bond("force", "v")?;
+/// g.bond("v", "mass")?;
+/// g.bond("v", "spring")?;
+/// g.bond("v", "damper")?;
+/// assert_eq!(g.bond_count(), 4);
+/// # Ok::<(), bondgraph::Error>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct BondGraph {
+    name: String,
+    graph: DiGraph<Element, Bond>,
+    by_name: HashMap<String, ElementId>,
+    parameters: Vec<(String, f64)>,
+    inputs: Vec<(String, Option<String>)>,
+    initial: Vec<(String, f64)>,
+}
+
+impl BondGraph {
+    /// An empty model.
+    pub fn new(name: &str) -> Self {
+        BondGraph {
+            name: name.to_string(),
+            ..Default::default()
+        }
+    }
+
+    /// The model's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Adds an element.
+    ///
+    /// # Errors
+    /// [`Error::InvalidName`] unless the name is an identifier (letters, digits,
+    /// `_`, not starting with a digit), [`Error::DuplicateName`] when taken.
+    pub fn add(&mut self, name: &str, kind: ElementKind) -> Result<ElementId> {
+        check_identifier(name)?;
+        if self.by_name.contains_key(name) {
+            return Err(Error::DuplicateName {
+                what: "element",
+                name: name.to_string(),
+            });
+        }
+        let id = self.graph.add_node(Element {
+            name: name.to_string(),
+            kind,
+        });
+        self.by_name.insert(name.to_string(), id);
+        Ok(id)
+    }
+
+    /// Adds a bond pointing from `from` to `to` (the direction of positive power).
+    ///
+    /// # Errors
+    /// [`Error::UnknownElement`] for a name not added yet, [`Error::SelfBond`] for a
+    /// bond from an element to itself.
+    pub fn bond(&mut self, from: &str, to: &str) -> Result<BondId> {
+        let name = format!("b{}", self.graph.edge_count() + 1);
+        self.bond_named(&name, from, to)
+    }
+
+    /// Adds a bond with a name of your choice.
+    ///
+    /// # Errors
+    /// As [`BondGraph::bond`], and [`Error::DuplicateName`] when a bond has that name.
+    pub fn bond_named(&mut self, name: &str, from: &str, to: &str) -> Result<BondId> {
+        let a = self.element_id(from)?;
+        let b = self.element_id(to)?;
+        if a == b {
+            return Err(Error::SelfBond {
+                element: from.to_string(),
+            });
+        }
+        if self.graph.edge_weights().any(|bond| bond.name == name) {
+            return Err(Error::DuplicateName {
+                what: "bond",
+                name: name.to_string(),
+            });
+        }
+        Ok(self.graph.add_edge(
+            a,
+            b,
+            Bond {
+                name: name.to_string(),
+                effort_by: None,
+            },
+        ))
+    }
+
+    /// Fixes the causality of a bond: `end` is the end that sets its effort.
+    pub fn fix_causality(&mut self, bond: BondId, end: End) -> Result<()> {
+        match self.graph.edge_weight_mut(bond) {
+            Some(b) => {
+                b.effort_by = Some(end);
+                Ok(())
+            }
+            None => Err(Error::UnknownBond {
+                name: format!("#{}", bond.index()),
+            }),
+        }
+    }
+
+    /// Declares a parameter with its value.
+    ///
+    /// # Errors
+    /// [`Error::InvalidName`], [`Error::DuplicateName`], or [`Error::NonFinite`] for
+    /// a NaN or infinite value.
+    pub fn parameter(&mut self, name: &str, value: f64) -> Result<()> {
+        check_identifier(name)?;
+        if !value.is_finite() {
+            return Err(Error::NonFinite {
+                name: name.to_string(),
+            });
+        }
+        if self.parameters.iter().any(|(n, _)| n == name) {
+            return Err(Error::DuplicateName {
+                what: "parameter",
+                name: name.to_string(),
+            });
+        }
+        self.parameters.push((name.to_string(), value));
+        Ok(())
+    }
+
+    /// Changes the value of a declared parameter.
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<()> {
+        if !value.is_finite() {
+            return Err(Error::NonFinite {
+                name: name.to_string(),
+            });
+        }
+        match self.parameters.iter_mut().find(|(n, _)| n == name) {
+            Some(slot) => {
+                slot.1 = value;
+                Ok(())
+            }
+            None => Err(Error::UnknownName {
+                what: "parameter",
+                name: name.to_string(),
+            }),
+        }
+    }
+
+    /// Declares an input, optionally with its value as an expression of `t` (so that
+    /// the model alone can be simulated).
+    pub fn input(&mut self, name: &str, value: Option<&str>) -> Result<()> {
+        check_identifier(name)?;
+        if self.inputs.iter().any(|(n, _)| n == name) {
+            return Err(Error::DuplicateName {
+                what: "input",
+                name: name.to_string(),
+            });
+        }
+        self.inputs
+            .push((name.to_string(), value.map(str::to_string)));
+        Ok(())
+    }
+
+    /// Sets the initial value of a state (`q_spring`, `p_mass`); states not set
+    /// start at zero. The name is checked when the equations are derived.
+    pub fn initial(&mut self, state: &str, value: f64) -> Result<()> {
+        if !value.is_finite() {
+            return Err(Error::NonFinite {
+                name: state.to_string(),
+            });
+        }
+        if self.initial.iter().any(|(n, _)| n == state) {
+            return Err(Error::DuplicateName {
+                what: "initial value",
+                name: state.to_string(),
+            });
+        }
+        self.initial.push((state.to_string(), value));
+        Ok(())
+    }
+
+    /// The element with this name.
+    pub fn element_id(&self, name: &str) -> Result<ElementId> {
+        self.by_name
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownElement {
+                name: name.to_string(),
+            })
+    }
+
+    /// The element behind a handle.
+    pub fn element(&self, id: ElementId) -> &Element {
+        &self.graph[id]
+    }
+
+    /// The bond behind a handle.
+    pub fn bond_data(&self, id: BondId) -> &Bond {
+        &self.graph[id]
+    }
+
+    /// The elements a bond goes from and to.
+    pub fn bond_ends(&self, id: BondId) -> (ElementId, ElementId) {
+        self.graph
+            .edge_endpoints(id)
+            .expect("bond handles come from this graph")
+    }
+
+    /// The element at one end of a bond.
+    pub fn bond_end(&self, id: BondId, end: End) -> ElementId {
+        let (a, b) = self.bond_ends(id);
+        match end {
+            End::From => a,
+            End::To => b,
+        }
+    }
+
+    /// Every element, in the order added.
+    pub fn elements(&self) -> impl Iterator<Item = (ElementId, &Element)> {
+        self.graph
+            .node_indices()
+            .map(move |id| (id, &self.graph[id]))
+    }
+
+    /// Every bond, in the order added.
+    pub fn bonds(&self) -> impl Iterator<Item = (BondId, &Bond)> {
+        self.graph
+            .edge_indices()
+            .map(move |id| (id, &self.graph[id]))
+    }
+
+    /// Bonds at an element with the end the element is at, in the order added.
+    pub fn bonds_at(&self, id: ElementId) -> Vec<(BondId, End)> {
+        let mut v: Vec<(BondId, End)> = self
+            .graph
+            .edges_directed(id, Direction::Outgoing)
+            .map(|e| (e.id(), End::From))
+            .chain(
+                self.graph
+                    .edges_directed(id, Direction::Incoming)
+                    .map(|e| (e.id(), End::To)),
+            )
+            .collect();
+        v.sort_by_key(|(b, _)| b.index());
+        v
+    }
+
+    /// Number of elements.
+    pub fn element_count(&self) -> usize {
+        self.graph.node_count()
+    }
+
+    /// Number of bonds.
+    pub fn bond_count(&self) -> usize {
+        self.graph.edge_count()
+    }
+
+    /// Parameters with their values, in the order declared.
+    pub fn parameters(&self) -> &[(String, f64)] {
+        &self.parameters
+    }
+
+    /// Inputs with their optional expressions of `t`, in the order declared.
+    pub fn inputs(&self) -> &[(String, Option<String>)] {
+        &self.inputs
+    }
+
+    /// Initial values given for states.
+    pub fn initial_values(&self) -> &[(String, f64)] {
+        &self.initial
+    }
+
+    /// The underlying petgraph graph (nodes are elements, edges bonds).
+    pub fn graph(&self) -> &DiGraph<Element, Bond> {
+        &self.graph
+    }
+
+    /// Checks the structure: bond counts per element, bond directions at one-ports
+    /// and two-ports.
+    ///
+    /// # Errors
+    /// [`Error::PortCount`] for an element with the wrong number of bonds (a
+    /// junction needs two or more), [`Error::BondDirection`] for a source whose bond
+    /// points into it, a storage, resistor or sensor whose bond points away, or a
+    /// two-port without exactly one bond in (port 1) and one out (port 2).
+    pub fn validate(&self) -> Result<()> {
+        for (id, el) in self.elements() {
+            let bonds = self.bonds_at(id);
+            let ok = match el.kind.ports() {
+                Some(n) => bonds.len() == n,
+                None => bonds.len() >= 2,
+            };
+            if !ok {
+                return Err(Error::PortCount {
+                    element: el.name.clone(),
+                    kind: el.kind.type_name(),
+                    expected: match el.kind.ports() {
+                        Some(n) => n.to_string(),
+                        None => "at least 2".to_string(),
+                    },
+                    found: bonds.len(),
+                });
+            }
+            let direction_error = |bond: BondId, points: &'static str| Error::BondDirection {
+                element: el.name.clone(),
+                bond: self.graph[bond].name.clone(),
+                expected: points,
+            };
+            match el.kind.ports() {
+                Some(1) => {
+                    let (bond, end) = bonds[0];
+                    if el.kind.is_source() && end != End::From {
+                        return Err(direction_error(bond, "away from the source"));
+                    }
+                    if !el.kind.is_source() && end != End::To {
+                        return Err(direction_error(bond, "into the element"));
+                    }
+                }
+                Some(2) => {
+                    let ins = bonds.iter().filter(|(_, e)| *e == End::To).count();
+                    if ins != 1 {
+                        return Err(direction_error(
+                            bonds[0].0,
+                            "one bond in (port 1) and one out (port 2)",
+                        ));
+                    }
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The two bonds of a two-port, as (port 1 = the bond in, port 2 = the bond out).
+    pub(crate) fn two_port_bonds(&self, id: ElementId) -> (BondId, BondId) {
+        let bonds = self.bonds_at(id);
+        let p1 = bonds.iter().find(|(_, e)| *e == End::To).map(|(b, _)| *b);
+        let p2 = bonds.iter().find(|(_, e)| *e == End::From).map(|(b, _)| *b);
+        (
+            p1.expect("validated two-port has a bond in"),
+            p2.expect("validated two-port has a bond out"),
+        )
+    }
+}
+
+/// Names become parts of state names and expressions, so they must be identifiers.
+pub(crate) fn check_identifier(name: &str) -> Result<()> {
+    let mut chars = name.chars();
+    let ok = match chars.next() {
+        Some(c) if c.is_ascii_alphabetic() || c == '_' => {
+            chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        }
+        _ => false,
+    };
+    if ok && name != "t" {
+        Ok(())
+    } else {
+        Err(Error::InvalidName {
+            name: name.to_string(),
+        })
+    }
+}
+
+impl ElementKind {
+    /// Effort source with this effort.
+    pub fn se(effort: &str) -> Self {
+        ElementKind::Se {
+            effort: effort.into(),
+        }
+    }
+    /// Flow source with this flow.
+    pub fn sf(flow: &str) -> Self {
+        ElementKind::Sf { flow: flow.into() }
+    }
+    /// Modulated effort source.
+    pub fn mse(effort: &str) -> Self {
+        ElementKind::MSe {
+            effort: effort.into(),
+        }
+    }
+    /// Modulated flow source.
+    pub fn msf(flow: &str) -> Self {
+        ElementKind::MSf { flow: flow.into() }
+    }
+    /// Linear C with compliance C (e = q/C).
+    pub fn compliance(c: &str) -> Self {
+        ElementKind::C(CLaw::Compliance(c.into()))
+    }
+    /// Linear C with stiffness k (e = k·q).
+    pub fn stiffness(k: &str) -> Self {
+        ElementKind::C(CLaw::Stiffness(k.into()))
+    }
+    /// Linear I with inertance I (f = p/I).
+    pub fn inertance(i: &str) -> Self {
+        ElementKind::I(ILaw::Inertance(i.into()))
+    }
+    /// Linear R with resistance R (e = R·f).
+    pub fn resistance(r: &str) -> Self {
+        ElementKind::R(RLaw::Resistance(r.into()))
+    }
+    /// Transformer with modulus m.
+    pub fn tf(m: &str) -> Self {
+        ElementKind::TF { modulus: m.into() }
+    }
+    /// Modulated transformer.
+    pub fn mtf(m: &str) -> Self {
+        ElementKind::MTF { modulus: m.into() }
+    }
+    /// Gyrator with modulus r.
+    pub fn gy(r: &str) -> Self {
+        ElementKind::GY { modulus: r.into() }
+    }
+    /// Modulated gyrator.
+    pub fn mgy(r: &str) -> Self {
+        ElementKind::MGY { modulus: r.into() }
+    }
+}
