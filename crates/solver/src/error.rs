@@ -1,0 +1,85 @@
+//! The one error type of the crate.
+
+use crate::Method;
+
+/// Everything that can go wrong while setting up or running an integration.
+///
+/// Failures during integration carry the time `t` at which they happened, so a
+/// caller can tell a blow-up at `t ≈ 1` from a bad model at `t = 0`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A tolerance is negative, not finite, or every weight for a component is zero.
+    #[error("bad tolerance: rtol = {rtol}, atol = {atol} (need finite values >= 0, not both 0)")]
+    BadTolerance {
+        /// The relative tolerance given.
+        rtol: f64,
+        /// The (first offending) absolute tolerance given.
+        atol: f64,
+    },
+    /// A numeric option or argument is out of its range.
+    #[error("bad option `{name}` = {value}")]
+    BadOption {
+        /// Name of the option or argument (`"max_step"`, `"t_end"`, `"times"`, ...).
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// RK4 has no error estimate, so it needs [`Options::fixed_step`](crate::Options).
+    #[error("RK4 needs a fixed step size (Options::fixed_step)")]
+    FixedStepRequired,
+    /// An explicit method was asked to integrate a system with a mass matrix.
+    #[error("{method:?} cannot handle a mass matrix; use Method::Rodas4")]
+    MassMatrixUnsupported {
+        /// The method that was chosen.
+        method: Method,
+    },
+    /// A vector or matrix has the wrong length.
+    #[error("dimension mismatch for {what}: expected {expected}, found {found}")]
+    DimensionMismatch {
+        /// Which argument (`"x0"`, `"atol"`, `"output"`, ...).
+        what: &'static str,
+        /// The system dimension.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// The step size shrank below what floating point can resolve at `t`.
+    #[error("step size underflow at t = {t} (h = {h})")]
+    StepSizeUnderflow {
+        /// Time of the failure.
+        t: f64,
+        /// The step size that was too small.
+        h: f64,
+    },
+    /// The state or right-hand side became NaN or infinite and no smaller step helped.
+    #[error("non-finite state or derivative at t = {t}")]
+    NonFinite {
+        /// Time of the failure.
+        t: f64,
+    },
+    /// [`Options::max_steps`](crate::Options) steps were taken without reaching the end.
+    #[error("more than {max} steps needed, stopped at t = {t}")]
+    TooManySteps {
+        /// Time reached.
+        t: f64,
+        /// The step limit.
+        max: usize,
+    },
+    /// The iteration matrix `M/(γh) − J` stayed singular even for smaller steps.
+    #[error("singular iteration matrix at t = {t}")]
+    SingularMatrix {
+        /// Time of the failure.
+        t: f64,
+    },
+    /// Dense output was asked for outside the last step.
+    #[error("t = {t} is outside the last step [{start}, {end}]")]
+    OutsideStep {
+        /// The requested time.
+        t: f64,
+        /// Start of the last step.
+        start: f64,
+        /// End of the last step.
+        end: f64,
+    },
+}

@@ -1,0 +1,140 @@
+//! The contract between the [`Integrator`](crate::Integrator) and a method,
+//! and the dispatch over the methods.
+
+use crate::control::Law;
+use crate::dopri5::Dopri5;
+use crate::rk4::Rk4;
+use crate::rodas::Rodas4;
+use crate::{Error, Method, Stats, System};
+
+/// What became of a step attempt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Trial {
+    /// The candidate (and error estimate, if any) is ready to be judged.
+    Done,
+    /// Some stage produced NaN or infinity; a smaller step may help.
+    NonFinite,
+    /// The iteration matrix could not be factorised.
+    Singular,
+}
+
+/// One-step method. The integrator owns the state and the step-size control;
+/// a method only knows how to attempt a step and how to interpolate the last
+/// accepted one.
+pub(crate) trait Scheme {
+    /// Prepare to step from the accepted point `(t, x)` (initially and after a
+    /// restart): e.g. evaluate `f(t, x)` for first-same-as-last methods.
+    fn start<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        stats: &mut Stats,
+        t: f64,
+        x: &[f64],
+    ) -> Result<(), Error>;
+
+    /// Attempt a step of size `h` from `(t, x)`: write the candidate into
+    /// `x_new` and, for adaptive methods, a local error estimate into `err`.
+    #[allow(clippy::too_many_arguments)] // the integrator's buffers, passed apart to be borrowed apart
+    fn attempt<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        stats: &mut Stats,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        x_new: &mut [f64],
+        err: &mut [f64],
+    ) -> Result<Trial, Error>;
+
+    /// The last attempt, from `x` to `x_new` over `h`, was accepted: set up its
+    /// dense output and carry over what the next step reuses.
+    fn accept(&mut self, x: &[f64], x_new: &[f64], h: f64);
+
+    /// Dense output at fraction `theta ∈ [0, 1]` of the last accepted step.
+    fn interpolate(&self, theta: f64, out: &mut [f64]);
+}
+
+/// `out = base + scale · Σ_j coefs[j] · ks[j]` (no `base`: zero): the one
+/// vector operation every stage needs. `coefs` may be shorter than `ks`.
+pub(crate) fn combine(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    scale: f64,
+    coefs: &[f64],
+    ks: &[Vec<f64>],
+) {
+    for (i, o) in out.iter_mut().enumerate() {
+        let sum: f64 = coefs.iter().zip(ks).map(|(c, k)| c * k[i]).sum();
+        *o = base.map_or(0.0, |b| b[i]) + scale * sum;
+    }
+}
+
+/// The method chosen at run time.
+#[derive(Debug)]
+pub(crate) enum AnyScheme {
+    Rk4(Rk4),
+    Dopri5(Dopri5),
+    Rodas4(Rodas4),
+}
+
+impl AnyScheme {
+    pub(crate) fn new(method: Method, dim: usize) -> Self {
+        match method {
+            Method::Rk4 => Self::Rk4(Rk4::new(dim)),
+            Method::Dopri5 => Self::Dopri5(Dopri5::new(dim)),
+            Method::Rodas4 => Self::Rodas4(Rodas4::new(dim)),
+        }
+    }
+
+    /// The power of `h` the error estimate scales with, and the controller
+    /// that suits the method. (RK4 runs on fixed steps and never asks.)
+    pub(crate) fn control(&self) -> (f64, Law) {
+        match self {
+            Self::Rk4(_) | Self::Dopri5(_) => (5.0, Law::Pi { beta: 0.04 }),
+            Self::Rodas4(_) => (4.0, Law::Predictive),
+        }
+    }
+}
+
+macro_rules! each {
+    ($self:ident, $m:ident => $e:expr) => {
+        match $self {
+            AnyScheme::Rk4($m) => $e,
+            AnyScheme::Dopri5($m) => $e,
+            AnyScheme::Rodas4($m) => $e,
+        }
+    };
+}
+
+impl Scheme for AnyScheme {
+    fn start<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        stats: &mut Stats,
+        t: f64,
+        x: &[f64],
+    ) -> Result<(), Error> {
+        each!(self, m => m.start(sys, stats, t, x))
+    }
+
+    fn attempt<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        stats: &mut Stats,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        x_new: &mut [f64],
+        err: &mut [f64],
+    ) -> Result<Trial, Error> {
+        each!(self, m => m.attempt(sys, stats, t, x, h, x_new, err))
+    }
+
+    fn accept(&mut self, x: &[f64], x_new: &[f64], h: f64) {
+        each!(self, m => m.accept(x, x_new, h))
+    }
+
+    fn interpolate(&self, theta: f64, out: &mut [f64]) {
+        each!(self, m => m.interpolate(theta, out))
+    }
+}

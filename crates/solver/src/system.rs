@@ -1,0 +1,67 @@
+//! The [`System`] trait: what a model must tell an integrator.
+
+use nalgebra::DMatrix;
+
+use crate::Stats;
+
+/// Shape of the mass matrix `M` in `M · x' = f(t, x)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mass {
+    /// `M = I`: an ordinary ODE `x' = f(t, x)`.
+    #[default]
+    Identity,
+    /// `M` never changes; [`System::mass_matrix`] is called once per integration.
+    Constant,
+    /// `M` depends on `t` and/or `x`; [`System::mass_matrix`] is called at the
+    /// start of every step and held fixed over that step.
+    StateDependent,
+}
+
+/// A system `M(t, x) · x' = f(t, x)` of dimension [`dim`](System::dim).
+///
+/// Only [`dim`](System::dim) and [`rhs`](System::rhs) are required. A singular
+/// `M` turns the system into a DAE; the integrators handle index-1 DAEs
+/// (algebraic equations that can be solved for the algebraic variables), given
+/// consistent initial values.
+pub trait System {
+    /// Number of states.
+    fn dim(&self) -> usize;
+
+    /// Right-hand side: write `f(t, x)` into `dx` (both of length `dim()`).
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]);
+
+    /// Analytic Jacobian `∂f/∂x` written into `jac` (`dim × dim`, entries
+    /// preset to zero). Return `false` (the default) to have the stiff solver
+    /// use finite differences instead.
+    fn jacobian(&self, t: f64, x: &[f64], jac: &mut DMatrix<f64>) -> bool {
+        let _ = (t, x, jac);
+        false
+    }
+
+    /// Which kind of mass matrix the system has; [`Mass::Identity`] by default.
+    fn mass(&self) -> Mass {
+        Mass::Identity
+    }
+
+    /// Write `M(t, x)` into `m` (`dim × dim`, entries preset to zero). Called
+    /// only when [`mass`](System::mass) is not [`Mass::Identity`].
+    fn mass_matrix(&self, t: f64, x: &[f64], m: &mut DMatrix<f64>) {
+        let _ = (t, x, m);
+    }
+}
+
+/// Evaluate the right-hand side and count it.
+pub(crate) fn eval_rhs<S: System + ?Sized>(
+    sys: &S,
+    stats: &mut Stats,
+    t: f64,
+    x: &[f64],
+    dx: &mut [f64],
+) {
+    stats.rhs_evals += 1;
+    sys.rhs(t, x, dx);
+}
+
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
