@@ -1,3 +1,52 @@
-//! The `bondkit` command-line tool.
+//! The `bondkit` command-line tool: thin subcommands over the bondkit crates.
+//!
+//! Exit codes: 0 success, 1 bad input (a malformed or ill-posed model), 2 usage,
+//! 3 a solver failure.
 
-fn main() {}
+mod commands;
+mod failure;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "bondkit",
+    version,
+    about = "Bond-graph modelling: causality, state equations, simulation"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Assign causality and print the state equations of a model file.
+    Derive(commands::derive::Args),
+    /// Report causality (conflicts, derivative causality, algebraic loops); exit 1
+    /// when the model is ill-posed.
+    Check(commands::check::Args),
+    /// Write the bond graph as Graphviz DOT with half-arrows and causal strokes.
+    Dot(commands::dot::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Derive(args) => commands::derive::run(&args),
+        Command::Check(args) => commands::check::run(&args),
+        Command::Dot(args) => commands::dot::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            #[allow(clippy::print_stderr)] // the binary is where messages are printed
+            {
+                eprintln!("{}", failure.message);
+            }
+            ExitCode::from(failure.code)
+        }
+    }
+}

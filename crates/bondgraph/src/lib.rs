@@ -2,6 +2,7 @@
 //! (Crate documentation is written as the modules land.)
 
 pub mod causality;
+pub mod dot;
 pub mod equations;
 pub mod error;
 pub mod expr;

@@ -1,0 +1,176 @@
+//! `bondkit derive FILE [--format text|latex|json]`.
+
+use std::path::PathBuf;
+
+use bondgraph::equations::{Equations, StateKind};
+use serde::Serialize;
+
+use crate::failure::Failure;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The model file (RON).
+    file: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Format {
+    Text,
+    Latex,
+    Json,
+}
+
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let (_, mut eq) = super::load_and_derive(&args.file)?;
+    let out = match args.format {
+        Format::Text => eq.to_text(),
+        Format::Latex => eq.to_latex(),
+        Format::Json => {
+            let json = Derived::new(&mut eq)
+                .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
+            serde_json::to_string_pretty(&json).expect("plain data serialises") + "\n"
+        }
+    };
+    #[allow(clippy::print_stdout)] // the command's output
+    {
+        print!("{out}");
+    }
+    Ok(())
+}
+
+/// The JSON document of `derive --format json` (documented in docs/cli.md).
+#[derive(Serialize)]
+struct Derived {
+    model: String,
+    states: Vec<StateJson>,
+    inputs: Vec<String>,
+    parameters: Vec<ParameterJson>,
+    equations: Vec<EquationJson>,
+    mass_matrix: Option<Vec<MassEntry>>,
+    algebraic: Vec<EquationJson>,
+    outputs: Vec<EquationJson>,
+    derivative_causality: Vec<String>,
+    algebraic_loops: Vec<Vec<String>>,
+    linear: bool,
+    #[serde(rename = "A", skip_serializing_if = "Option::is_none")]
+    a: Option<Vec<Vec<f64>>>,
+    #[serde(rename = "B", skip_serializing_if = "Option::is_none")]
+    b: Option<Vec<Vec<f64>>>,
+    #[serde(rename = "C", skip_serializing_if = "Option::is_none")]
+    c: Option<Vec<Vec<f64>>>,
+    #[serde(rename = "D", skip_serializing_if = "Option::is_none")]
+    d: Option<Vec<Vec<f64>>>,
+}
+
+#[derive(Serialize)]
+struct StateJson {
+    name: String,
+    element: String,
+    kind: StateKind,
+    initial: f64,
+}
+
+#[derive(Serialize)]
+struct ParameterJson {
+    name: String,
+    value: f64,
+}
+
+#[derive(Serialize)]
+struct EquationJson {
+    name: String,
+    rhs: String,
+}
+
+#[derive(Serialize)]
+struct MassEntry {
+    row: String,
+    column: String,
+    value: String,
+}
+
+fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+impl Derived {
+    fn new(eq: &mut Equations) -> bondgraph::Result<Derived> {
+        let linear = eq.linear_model()?;
+        let a = &eq.arena;
+        let state_name = |i: usize| eq.states[i].name.clone();
+        Ok(Derived {
+            model: eq.name.clone(),
+            states: eq
+                .states
+                .iter()
+                .map(|s| StateJson {
+                    name: s.name.clone(),
+                    element: eq.element_names[s.element.index()].clone(),
+                    kind: s.kind,
+                    initial: s.initial,
+                })
+                .collect(),
+            inputs: eq.inputs.iter().map(|u| u.name.clone()).collect(),
+            parameters: eq
+                .parameters
+                .iter()
+                .map(|(p, v)| ParameterJson {
+                    name: p.name.clone(),
+                    value: *v,
+                })
+                .collect(),
+            equations: eq
+                .states
+                .iter()
+                .zip(&eq.rhs)
+                .map(|(s, &r)| EquationJson {
+                    name: s.name.clone(),
+                    rhs: a.to_text(r),
+                })
+                .collect(),
+            mass_matrix: eq.mass.as_ref().map(|m| {
+                m.iter()
+                    .map(|&(i, j, e)| MassEntry {
+                        row: state_name(i),
+                        column: state_name(j),
+                        value: a.to_text(e),
+                    })
+                    .collect()
+            }),
+            algebraic: eq
+                .algebraic
+                .iter()
+                .map(|z| EquationJson {
+                    name: z.name.clone(),
+                    rhs: a.to_text(z.residual),
+                })
+                .collect(),
+            outputs: eq
+                .outputs
+                .iter()
+                .map(|o| EquationJson {
+                    name: o.name.clone(),
+                    rhs: a.to_text(o.value),
+                })
+                .collect(),
+            derivative_causality: eq
+                .derivative_elements()
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            algebraic_loops: eq
+                .algebraic_loop_elements()
+                .iter()
+                .map(|l| l.iter().map(|s| s.to_string()).collect())
+                .collect(),
+            linear: linear.is_some(),
+            a: linear.as_ref().map(|l| rows(&l.a)),
+            b: linear.as_ref().map(|l| rows(&l.b)),
+            c: linear.as_ref().map(|l| rows(&l.c)),
+            d: linear.as_ref().map(|l| rows(&l.d)),
+        })
+    }
+}
