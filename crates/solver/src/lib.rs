@@ -56,7 +56,8 @@
 //! algebraic equations `0 = f_i(t, x)`: an index-1 DAE, which only
 //! [`Method::Rodas4`] accepts. The initial state must be consistent (satisfy
 //! the algebraic equations). A state-dependent `M` is evaluated at the start
-//! of each step and held fixed over it.
+//! of each step and held fixed over it, which is only first-order accurate in
+//! the variation of `M` (see [`Mass::StateDependent`]).
 //!
 //! Integration runs forward in time (`t_end > t0`). Failures are reported as
 //! an [`Error`] carrying the time at which they occurred; nothing panics on

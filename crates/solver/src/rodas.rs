@@ -10,10 +10,13 @@
 //!
 //! `J` and `∂f/∂t` are formed once per step at its start (analytic `J` when the
 //! system provides one, forward differences otherwise), and a state-dependent
-//! `M` is likewise frozen at the start of the step. Freezing `M` is exact for
-//! constant `M` and costs nothing in stability, but for strongly varying
-//! `M(x)` the classical order 4 is not guaranteed (the terms of `∂M/∂x` are
-//! dropped from the linearisation).
+//! `M` is likewise frozen at the start of the step. Freezing is exact for a
+//! constant `M`. For a varying `M` it leaves a local error of order `h²` times
+//! the change of `M`, which the embedded estimate shares and so cannot see:
+//! such steps are first-order accurate in the variation of `M`, and the step
+//! size must be bounded ([`Options::max_step`](crate::Options)) for accuracy.
+//! (For full order, write `M(x) x' = f(x)` as `x' = z, 0 = M(x) z − f(x)`,
+//! which has a constant mass matrix.)
 
 use nalgebra::{DMatrix, DVector, linalg::LU};
 

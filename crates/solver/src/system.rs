@@ -13,7 +13,11 @@ pub enum Mass {
     /// `M` never changes; [`System::mass_matrix`] is called once per integration.
     Constant,
     /// `M` depends on `t` and/or `x`; [`System::mass_matrix`] is called at the
-    /// start of every step and held fixed over that step.
+    /// start of every step and held fixed over that step. That costs accuracy:
+    /// the result is only first-order in the variation of `M` over a step, an
+    /// error the step-size control does not see, so bound the step with
+    /// [`Options::max_step`](crate::Options), or rewrite `M(x) x' = f(x)` as
+    /// `x' = z, 0 = M(x) z − f(x)` (a constant mass matrix) for full order.
     StateDependent,
 }
 
