@@ -28,6 +28,11 @@ pub enum StepOutcome {
     StopTime,
 }
 
+/// The step size given in the options, or 0 to have it chosen automatically.
+fn preset_step(opts: &Options) -> f64 {
+    opts.fixed_step.or(opts.initial_step).unwrap_or(0.0)
+}
+
 /// Consecutive singular iteration matrices tolerated, each halving the step.
 const MAX_SINGULAR: usize = 5;
 
@@ -130,7 +135,7 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
         Ok(Self {
             sys,
             norm: ErrorNorm::new(opts.rtol, atol),
-            h: opts.fixed_step.or(opts.initial_step).unwrap_or(0.0),
+            h: preset_step(&opts),
             opts,
             scheme,
             controller: Controller::new(order, law),
@@ -215,8 +220,12 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
     }
 
     /// Continue from a new state `x` at time `t` (e.g. after a bounce): the
-    /// step history, dense output and pending events are discarded and the
-    /// events are re-armed at the new point.
+    /// step history, step size, dense output and pending events are discarded
+    /// and the events are re-armed at the new point.
+    ///
+    /// Restarting from a terminal event's state leaves that event's `g` just
+    /// past zero; give the event a [`Direction`](crate::Direction) so that the
+    /// way back (a ball leaving the floor) is not reported as a new crossing.
     pub fn restart(&mut self, t: f64, x: &[f64]) -> Result<(), Error> {
         if x.len() != self.x.len() {
             return Err(Error::DimensionMismatch {
@@ -239,6 +248,9 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
         self.step_start = t;
         self.step_size = 0.0;
         self.pending.clear();
+        // The old step size knows nothing of the new state (a bounce reverses
+        // the motion): choose afresh.
+        self.h = preset_step(&self.opts);
         self.controller.reset();
         self.needs_start = true;
         self.rearm_events();
