@@ -165,6 +165,12 @@ pub enum Error {
         /// The element.
         element: String,
     },
+    /// Newton's method found no solution of the algebraic equations.
+    #[error("the algebraic equations have no solution near the last one at t = {t}")]
+    AlgebraicFailure {
+        /// Time of the evaluation.
+        t: f64,
+    },
     /// An operation that needs explicit equations ẋ = f(x, u, t) met a model with
     /// a mass matrix or implicit algebraic equations.
     #[error("the equations are implicit (derivative causality or an unsolved algebraic loop)")]

@@ -15,12 +15,14 @@
 //!   symbolically (two rigidly coupled masses become one state with their masses
 //!   summed), otherwise `E` is kept in [`Equations::mass`].
 
+mod compiled;
 mod derive;
 mod energy;
 mod linear;
 mod linsolve;
 mod print;
 
+pub use compiled::Compiled;
 pub use energy::Energy;
 pub use linear::LinearModel;
 

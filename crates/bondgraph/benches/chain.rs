@@ -1,0 +1,117 @@
+//! The N-mass chain: each mass tied to the previous one by a spring and a damper in
+//! parallel, the first to the ground, a force on the last.
+//!
+//! - `derive/N`: build the bond graph, assign causality, derive the equations, for
+//!   N = 40 (80 states), 1 000 and 10 000. Peers on this chain (figures from the
+//!   issue): BondGraphTools 107 s and the Python `bondgraph` package 58 s at N = 40.
+//! - `rhs/*`: one evaluation of the compiled right-hand side at N = 1 000 against a
+//!   hand-written Rust function of the same chain.
+
+use std::collections::HashMap;
+use std::hint::black_box;
+
+use bondgraph::equations::Equations;
+use bondgraph::model::{BondGraph, ElementKind};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+
+const M: f64 = 1.0;
+const K: f64 = 4.0;
+const B: f64 = 0.5;
+const F: f64 = 1.0;
+
+fn chain(n: usize) -> BondGraph {
+    let mut g = BondGraph::new("chain");
+    g.parameter("m", M).unwrap();
+    g.parameter("k", K).unwrap();
+    g.parameter("b", B).unwrap();
+    g.input("F", Some("1")).unwrap();
+    for i in 1..=n {
+        let v = format!("v{i}");
+        g.add(&v, ElementKind::One).unwrap();
+        g.add(&format!("mass{i}"), ElementKind::inertance("m")).unwrap();
+        g.bond(&v, &format!("mass{i}")).unwrap();
+        // The spring and damper share the relative velocity of their two ends.
+        let rel = if i == 1 {
+            v.clone()
+        } else {
+            let (node, rel) = (format!("n{i}"), format!("r{i}"));
+            g.add(&node, ElementKind::Zero).unwrap();
+            g.add(&rel, ElementKind::One).unwrap();
+            g.bond(&format!("v{}", i - 1), &node).unwrap();
+            g.bond(&node, &v).unwrap();
+            g.bond(&node, &rel).unwrap();
+            rel
+        };
+        g.add(&format!("spring{i}"), ElementKind::stiffness("k")).unwrap();
+        g.add(&format!("damper{i}"), ElementKind::resistance("b")).unwrap();
+        g.bond(&rel, &format!("spring{i}")).unwrap();
+        g.bond(&rel, &format!("damper{i}")).unwrap();
+    }
+    g.add("force", ElementKind::se("F")).unwrap();
+    g.bond("force", &format!("v{n}")).unwrap();
+    g
+}
+
+/// The same chain by hand, states ordered as the derivation orders them:
+/// per mass i, p_mass_i then q_spring_i.
+fn hand_rhs(x: &[f64], dx: &mut [f64]) {
+    let n = x.len() / 2;
+    let v = |i: usize| x[2 * i] / M;
+    // Force of spring-damper i on mass i (and minus that on mass i−1).
+    let link = |i: usize| {
+        let rel = if i == 0 { -v(0) } else { v(i - 1) - v(i) };
+        (K * x[2 * i + 1] + B * rel, rel)
+    };
+    let mut next = link(0);
+    for i in 0..n {
+        let (here, rel) = next;
+        let pulled = if i + 1 < n {
+            next = link(i + 1);
+            next.0
+        } else {
+            -F
+        };
+        dx[2 * i] = here - pulled;
+        dx[2 * i + 1] = rel;
+    }
+}
+
+fn bench_derive(c: &mut Criterion) {
+    let mut group = c.benchmark_group("derive");
+    group.sample_size(10);
+    for n in [40, 1_000, 10_000] {
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |bench, &n| {
+            bench.iter(|| {
+                let g = chain(n);
+                black_box(Equations::derive(&g).unwrap())
+            })
+        });
+    }
+    group.finish();
+}
+
+fn bench_rhs(c: &mut Criterion) {
+    let n = 1_000;
+    let mut eq = Equations::derive(&chain(n)).unwrap();
+    // States come as p_mass_i, q_spring_i in element order.
+    let names: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names[0], "p_mass1");
+    assert_eq!(names[1], "q_spring1");
+    let mut compiled = eq.compile(&HashMap::new()).unwrap();
+    let x: Vec<f64> = (0..2 * n).map(|i| ((i * 7919) % 1000) as f64 / 500.0 - 1.0).collect();
+    let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    compiled.rhs(0.0, &x, &mut a).unwrap();
+    hand_rhs(&x, &mut b);
+    for (i, (p, q)) in a.iter().zip(&b).enumerate() {
+        assert!((p - q).abs() <= 1e-12 * p.abs().max(1.0), "state {i}: {p} vs {q}");
+    }
+    let mut group = c.benchmark_group("rhs");
+    group.bench_function("compiled/1000", |bench| {
+        bench.iter(|| compiled.rhs(0.0, black_box(&x), &mut a).unwrap())
+    });
+    group.bench_function("hand-written/1000", |bench| bench.iter(|| hand_rhs(black_box(&x), &mut b)));
+    group.finish();
+}
+
+criterion_group!(benches, bench_derive, bench_rhs);
+criterion_main!(benches);

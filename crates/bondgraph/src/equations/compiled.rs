@@ -1,0 +1,241 @@
+//! Derived equations compiled for fast numeric evaluation.
+//!
+//! Parameters are replaced by their values (so constants fold), inputs by their
+//! expressions of `t`, and every right-hand side, residual and Jacobian entry is
+//! compiled into one [`Tape`] each. Implicit algebraic unknowns are solved by
+//! Newton's method at every evaluation, warm-started from the previous solution.
+
+use std::collections::HashMap;
+
+use super::Equations;
+use crate::error::{Error, Result};
+use crate::expr::{ExprId, Tape};
+
+/// Newton iterations allowed for the algebraic unknowns at one evaluation.
+const NEWTON_ITERATIONS: usize = 50;
+
+/// Equations ready for numeric evaluation: `E(x)·ẋ = f(x, t)` (E = identity unless
+/// [`Compiled::has_mass_matrix`]).
+#[derive(Debug, Clone)]
+pub struct Compiled {
+    n: usize,
+    /// f, inputs `[x, z, t]`.
+    rhs: Tape,
+    /// ∂f/∂x as (row, column) entries, same inputs.
+    jacobian: Tape,
+    jacobian_pattern: Vec<(usize, usize)>,
+    /// E(x) entries, inputs `[x, z, t]`.
+    mass: Option<(Tape, Vec<(usize, usize)>)>,
+    algebraic: Option<Algebraic>,
+    input: Vec<f64>,
+    work: Vec<f64>,
+    /// Values of Jacobian or mass-matrix entries, before scattering.
+    entries: Vec<f64>,
+}
+
+/// The implicit part: residuals r(x, z, t) = 0 and ∂r/∂z.
+#[derive(Debug, Clone)]
+struct Algebraic {
+    residual: Tape,
+    jacobian: Tape,
+    z: Vec<f64>,
+    r: Vec<f64>,
+    j: Vec<f64>,
+}
+
+impl Equations {
+    /// Compiles the equations for simulation. Inputs take their expressions of `t`
+    /// from the model, or from `overrides` (input name → expression of `t`, which
+    /// wins).
+    ///
+    /// # Errors
+    /// [`Error::UnboundSymbol`] for an input with no expression; differentiation
+    /// errors for the Jacobians.
+    pub fn compile(&mut self, overrides: &HashMap<String, ExprId>) -> Result<Compiled> {
+        let mut map = self.parameter_values();
+        for u in &self.inputs {
+            let value = overrides.get(&u.name).copied().or(u.value);
+            match value {
+                Some(v) => {
+                    let v = self.arena.substitute(v, &map);
+                    map.insert(u.symbol, v);
+                }
+                None => {
+                    return Err(Error::UnboundSymbol {
+                        name: u.name.clone(),
+                    });
+                }
+            }
+        }
+        let n = self.states.len();
+        let xs: Vec<ExprId> = self.states.iter().map(|s| s.symbol).collect();
+        let zs: Vec<ExprId> = self.algebraic.iter().map(|a| a.unknown).collect();
+        let t = self.arena.time();
+        let leaves: Vec<ExprId> = xs.iter().chain(&zs).copied().chain([t]).collect();
+        let numeric = |eq: &mut Equations, e: ExprId| eq.arena.substitute(e, &map);
+        let rhs: Vec<ExprId> = self.rhs.clone().into_iter().map(|e| numeric(self, e)).collect();
+        let mut jacobian_pattern = Vec::new();
+        let mut jacobian_entries = Vec::new();
+        for (i, &f) in rhs.iter().enumerate() {
+            for (j, &x) in xs.iter().enumerate() {
+                if self.arena.depends_on(f, x) {
+                    jacobian_pattern.push((i, j));
+                    jacobian_entries.push(self.arena.diff(f, x)?);
+                }
+            }
+        }
+        let mass = match self.mass.clone() {
+            Some(entries) => {
+                let pattern: Vec<(usize, usize)> = entries.iter().map(|&(i, j, _)| (i, j)).collect();
+                let values: Vec<ExprId> = entries.iter().map(|&(_, _, e)| numeric(self, e)).collect();
+                Some((Tape::compile(&self.arena, &values, &leaves)?, pattern))
+            }
+            None => None,
+        };
+        let algebraic = if zs.is_empty() {
+            None
+        } else {
+            let residuals: Vec<ExprId> = self
+                .algebraic
+                .clone()
+                .into_iter()
+                .map(|a| numeric(self, a.residual))
+                .collect();
+            let mut entries = Vec::with_capacity(zs.len() * zs.len());
+            for &r in &residuals {
+                for &z in &zs {
+                    entries.push(self.arena.diff(r, z)?);
+                }
+            }
+            let m = zs.len();
+            Some(Algebraic {
+                residual: Tape::compile(&self.arena, &residuals, &leaves)?,
+                jacobian: Tape::compile(&self.arena, &entries, &leaves)?,
+                z: vec![0.0; m],
+                r: vec![0.0; m],
+                j: vec![0.0; m * m],
+            })
+        };
+        let rhs_tape = Tape::compile(&self.arena, &rhs, &leaves)?;
+        let jacobian = Tape::compile(&self.arena, &jacobian_entries, &leaves)?;
+        let work_len = [
+            Some(rhs_tape.work_len()),
+            Some(jacobian.work_len()),
+            mass.as_ref().map(|(m, _)| m.work_len()),
+            algebraic.as_ref().map(|a| a.residual.work_len().max(a.jacobian.work_len())),
+        ]
+        .into_iter()
+        .flatten()
+        .max()
+        .unwrap_or(0);
+        let entries = vec![0.0; jacobian_pattern.len().max(mass.as_ref().map_or(0, |(_, p)| p.len()))];
+        Ok(Compiled {
+            n,
+            entries,
+            rhs: rhs_tape,
+            jacobian,
+            jacobian_pattern,
+            mass,
+            algebraic,
+            input: vec![0.0; leaves.len()],
+            work: vec![0.0; work_len],
+        })
+    }
+}
+
+impl Compiled {
+    /// Number of states.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// True when the equations are `E(x)·ẋ = f` with a non-identity `E`.
+    pub fn has_mass_matrix(&self) -> bool {
+        self.mass.is_some()
+    }
+
+    /// Fills the input buffer with `x` and `t` and solves the algebraic unknowns.
+    fn prepare(&mut self, t: f64, x: &[f64]) -> Result<()> {
+        let n = self.n;
+        self.input[..n].copy_from_slice(x);
+        let last = self.input.len() - 1;
+        self.input[last] = t;
+        let Some(alg) = self.algebraic.as_mut() else {
+            return Ok(());
+        };
+        let m = alg.z.len();
+        for _ in 0..NEWTON_ITERATIONS {
+            self.input[n..n + m].copy_from_slice(&alg.z);
+            alg.residual.eval(&self.input, &mut alg.r, &mut self.work);
+            let size = alg.r.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+            let scale = alg.z.iter().fold(1.0f64, |a, z| a.max(z.abs()));
+            if size <= 1e-13 * scale {
+                return Ok(());
+            }
+            alg.jacobian.eval(&self.input, &mut alg.j, &mut self.work);
+            let j = nalgebra::DMatrix::from_row_slice(m, m, &alg.j);
+            let r = nalgebra::DVector::from_column_slice(&alg.r);
+            let Some(step) = j.lu().solve(&r) else {
+                return Err(Error::AlgebraicFailure { t });
+            };
+            for (z, s) in alg.z.iter_mut().zip(step.iter()) {
+                *z -= s;
+            }
+            if alg.z.iter().any(|z| !z.is_finite()) {
+                return Err(Error::AlgebraicFailure { t });
+            }
+        }
+        Err(Error::AlgebraicFailure { t })
+    }
+
+    /// f(x, t) into `dx`.
+    ///
+    /// # Errors
+    /// [`Error::AlgebraicFailure`] when Newton's method does not converge for the
+    /// algebraic unknowns.
+    pub fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
+        self.prepare(t, x)?;
+        self.rhs.eval(&self.input, dx, &mut self.work);
+        Ok(())
+    }
+
+    /// ∂f/∂x at (x, t) into a dense row-major `n × n` slice. Returns `false`
+    /// (and leaves `jac` alone) when the model has algebraic unknowns: their
+    /// dependence on x would need the implicit-function correction, so callers
+    /// should fall back to finite differences.
+    pub fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) -> Result<bool> {
+        if self.algebraic.is_some() {
+            return Ok(false);
+        }
+        self.prepare(t, x)?;
+        self.jacobian.eval(&self.input, &mut self.entries, &mut self.work);
+        jac.fill(0.0);
+        for (&(i, j), v) in self.jacobian_pattern.iter().zip(&self.entries) {
+            jac[i * self.n + j] = *v;
+        }
+        Ok(true)
+    }
+
+    /// E(x) into a dense row-major `n × n` slice (identity without a mass matrix).
+    pub fn mass_matrix(&mut self, t: f64, x: &[f64], mass: &mut [f64]) -> Result<()> {
+        mass.fill(0.0);
+        let n = self.n;
+        match &self.mass {
+            None => {
+                for i in 0..n {
+                    mass[i * n + i] = 1.0;
+                }
+            }
+            Some(_) => {
+                self.prepare(t, x)?;
+                let (tape, pattern) = self.mass.as_ref().expect("checked above");
+                let values = &mut self.entries[..pattern.len()];
+                tape.eval(&self.input, values, &mut self.work);
+                for (&(i, j), v) in pattern.iter().zip(values.iter()) {
+                    mass[i * n + j] = *v;
+                }
+            }
+        }
+        Ok(())
+    }
+}
