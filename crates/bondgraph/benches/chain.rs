@@ -57,10 +57,15 @@ fn chain(n: usize) -> BondGraph {
 fn hand_rhs(x: &[f64], dx: &mut [f64]) {
     let n = x.len() / 2;
     let v = |i: usize| x[2 * i] / M;
-    // Force of spring-damper i on mass i (and minus that on mass i−1).
+    // Force of link i on mass i (minus that on mass i−1) and its elongation rate.
+    // Link 0 ties mass 0 to the ground and is compressed by its velocity.
     let link = |i: usize| {
-        let rel = if i == 0 { -v(0) } else { v(i - 1) - v(i) };
-        (K * x[2 * i + 1] + B * rel, rel)
+        if i == 0 {
+            (-(K * x[1] + B * v(0)), v(0))
+        } else {
+            let rel = v(i - 1) - v(i);
+            (K * x[2 * i + 1] + B * rel, rel)
+        }
     };
     let mut next = link(0);
     for i in 0..n {
