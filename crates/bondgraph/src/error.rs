@@ -87,6 +87,10 @@ pub enum SyntaxError {
     /// A malformed number literal.
     #[error("malformed number `{0}`")]
     BadNumber(String),
+    /// Parentheses, unary minus or powers nested deeper than the parser allows
+    /// (a guard against stack overflow on hostile input).
+    #[error("expression nested deeper than {0} levels")]
+    TooDeep(usize),
 }
 
 /// Shorthand for results of this crate.

@@ -1,8 +1,23 @@
 //! Symbolic expressions: a hash-consed arena, canonicalising constructors,
 //! differentiation, substitution, printing, parsing and compilation to a tape.
 //!
-//! API CONTRACT (stub): every body below is `todo!()` and is being implemented.
-//! Signatures are fixed; the implementation may add private modules and helpers.
+//! Layout: `arena` stores and interns nodes, `build` holds the canonicalising
+//! constructors, `num` the numeric semantics shared by folding and evaluation,
+//! `eval` tree evaluation, `transform` substitution and queries, `diff`
+//! differentiation, `print` the three printers, `parse` the parser and `tape` the
+//! compiled evaluator.
+
+mod arena;
+mod build;
+mod diff;
+mod eval;
+mod num;
+mod parse;
+mod print;
+#[cfg(test)]
+mod proptests;
+mod tape;
+mod transform;
 
 use std::collections::HashMap;
 use std::fmt;
@@ -51,6 +66,36 @@ pub enum Func1 {
     Step,
 }
 
+impl Func1 {
+    /// Every built-in of one argument.
+    const ALL: [Func1; 9] = [
+        Func1::Sin,
+        Func1::Cos,
+        Func1::Tan,
+        Func1::Sqrt,
+        Func1::Exp,
+        Func1::Ln,
+        Func1::Abs,
+        Func1::Sign,
+        Func1::Step,
+    ];
+
+    /// The name the parser and the text printer use.
+    fn name(self) -> &'static str {
+        match self {
+            Func1::Sin => "sin",
+            Func1::Cos => "cos",
+            Func1::Tan => "tan",
+            Func1::Sqrt => "sqrt",
+            Func1::Exp => "exp",
+            Func1::Ln => "ln",
+            Func1::Abs => "abs",
+            Func1::Sign => "sign",
+            Func1::Step => "step",
+        }
+    }
+}
+
 /// Built-in functions of two arguments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Func2 {
@@ -60,6 +105,20 @@ pub enum Func2 {
     Min,
     /// larger of two
     Max,
+}
+
+impl Func2 {
+    /// Every built-in of two arguments.
+    const ALL: [Func2; 3] = [Func2::Atan2, Func2::Min, Func2::Max];
+
+    /// The name the parser and the text printer use.
+    fn name(self) -> &'static str {
+        match self {
+            Func2::Atan2 => "atan2",
+            Func2::Min => "min",
+            Func2::Max => "max",
+        }
+    }
 }
 
 /// Handle of a registered external function.
@@ -98,7 +157,7 @@ pub enum Node {
 /// The expression arena: owns every node, shares equal sub-expressions.
 #[derive(Clone, Default)]
 pub struct Arena {
-    _todo: (),
+    store: arena::Store,
 }
 
 impl fmt::Debug for Arena {
@@ -110,83 +169,93 @@ impl fmt::Debug for Arena {
 impl Arena {
     /// An empty arena.
     pub fn new() -> Self {
-        todo!()
+        Self::default()
     }
     /// The node behind a handle.
     pub fn node(&self, e: ExprId) -> &Node {
-        todo!("{e:?}")
+        self.store.node(e)
     }
     /// Number of distinct nodes.
     pub fn len(&self) -> usize {
-        todo!()
+        self.store.nodes.len()
     }
     /// True when the arena holds no node.
     pub fn is_empty(&self) -> bool {
-        todo!()
+        self.store.nodes.is_empty()
     }
 
     // ----- leaves -------------------------------------------------------------------
     /// A number.
     pub fn num(&mut self, v: f64) -> ExprId {
-        todo!("{v}")
+        self.make_num(v)
     }
     /// Time `t`.
     pub fn time(&mut self) -> ExprId {
-        todo!()
+        self.store.intern(Node::Time)
     }
     /// A named symbol of a kind. The same name with another kind is another symbol.
     pub fn symbol(&mut self, kind: SymbolKind, name: &str) -> ExprId {
-        todo!("{kind:?}{name}")
+        self.store.intern(Node::Symbol(kind, name.to_owned()))
     }
     /// The value when `e` is a number.
     pub fn as_num(&self, e: ExprId) -> Option<f64> {
-        todo!("{e:?}")
+        match self.node(e) {
+            Node::Num(v) => Some(*v),
+            _ => None,
+        }
     }
     /// Kind and name when `e` is a symbol.
     pub fn as_symbol(&self, e: ExprId) -> Option<(SymbolKind, &str)> {
-        todo!("{e:?}")
+        match self.node(e) {
+            Node::Symbol(kind, name) => Some((*kind, name)),
+            _ => None,
+        }
     }
 
     // ----- canonicalising constructors ---------------------------------------------
     /// a + b
     pub fn add(&mut self, a: ExprId, b: ExprId) -> ExprId {
-        todo!("{a:?}{b:?}")
+        self.make_sum(&[a, b])
     }
     /// a − b
     pub fn sub(&mut self, a: ExprId, b: ExprId) -> ExprId {
-        todo!("{a:?}{b:?}")
+        let nb = self.neg(b);
+        self.make_sum(&[a, nb])
     }
     /// a · b
     pub fn mul(&mut self, a: ExprId, b: ExprId) -> ExprId {
-        todo!("{a:?}{b:?}")
+        self.make_product(&[a, b])
     }
     /// a / b
     pub fn div(&mut self, a: ExprId, b: ExprId) -> ExprId {
-        todo!("{a:?}{b:?}")
+        let minus_one = self.make_num(-1.0);
+        let rb = self.make_pow(b, minus_one);
+        self.make_product(&[a, rb])
     }
     /// −a
     pub fn neg(&mut self, a: ExprId) -> ExprId {
-        todo!("{a:?}")
+        let minus_one = self.make_num(-1.0);
+        self.make_product(&[minus_one, a])
     }
     /// a ^ b
     pub fn pow(&mut self, a: ExprId, b: ExprId) -> ExprId {
-        todo!("{a:?}{b:?}")
+        self.make_pow(a, b)
     }
     /// Sum of any number of terms (0 for none).
     pub fn sum(&mut self, terms: &[ExprId]) -> ExprId {
-        todo!("{terms:?}")
+        self.make_sum(terms)
     }
     /// Product of any number of factors (1 for none).
     pub fn product(&mut self, factors: &[ExprId]) -> ExprId {
-        todo!("{factors:?}")
+        self.make_product(factors)
     }
     /// A built-in function of one argument (folded when the argument is a number).
     pub fn call1(&mut self, f: Func1, a: ExprId) -> ExprId {
-        todo!("{f:?}{a:?}")
+        self.make_call1(f, a)
     }
     /// A built-in function of two arguments (folded when both are numbers).
     pub fn call2(&mut self, f: Func2, a: ExprId, b: ExprId) -> ExprId {
-        todo!("{f:?}{a:?}{b:?}")
+        self.make_call2(f, a, b)
     }
 
     // ----- external functions -------------------------------------------------------
@@ -201,8 +270,23 @@ impl Arena {
         arity: usize,
         eval: ExternalEval,
     ) -> Result<ExternalId> {
-        let _ = (name, arity, eval);
-        todo!()
+        let taken = Func1::ALL.iter().any(|f| f.name() == name)
+            || Func2::ALL.iter().any(|f| f.name() == name)
+            || self.store.external_names.contains_key(name);
+        if taken {
+            return Err(Error::DuplicateFunction {
+                name: name.to_owned(),
+            });
+        }
+        let id = ExternalId(u32::try_from(self.store.externals.len()).expect("too many externals"));
+        self.store.externals.push(arena::ExternalDef {
+            name: name.to_owned(),
+            arity,
+            eval,
+            partials: vec![None; arity],
+        });
+        self.store.external_names.insert(name.to_owned(), id);
+        Ok(id)
     }
     /// Declares that ∂f/∂(argument `arg`) is the external function `partial`
     /// (same arity, same arguments).
@@ -210,53 +294,78 @@ impl Arena {
     /// # Errors
     /// [`Error::Arity`] when the arities differ or `arg` is out of range.
     pub fn set_partial(&mut self, f: ExternalId, arg: usize, partial: ExternalId) -> Result<()> {
-        let _ = (f, arg, partial);
-        todo!()
+        let (arity, partial_arity) = (
+            self.store.external(f).arity,
+            self.store.external(partial).arity,
+        );
+        if partial_arity != arity {
+            // The partial is the function with the wrong number of arguments.
+            return Err(Error::Arity {
+                function: self.store.external(partial).name.clone(),
+                expected: arity,
+                found: partial_arity,
+            });
+        }
+        if arg >= arity {
+            // Naming argument `arg` needs at least `arg + 1` arguments.
+            return Err(Error::Arity {
+                function: self.store.external(f).name.clone(),
+                expected: arity,
+                found: arg + 1,
+            });
+        }
+        self.store.externals[f.0 as usize].partials[arg] = Some(partial);
+        Ok(())
     }
     /// Looks up an external function by name.
     pub fn external_by_name(&self, name: &str) -> Option<ExternalId> {
-        todo!("{name}")
+        self.store.external_names.get(name).copied()
     }
     /// Name of an external function.
     pub fn external_name(&self, f: ExternalId) -> &str {
-        todo!("{f:?}")
+        &self.store.external(f).name
     }
     /// A call of an external function (not folded: externals may be costly).
     ///
     /// # Errors
     /// [`Error::Arity`] when the number of arguments is wrong.
     pub fn external(&mut self, f: ExternalId, args: &[ExprId]) -> Result<ExprId> {
-        let _ = (f, args);
-        todo!()
+        let def = self.store.external(f);
+        if def.arity != args.len() {
+            return Err(Error::Arity {
+                function: def.name.clone(),
+                expected: def.arity,
+                found: args.len(),
+            });
+        }
+        Ok(self.store.intern(Node::External(f, args.into())))
     }
 
     // ----- transformations ----------------------------------------------------------
     /// Replaces every occurrence of each key of `map` by its value, rebuilding
     /// (and so re-canonicalising) every node above a replacement.
     pub fn substitute(&mut self, e: ExprId, map: &HashMap<ExprId, ExprId>) -> ExprId {
-        let _ = (e, map);
-        todo!()
+        self.replace(e, map)
     }
     /// ∂e/∂var, simplified. `var` must be a symbol or `t`.
     ///
     /// # Errors
     /// [`Error::NotDifferentiable`] for an external function without that partial.
     pub fn diff(&mut self, e: ExprId, var: ExprId) -> Result<ExprId> {
-        let _ = (e, var);
-        todo!()
+        self.derivative(e, var)
     }
     /// Re-canonicalises `e` (constructors already do; this is for callers that
     /// want an explicit pass, e.g. after building nodes bottom-up by hand).
     pub fn simplify(&mut self, e: ExprId) -> ExprId {
-        todo!("{e:?}")
+        self.rebuild_all(e)
     }
     /// Every symbol and `t` that `e` depends on, sorted by handle, no repeats.
     pub fn free_symbols(&self, e: ExprId) -> Vec<ExprId> {
-        todo!("{e:?}")
+        self.leaves(e)
     }
     /// True when `e` contains `var` anywhere.
     pub fn depends_on(&self, e: ExprId, var: ExprId) -> bool {
-        todo!("{e:?}{var:?}")
+        self.contains(e, var)
     }
 
     // ----- evaluation and printing --------------------------------------------------
@@ -266,20 +375,19 @@ impl Arena {
     /// # Errors
     /// [`Error::UnboundSymbol`] when `value` returns `None` for a leaf.
     pub fn eval(&self, e: ExprId, value: &dyn Fn(ExprId) -> Option<f64>) -> Result<f64> {
-        let _ = (e, value);
-        todo!()
+        eval::tree(self, e, value)
     }
     /// Plain infix text that [`Arena::parse`] reads back to the same expression.
     pub fn to_text(&self, e: ExprId) -> String {
-        todo!("{e:?}")
+        print::text(self, e)
     }
     /// LaTeX math (no surrounding `$`).
     pub fn to_latex(&self, e: ExprId) -> String {
-        todo!("{e:?}")
+        print::latex(self, e)
     }
     /// A Rust `f64` expression; symbols print as their names, `t` as `t`.
     pub fn to_rust(&self, e: ExprId) -> String {
-        todo!("{e:?}")
+        print::rust(self, e)
     }
     /// Parses infix text: numbers (`2`, `1.5e-3`), names, `+ - * / ^` (`^` right
     /// associative, binds tighter than unary minus: `-x^2 = -(x^2)`), parentheses,
@@ -294,8 +402,7 @@ impl Arena {
         src: &str,
         resolve: &mut dyn FnMut(&mut Arena, &str) -> Option<ExprId>,
     ) -> Result<ExprId> {
-        let _ = (src, resolve);
-        todo!()
+        parse::parse(self, src, resolve)
     }
 }
 
@@ -303,7 +410,7 @@ impl Arena {
 /// sub-expressions are computed once, and evaluation allocates nothing.
 #[derive(Clone)]
 pub struct Tape {
-    _todo: (),
+    prog: tape::Program,
 }
 
 impl fmt::Debug for Tape {
@@ -319,22 +426,21 @@ impl Tape {
     /// # Errors
     /// [`Error::UnboundSymbol`] when a root depends on a leaf not in `inputs`.
     pub fn compile(arena: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> Result<Tape> {
-        let _ = (arena, roots, inputs);
-        Err(Error::UnboundSymbol {
-            name: String::new(),
+        Ok(Tape {
+            prog: tape::Program::compile(arena, roots, inputs)?,
         })
     }
     /// Number of input slots.
     pub fn n_inputs(&self) -> usize {
-        todo!()
+        self.prog.n_inputs()
     }
     /// Number of outputs (roots).
     pub fn n_outputs(&self) -> usize {
-        todo!()
+        self.prog.n_outputs()
     }
     /// Length of the work buffer [`Tape::eval`] needs.
     pub fn work_len(&self) -> usize {
-        todo!()
+        self.prog.work_len()
     }
     /// A work buffer of the right length.
     pub fn new_work(&self) -> Vec<f64> {
@@ -343,7 +449,11 @@ impl Tape {
     /// Evaluates every root. Panics only on slice lengths that differ from
     /// `n_inputs`, `n_outputs` and `work_len` (a caller bug, not a data error).
     pub fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
-        let _ = (inputs, outputs, work);
-        todo!()
+        self.prog.eval(inputs, outputs, work);
+    }
+    /// Number of instructions one evaluation executes (a measure of its cost; shared
+    /// sub-expressions count once).
+    pub fn instruction_count(&self) -> usize {
+        self.prog.instruction_count()
     }
 }

@@ -1,0 +1,131 @@
+//! Structural passes: traversal, substitution, re-canonicalisation and queries.
+
+use std::collections::{HashMap, HashSet};
+
+use super::arena::{children, post_order};
+use super::{Arena, ExprId, Node};
+
+impl Arena {
+    /// Every node below (and including) `roots`, children first.
+    pub(super) fn post_order(&self, roots: &[ExprId]) -> Vec<ExprId> {
+        post_order(&self.store, roots, |_| true)
+    }
+
+    /// Name of a symbol, or `t` for time (used in error messages).
+    pub(super) fn leaf_name(&self, e: ExprId) -> &str {
+        match self.node(e) {
+            Node::Symbol(_, name) => name,
+            _ => "t",
+        }
+    }
+
+    /// `id` rebuilt through the constructors from new operands `kids` (in the order
+    /// of [`children`]).
+    pub(super) fn rebuild(&mut self, id: ExprId, kids: &[ExprId]) -> ExprId {
+        match self.node(id).clone() {
+            Node::Num(v) => self.make_num(v),
+            Node::Time | Node::Symbol(..) => id,
+            Node::Add(_) => self.make_sum(kids),
+            Node::Mul(_) => self.make_product(kids),
+            Node::Pow(..) => self.make_pow(kids[0], kids[1]),
+            Node::Call1(f, _) => self.make_call1(f, kids[0]),
+            Node::Call2(f, ..) => self.make_call2(f, kids[0], kids[1]),
+            // Same function, same arity: no check needed, and externals never fold.
+            Node::External(f, _) => self.store.intern(Node::External(f, kids.into())),
+        }
+    }
+
+    pub(super) fn replace(&mut self, e: ExprId, map: &HashMap<ExprId, ExprId>) -> ExprId {
+        let order = post_order(&self.store, &[e], |id| !map.contains_key(&id));
+        let mut new: HashMap<ExprId, ExprId> = HashMap::with_capacity(order.len());
+        for id in order {
+            let r = if let Some(&r) = map.get(&id) {
+                r
+            } else {
+                let kids: Vec<ExprId> = children(self.node(id)).map(|c| new[&c]).collect();
+                let changed = children(self.node(id)).zip(&kids).any(|(a, &b)| a != b);
+                if changed { self.rebuild(id, &kids) } else { id }
+            };
+            new.insert(id, r);
+        }
+        new[&e]
+    }
+
+    pub(super) fn rebuild_all(&mut self, e: ExprId) -> ExprId {
+        let mut new: HashMap<ExprId, ExprId> = HashMap::new();
+        for id in self.post_order(&[e]) {
+            let kids: Vec<ExprId> = children(self.node(id)).map(|c| new[&c]).collect();
+            let r = self.rebuild(id, &kids);
+            new.insert(id, r);
+        }
+        new[&e]
+    }
+
+    pub(super) fn leaves(&self, e: ExprId) -> Vec<ExprId> {
+        let mut out: Vec<ExprId> = self
+            .post_order(&[e])
+            .into_iter()
+            .filter(|&id| matches!(self.node(id), Node::Time | Node::Symbol(..)))
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    pub(super) fn contains(&self, e: ExprId, var: ExprId) -> bool {
+        let mut seen = HashSet::new();
+        let mut stack = vec![e];
+        while let Some(id) = stack.pop() {
+            if id == var {
+                return true;
+            }
+            if seen.insert(id) {
+                stack.extend(children(self.node(id)));
+            }
+        }
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Func1, SymbolKind};
+    use super::*;
+
+    #[test]
+    fn substitute_recanonicalises() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let y = a.symbol(SymbolKind::State, "y");
+        let s = a.call1(Func1::Sin, x);
+        let e = a.add(s, y); // sin(x) + y
+        let zero = a.num(0.0);
+        let map = HashMap::from([(x, zero)]);
+        assert_eq!(a.substitute(e, &map), y);
+        let map = HashMap::from([(y, s)]);
+        let two = a.num(2.0);
+        let twice = a.mul(two, s);
+        assert_eq!(a.substitute(e, &map), twice);
+        // A key that is not a leaf is replaced as a whole.
+        let map = HashMap::from([(s, y)]);
+        let y2 = a.mul(two, y);
+        assert_eq!(a.substitute(e, &map), y2);
+    }
+
+    #[test]
+    fn queries() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let k = a.symbol(SymbolKind::Parameter, "k");
+        let t = a.time();
+        let kx = a.mul(k, x);
+        let e = a.add(kx, t);
+        let mut expect = vec![x, k, t];
+        expect.sort();
+        assert_eq!(a.free_symbols(e), expect);
+        assert!(a.depends_on(e, t));
+        assert!(a.depends_on(e, kx));
+        let other = a.symbol(SymbolKind::Input, "x");
+        assert!(!a.depends_on(e, other));
+        assert_eq!(a.simplify(e), e);
+    }
+}
