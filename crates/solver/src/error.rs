@@ -45,7 +45,7 @@ pub enum Error {
         found: usize,
     },
     /// The step size shrank below what floating point can resolve at `t`.
-    #[error("step size underflow at t = {t} (h = {h})")]
+    #[error("step size underflow at t = {t} (h = {h:e})")]
     StepSizeUnderflow {
         /// Time of the failure.
         t: f64,
