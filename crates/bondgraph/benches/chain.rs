@@ -12,7 +12,7 @@ use std::hint::black_box;
 
 use bondgraph::equations::Equations;
 use bondgraph::model::{BondGraph, ElementKind};
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 const M: f64 = 1.0;
 const K: f64 = 4.0;
@@ -28,7 +28,8 @@ fn chain(n: usize) -> BondGraph {
     for i in 1..=n {
         let v = format!("v{i}");
         g.add(&v, ElementKind::One).unwrap();
-        g.add(&format!("mass{i}"), ElementKind::inertance("m")).unwrap();
+        g.add(&format!("mass{i}"), ElementKind::inertance("m"))
+            .unwrap();
         g.bond(&v, &format!("mass{i}")).unwrap();
         // The spring and damper share the relative velocity of their two ends.
         let rel = if i == 1 {
@@ -42,8 +43,10 @@ fn chain(n: usize) -> BondGraph {
             g.bond(&node, &rel).unwrap();
             rel
         };
-        g.add(&format!("spring{i}"), ElementKind::stiffness("k")).unwrap();
-        g.add(&format!("damper{i}"), ElementKind::resistance("b")).unwrap();
+        g.add(&format!("spring{i}"), ElementKind::stiffness("k"))
+            .unwrap();
+        g.add(&format!("damper{i}"), ElementKind::resistance("b"))
+            .unwrap();
         g.bond(&rel, &format!("spring{i}")).unwrap();
         g.bond(&rel, &format!("damper{i}")).unwrap();
     }
@@ -103,18 +106,25 @@ fn bench_rhs(c: &mut Criterion) {
     assert_eq!(names[0], "p_mass1");
     assert_eq!(names[1], "q_spring1");
     let mut compiled = eq.compile(&HashMap::new()).unwrap();
-    let x: Vec<f64> = (0..2 * n).map(|i| ((i * 7919) % 1000) as f64 / 500.0 - 1.0).collect();
+    let x: Vec<f64> = (0..2 * n)
+        .map(|i| ((i * 7919) % 1000) as f64 / 500.0 - 1.0)
+        .collect();
     let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
     compiled.rhs(0.0, &x, &mut a).unwrap();
     hand_rhs(&x, &mut b);
     for (i, (p, q)) in a.iter().zip(&b).enumerate() {
-        assert!((p - q).abs() <= 1e-12 * p.abs().max(1.0), "state {i}: {p} vs {q}");
+        assert!(
+            (p - q).abs() <= 1e-12 * p.abs().max(1.0),
+            "state {i}: {p} vs {q}"
+        );
     }
     let mut group = c.benchmark_group("rhs");
     group.bench_function("compiled/1000", |bench| {
         bench.iter(|| compiled.rhs(0.0, black_box(&x), &mut a).unwrap())
     });
-    group.bench_function("hand-written/1000", |bench| bench.iter(|| hand_rhs(black_box(&x), &mut b)));
+    group.bench_function("hand-written/1000", |bench| {
+        bench.iter(|| hand_rhs(black_box(&x), &mut b))
+    });
     group.finish();
 }
 

@@ -253,12 +253,20 @@ impl<'g> Scap<'g> {
             let role = g.element(id).kind.causal_role();
             if let CausalRole::SetsEffort | CausalRole::SetsFlow = role {
                 let (b, end) = g.bonds_at(id)[0];
-                let effort_end = if role == CausalRole::SetsEffort {
-                    end
-                } else {
-                    end.other()
+                let sets_effort = role == CausalRole::SetsEffort;
+                let effort_end = if sets_effort { end } else { end.other() };
+                // A clash here means propagation from another source reached this
+                // bond first: report it at the element on the far end.
+                let far = g.bond_end(b, end.other());
+                let kind = match (g.element(far).kind.causal_role(), sets_effort) {
+                    (CausalRole::ZeroJunction, true) => ConflictKind::TwoEfforts,
+                    (CausalRole::ZeroJunction, false) => ConflictKind::NoEffort,
+                    (CausalRole::OneJunction, false) => ConflictKind::TwoFlows,
+                    (CausalRole::OneJunction, true) => ConflictKind::NoFlow,
+                    (CausalRole::Transformer | CausalRole::Gyrator, _) => ConflictKind::TwoPort,
+                    _ => ConflictKind::Forced,
                 };
-                self.set(b, effort_end, Some(id), id, ConflictKind::Forced);
+                self.set(b, effort_end, Some(id), far, kind);
                 self.propagate();
             }
         }

@@ -187,7 +187,8 @@ fn fixed_causality_against_a_source_is_a_conflict() {
     let c = Causality::assign(&g);
     assert_eq!(c.conflicts.len(), 1);
     assert_eq!(c.conflicts[0].kind, ConflictKind::Forced);
-    assert_eq!(names(&g, &c.conflicts[0].involved), ["src"]);
+    // The source, and the element holding the user's fixed end.
+    assert_eq!(names(&g, &c.conflicts[0].involved), ["src", "r"]);
 }
 
 #[test]

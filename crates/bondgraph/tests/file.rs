@@ -47,8 +47,8 @@ fn malformed_ron_gives_line_and_column() {
     let bad = GOOD.replace("(name: \"v\", kind: One),", "(name: \"v\" kind: One),");
     match BondGraph::from_ron(&bad) {
         Err(Error::Ron { line, column, .. }) => {
-            assert_eq!(line, 7);
-            assert!(column > 20, "column {column}");
+            // `        (name: "v" kind: One),`: the reader stops at `kind`.
+            assert_eq!((line, column), (7, 20));
         }
         other => panic!("{other:?}"),
     }

@@ -26,7 +26,10 @@ enum Edit {
 }
 
 fn edit() -> impl Strategy<Value = Edit> {
-    let ch = prop::sample::select(vec!['(', ')', '"', ',', ':', '{', '}', '[', ']', '0', '-', '^', '*', 'x', ' ', '\n', 'é', '/', '.', 'e']);
+    let ch = prop::sample::select(vec![
+        '(', ')', '"', ',', ':', '{', '}', '[', ']', '0', '-', '^', '*', 'x', ' ', '\n', 'é', '/',
+        '.', 'e',
+    ]);
     prop_oneof![
         (any::<usize>(), ch.clone()).prop_map(|(i, c)| Edit::Insert(i, c)),
         any::<usize>().prop_map(Edit::Delete),

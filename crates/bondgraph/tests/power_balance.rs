@@ -149,7 +149,9 @@ fn derived_equations_balance_their_power() {
             let dh = evaluate(&eq, rate, &values, t);
             let ps = evaluate(&eq, supplied, &values, t);
             let pr = evaluate(&eq, dissipated, &values, t);
-            let scale = dh.abs() + ps.abs() + pr.abs() + 1e-300;
+            // Powers here are of order one; the floor keeps exact cancellations
+            // (P = 0 against a rounding error of 1e-16) from counting as errors.
+            let scale = (dh.abs() + ps.abs() + pr.abs()).max(1e-3);
             assert!(
                 (dh - (ps - pr)).abs() <= 1e-9 * scale,
                 "seed {seed}: dH/dt = {dh}, P_s − P_R = {}\n{}",

@@ -73,7 +73,12 @@ impl Equations {
         let t = self.arena.time();
         let leaves: Vec<ExprId> = xs.iter().chain(&zs).copied().chain([t]).collect();
         let numeric = |eq: &mut Equations, e: ExprId| eq.arena.substitute(e, &map);
-        let rhs: Vec<ExprId> = self.rhs.clone().into_iter().map(|e| numeric(self, e)).collect();
+        let rhs: Vec<ExprId> = self
+            .rhs
+            .clone()
+            .into_iter()
+            .map(|e| numeric(self, e))
+            .collect();
         let mut jacobian_pattern = Vec::new();
         let mut jacobian_entries = Vec::new();
         for (i, &f) in rhs.iter().enumerate() {
@@ -86,8 +91,10 @@ impl Equations {
         }
         let mass = match self.mass.clone() {
             Some(entries) => {
-                let pattern: Vec<(usize, usize)> = entries.iter().map(|&(i, j, _)| (i, j)).collect();
-                let values: Vec<ExprId> = entries.iter().map(|&(_, _, e)| numeric(self, e)).collect();
+                let pattern: Vec<(usize, usize)> =
+                    entries.iter().map(|&(i, j, _)| (i, j)).collect();
+                let values: Vec<ExprId> =
+                    entries.iter().map(|&(_, _, e)| numeric(self, e)).collect();
                 Some((Tape::compile(&self.arena, &values, &leaves)?, pattern))
             }
             None => None,
@@ -122,13 +129,20 @@ impl Equations {
             Some(rhs_tape.work_len()),
             Some(jacobian.work_len()),
             mass.as_ref().map(|(m, _)| m.work_len()),
-            algebraic.as_ref().map(|a| a.residual.work_len().max(a.jacobian.work_len())),
+            algebraic
+                .as_ref()
+                .map(|a| a.residual.work_len().max(a.jacobian.work_len())),
         ]
         .into_iter()
         .flatten()
         .max()
         .unwrap_or(0);
-        let entries = vec![0.0; jacobian_pattern.len().max(mass.as_ref().map_or(0, |(_, p)| p.len()))];
+        let entries = vec![
+            0.0;
+            jacobian_pattern
+                .len()
+                .max(mass.as_ref().map_or(0, |(_, p)| p.len()))
+        ];
         Ok(Compiled {
             n,
             entries,
@@ -208,7 +222,8 @@ impl Compiled {
             return Ok(false);
         }
         self.prepare(t, x)?;
-        self.jacobian.eval(&self.input, &mut self.entries, &mut self.work);
+        self.jacobian
+            .eval(&self.input, &mut self.entries, &mut self.work);
         jac.fill(0.0);
         for (&(i, j), v) in self.jacobian_pattern.iter().zip(&self.entries) {
             jac[i * self.n + j] = *v;

@@ -716,20 +716,32 @@ impl<'m> Deriver<'m> {
                 }
             })
             .collect();
-        let mass = self.eliminate_state_derivatives(&mut rhs)?;
-        let outputs = model
-            .elements()
-            .filter(|(_, el)| el.kind.is_sensor())
-            .map(|(id, el)| Output {
-                name: el.name.clone(),
-                value: self.value[&Node::Signal(id)],
-            })
-            .collect();
-        let efforts: Vec<ExprId> = model
-            .bonds()
-            .map(|(b, _)| self.get(Var::Effort(b)))
-            .collect();
-        let flows: Vec<ExprId> = model.bonds().map(|(b, _)| self.get(Var::Flow(b))).collect();
+        let (mass, solved) = self.eliminate_state_derivatives(&mut rhs)?;
+        // Where derivative causality was solved, bond variables and signals lose
+        // their ẋ placeholders too.
+        let resolved = |d: &mut Self, e: ExprId| match &solved {
+            Some(map) => d.arena.substitute(e, map),
+            None => e,
+        };
+        let mut outputs = Vec::new();
+        for (id, el) in model.elements() {
+            if el.kind.is_sensor() {
+                let signal = self.value[&Node::Signal(id)];
+                let value = resolved(&mut self, signal);
+                outputs.push(Output {
+                    name: el.name.clone(),
+                    value,
+                });
+            }
+        }
+        let mut efforts = Vec::with_capacity(model.bond_count());
+        let mut flows = Vec::with_capacity(model.bond_count());
+        for (b, _) in model.bonds() {
+            let e = self.get(Var::Effort(b));
+            efforts.push(resolved(&mut self, e));
+            let f = self.get(Var::Flow(b));
+            flows.push(resolved(&mut self, f));
+        }
         let energy = self.energy(&efforts, &flows);
         Ok(Equations {
             name: model.name().to_string(),
@@ -813,14 +825,19 @@ impl<'m> Deriver<'m> {
     }
 
     /// `ẋ = F(x, ẋ)` is linear in the ẋ symbols: `(1 − ∂F/∂ẋ)·ẋ = F(x, 0)`.
-    /// Solved symbolically when the coupled block is small; otherwise returns `E`.
+    /// Solved symbolically when the coupled block is small (then the map from
+    /// each ẋ symbol to its solution is returned); otherwise `E` is returned.
+    #[allow(clippy::type_complexity)]
     fn eliminate_state_derivatives(
         &mut self,
         rhs: &mut [ExprId],
-    ) -> Result<Option<Vec<(usize, usize, ExprId)>>> {
+    ) -> Result<(
+        Option<Vec<(usize, usize, ExprId)>>,
+        Option<HashMap<ExprId, ExprId>>,
+    )> {
         let dx = self.state_derivative.clone();
         if dx.is_empty() {
-            return Ok(None);
+            return Ok((None, None));
         }
         let n = rhs.len();
         let zero = self.arena.num(0.0);
@@ -870,7 +887,8 @@ impl<'m> Deriver<'m> {
                 for (k, &i) in block.iter().enumerate() {
                     rhs[i] = x[k];
                 }
-                return Ok(None);
+                let solved = dx.iter().copied().zip(rhs.iter().copied()).collect();
+                return Ok((None, Some(solved)));
             }
         }
         let mut entries = Vec::new();
@@ -882,7 +900,7 @@ impl<'m> Deriver<'m> {
                 }
             }
         }
-        Ok(Some(entries))
+        Ok((Some(entries), None))
     }
 }
 
