@@ -87,7 +87,11 @@ impl Equations {
         for (st, &rhs) in self.states.iter().zip(&self.rhs) {
             let sym = a.to_latex(st.symbol);
             let lhs = match &self.mass {
-                None => format!("\\dot{{{sym}}}"),
+                // `p_{\mathrm{mass}}` → `\dot{p}_{\mathrm{mass}}`: the dot on the letter.
+                None => match sym.split_once('_') {
+                    Some((letter, rest)) => format!("\\dot{{{letter}}}_{rest}"),
+                    None => format!("\\dot{{{sym}}}"),
+                },
                 Some(_) => format!("f_{{{sym}}}"),
             };
             rows.push(format!("{lhs} &= {}", a.to_latex(rhs)));

@@ -1,0 +1,164 @@
+//! The `bondkit` binary as a user meets it: outputs, error messages, exit codes.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn bondkit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bondkit"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn temp_file(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bondkit-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn derive_json_has_the_documented_fields_and_exact_matrices() {
+    let o = bondkit(&["derive", "examples/models/lever.ron", "--format", "json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(json["linear"], true);
+    assert_eq!(json["states"][0]["name"], "p_load");
+    assert_eq!(json["states"][0]["kind"], "p");
+    assert_eq!(json["states"][1]["kind"], "q");
+    assert_eq!(json["inputs"][0], "F");
+    assert_eq!(json["parameters"][0]["name"], "n");
+    assert_eq!(json["derivative_causality"].as_array().unwrap().len(), 0);
+    // n = 0.25, m = 4, k = 100, b = 2: A = [[-b/m, -k], [1/m, 0]], B = [1/n, 0].
+    let a: Vec<Vec<f64>> = serde_json::from_value(json["A"].clone()).unwrap();
+    assert_eq!(a, vec![vec![-0.5, -100.0], vec![0.25, 0.0]]);
+    let b: Vec<Vec<f64>> = serde_json::from_value(json["B"].clone()).unwrap();
+    assert_eq!(b, vec![vec![4.0], vec![0.0]]);
+    assert_eq!(json["equations"][1]["rhs"], "p_load / m");
+}
+
+#[test]
+fn derive_text_and_latex() {
+    let o = bondkit(&["derive", "examples/models/dc-motor.ron"]);
+    assert!(o.status.success());
+    let text = stdout(&o);
+    assert!(
+        text.contains("d/dt p_La = V - K * p_J / J - Ra * p_La / La"),
+        "{text}"
+    );
+    let o = bondkit(&[
+        "derive",
+        "examples/models/mass-spring-damper.ron",
+        "--format",
+        "latex",
+    ]);
+    assert!(stdout(&o).contains("\\dot{q}_{\\mathrm{spring}} &= \\frac{p_{\\mathrm{mass}}}{m}"));
+}
+
+#[test]
+fn nonlinear_model_is_not_linear_in_json() {
+    let o = bondkit(&["derive", "examples/models/pendulum.ron", "--format", "json"]);
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(json["linear"], false);
+    assert!(json.get("A").is_none());
+}
+
+#[test]
+fn unknown_name_reports_file_line_column_and_caret() {
+    let text = std::fs::read_to_string("examples/models/mass-spring-damper.ron")
+        .unwrap()
+        .replace("Stiffness(\"k\")", "Stiffness(\"2*kk\")");
+    let path = temp_file("unknown.ron", &text);
+    let o = bondkit(&["derive", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    let line = text.lines().position(|l| l.contains("2*kk")).unwrap() + 1;
+    let column = text.lines().nth(line - 1).unwrap().find("kk").unwrap() + 1;
+    assert!(
+        err.contains(&format!("unknown.ron:{line}:{column}: error:")),
+        "{err}"
+    );
+    assert!(err.contains("unknown name `kk`"), "{err}");
+    assert!(err.lines().last().unwrap().ends_with('^'), "{err}");
+}
+
+#[test]
+fn ill_posed_model_fails_check_naming_the_sources() {
+    let text = r#"Model(
+    name: "two sources",
+    elements: [
+        (name: "a", kind: Se(effort: "1")),
+        (name: "b", kind: Se(effort: "2")),
+        (name: "node", kind: Zero),
+    ],
+    bonds: [(from: "a", to: "node"), (from: "b", to: "node")],
+)"#;
+    let path = temp_file("conflict.ron", text);
+    let o = bondkit(&["check", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("two efforts imposed") && err.contains("`a`") && err.contains("`b`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_reports_derivative_causality() {
+    let text = r#"Model(
+    name: "coupled",
+    parameters: { "m1": 1.0, "m2": 2.0 },
+    inputs: { "F": "1" },
+    elements: [
+        (name: "push", kind: Se(effort: "F")),
+        (name: "v", kind: One),
+        (name: "first", kind: I(Inertance("m1"))),
+        (name: "second", kind: I(Inertance("m2"))),
+    ],
+    bonds: [(from: "push", to: "v"), (from: "v", to: "first"), (from: "v", to: "second")],
+)"#;
+    let path = temp_file("coupled.ron", text);
+    let o = bondkit(&["check", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("derivative causality: second"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn dot_draws_strokes_at_the_receiving_end() {
+    let o = bondkit(&["dot", "examples/models/series-rlc.ron"]);
+    assert!(o.status.success());
+    let dot = stdout(&o);
+    // The source sets the effort of b1: the stroke is at the junction (the head).
+    assert!(
+        dot.contains("n0 -> n1 [label=\"b1\", dir=both, arrowhead=teelnormal, arrowtail=none]"),
+        "{dot}"
+    );
+    // The resistor sets its effort: the stroke is at the junction (the tail).
+    assert!(
+        dot.contains("n1 -> n2 [label=\"b2\", dir=both, arrowhead=lnormal, arrowtail=tee]"),
+        "{dot}"
+    );
+}
+
+#[test]
+fn usage_errors_exit_2_and_missing_files_exit_1() {
+    assert_eq!(bondkit(&["derive"]).status.code(), Some(2));
+    assert_eq!(bondkit(&["frobnicate"]).status.code(), Some(2));
+    let o = bondkit(&["derive", "no/such/file.ron"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no/such/file.ron: cannot read"));
+}
