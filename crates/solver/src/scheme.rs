@@ -63,9 +63,16 @@ pub(crate) fn combine(
     coefs: &[f64],
     ks: &[Vec<f64>],
 ) {
-    for (i, o) in out.iter_mut().enumerate() {
-        let sum: f64 = coefs.iter().zip(ks).map(|(c, k)| c * k[i]).sum();
-        *o = base.map_or(0.0, |b| b[i]) + scale * sum;
+    match base {
+        Some(b) => out.copy_from_slice(b),
+        None => out.fill(0.0),
+    }
+    // One axpy per stage: contiguous, vectorisable passes.
+    for (c, k) in coefs.iter().zip(ks) {
+        if *c != 0.0 {
+            let a = scale * c;
+            out.iter_mut().zip(k).for_each(|(o, k)| *o += a * k);
+        }
     }
 }
 

@@ -1,6 +1,10 @@
 //! Problems with exact solutions, adaptive and fixed-step, including the
 //! accuracy of the dense output between steps.
 
+// Step ends and event stops are placed exactly (t_end is assigned, not
+// accumulated), and the tests check that exactly.
+#![allow(clippy::float_cmp)]
+
 mod common;
 
 use common::{Decay, Oscillator, SpringDamper, max_abs_diff};

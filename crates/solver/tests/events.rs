@@ -1,6 +1,10 @@
 //! Events: location accuracy, direction, terminal and non-terminal events,
 //! restarts.
 
+// Step ends and event stops are placed exactly (t_end is assigned, not
+// accumulated), and the tests check that exactly.
+#![allow(clippy::float_cmp)]
+
 mod common;
 
 use std::f64::consts::PI;

@@ -19,6 +19,14 @@ use common::{NoJacobian, Robertson, VanDerPol};
 use differential_equations::prelude::{IVP, ImplicitRungeKutta, ODE};
 use solver::{Method, Options, Solution, System, solve};
 
+/// Test-set reference for ROBER at t = 1e11.
+#[allow(clippy::excessive_precision, reason = "digits exactly as published")]
+const ROBER_1E11: [f64; 3] = [
+    0.2083340149701255e-07,
+    0.8333360770334713e-13,
+    0.9999999791665050,
+];
+
 fn rodas(rtol: f64, atol: f64) -> Options {
     Options::new(Method::Rodas4).rtol(rtol).atol(atol)
 }
@@ -60,11 +68,7 @@ fn robertson_at_40_matches_the_reference() {
 
 #[test]
 fn robertson_at_1e11_matches_the_test_set() {
-    let reference = [
-        0.2083340149701255e-07,
-        0.8333360770334713e-13,
-        0.9999999791665050,
-    ];
+    let reference = ROBER_1E11;
     let opts = rodas(1e-8, 1e-8).atol_per_component(vec![1e-14, 1e-20, 1e-14]);
     let sol = solve(&Robertson, 0.0, &[1.0, 0.0, 0.0], 1e11, opts).unwrap();
     report("Robertson t=1e11 rtol=1e-8", &sol);
