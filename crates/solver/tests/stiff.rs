@@ -38,8 +38,13 @@ fn final_state(sol: &Solution) -> &[f64] {
 fn report(name: &str, sol: &Solution) {
     let s = sol.stats;
     eprintln!(
-        "{name}: {} steps, {} rejected, {} rhs, {} Jacobians, {} LU",
-        s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.lu_decompositions
+        "{name}: {} steps, {} rejected, {} rhs, {} Jacobians, {} LU, final state {:?}",
+        s.steps,
+        s.rejected,
+        s.rhs_evals,
+        s.jacobian_evals,
+        s.lu_decompositions,
+        final_state(sol)
     );
 }
 
