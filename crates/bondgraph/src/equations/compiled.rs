@@ -81,12 +81,21 @@ impl Equations {
             .collect();
         let mut jacobian_pattern = Vec::new();
         let mut jacobian_entries = Vec::new();
+        // Only the states an equation mentions can have a non-zero entry: look
+        // them up from its free symbols rather than testing every state.
+        let state_index: HashMap<ExprId, usize> =
+            xs.iter().enumerate().map(|(j, &x)| (x, j)).collect();
         for (i, &f) in rhs.iter().enumerate() {
-            for (j, &x) in xs.iter().enumerate() {
-                if self.arena.depends_on(f, x) {
-                    jacobian_pattern.push((i, j));
-                    jacobian_entries.push(self.arena.diff(f, x)?);
-                }
+            let mut columns: Vec<usize> = self
+                .arena
+                .free_symbols(f)
+                .iter()
+                .filter_map(|s| state_index.get(s).copied())
+                .collect();
+            columns.sort_unstable();
+            for j in columns {
+                jacobian_pattern.push((i, j));
+                jacobian_entries.push(self.arena.diff(f, xs[j])?);
             }
         }
         let mass = match self.mass.clone() {

@@ -554,9 +554,10 @@ impl<'m> Deriver<'m> {
             self.state_derivative = syms;
         }
         let mut terms = Vec::new();
+        let free = self.arena.free_symbols(e);
         for j in 0..self.states.len() {
             let x = self.states[j].symbol;
-            if self.arena.depends_on(e, x) {
+            if free.binary_search(&x).is_ok() {
                 let d = self.arena.diff(e, x)?;
                 terms.push(self.arena.mul(d, self.state_derivative[j]));
             }
@@ -565,7 +566,7 @@ impl<'m> Deriver<'m> {
         terms.push(self.arena.diff(e, t)?);
         for k in 0..self.inputs.len() {
             let u = self.inputs[k].symbol;
-            if !self.arena.depends_on(e, u) {
+            if free.binary_search(&u).is_err() {
                 continue;
             }
             let Some(value) = self.inputs[k].value else {
@@ -581,7 +582,7 @@ impl<'m> Deriver<'m> {
         if let Some(z) = self
             .algebraic
             .iter()
-            .find(|z| self.arena.depends_on(e, z.unknown))
+            .find(|z| free.binary_search(&z.unknown).is_ok())
         {
             return Err(Error::NonlinearDerivative {
                 element: format!("{} (through {})", self.model.element(element).name, z.name),
@@ -659,9 +660,10 @@ impl<'m> Deriver<'m> {
         scc: &[NodeIndex],
         members: &[Node],
     ) -> Vec<Node> {
+        let members_set: std::collections::HashSet<NodeIndex> = scc.iter().copied().collect();
         let mut torn: Vec<NodeIndex> = Vec::new();
         loop {
-            let inside = |i: &NodeIndex| scc.contains(i) && !torn.contains(i);
+            let inside = |i: &NodeIndex| members_set.contains(i) && !torn.contains(i);
             let sub = deps.filter_map(
                 |i, _| inside(&i).then_some(i),
                 |e, _| {
@@ -843,34 +845,31 @@ impl<'m> Deriver<'m> {
         let zero = self.arena.num(0.0);
         let at_zero: HashMap<ExprId, ExprId> = dx.iter().map(|&d| (d, zero)).collect();
         // Coupled block: rows with ẋ terms and the states they name.
+        let dx_index: HashMap<ExprId, usize> =
+            dx.iter().enumerate().map(|(j, &d)| (d, j)).collect();
         let mut block: Vec<usize> = Vec::new();
-        let mut coupling: Vec<(usize, usize, ExprId)> = Vec::new();
+        let mut coupling: HashMap<(usize, usize), ExprId> = HashMap::new();
         for i in 0..n {
-            for (j, &d) in dx.iter().enumerate() {
-                if self.arena.depends_on(rhs[i], d) {
-                    let c = self.arena.diff(rhs[i], d)?;
-                    coupling.push((i, j, c));
-                    for k in [i, j] {
-                        if !block.contains(&k) {
-                            block.push(k);
-                        }
-                    }
-                }
+            let free = self.arena.free_symbols(rhs[i]);
+            for j in free.iter().filter_map(|s| dx_index.get(s).copied()) {
+                let c = self.arena.diff(rhs[i], dx[j])?;
+                coupling.insert((i, j), c);
+                block.extend([i, j]);
             }
         }
         block.sort_unstable();
+        block.dedup();
         for r in rhs.iter_mut() {
             *r = self.arena.substitute(*r, &at_zero);
         }
+        // E = 1 − ∂F/∂ẋ, entry by entry.
         let one = self.arena.num(1.0);
         let entry = |arena: &mut Arena, i: usize, j: usize| {
-            let mut e = if i == j { one } else { zero };
-            for &(r, c, v) in &coupling {
-                if r == i && c == j {
-                    e = arena.sub(e, v);
-                }
+            let diagonal = if i == j { one } else { zero };
+            match coupling.get(&(i, j)) {
+                Some(&c) => arena.sub(diagonal, c),
+                None => diagonal,
             }
-            e
         };
         if block.len() <= MAX_SYMBOLIC {
             let a: Vec<Vec<ExprId>> = block
@@ -891,15 +890,16 @@ impl<'m> Deriver<'m> {
                 return Ok((None, Some(solved)));
             }
         }
-        let mut entries = Vec::new();
-        for i in 0..n {
-            for j in 0..n {
-                let touched = i == j || coupling.iter().any(|&(r, c, _)| r == i && c == j);
-                if touched {
-                    entries.push((i, j, entry(&mut self.arena, i, j)));
-                }
-            }
-        }
+        let mut positions: Vec<(usize, usize)> = (0..n)
+            .map(|i| (i, i))
+            .chain(coupling.keys().copied())
+            .collect();
+        positions.sort_unstable();
+        positions.dedup();
+        let entries = positions
+            .into_iter()
+            .map(|(i, j)| (i, j, entry(&mut self.arena, i, j)))
+            .collect();
         Ok((Some(entries), None))
     }
 }
@@ -911,8 +911,9 @@ fn acyclic_order(
     scc: &[NodeIndex],
     torn: &[Node],
 ) -> Vec<Node> {
+    let members: std::collections::HashSet<NodeIndex> = scc.iter().copied().collect();
     let is_torn = |i: NodeIndex| torn.contains(&nodes[i.index()]);
-    let inside = |i: NodeIndex| scc.contains(&i) && !is_torn(i);
+    let inside = |i: NodeIndex| members.contains(&i) && !is_torn(i);
     let sub = deps.filter_map(
         |i, _| inside(i).then_some(i),
         |e, _| {

@@ -58,6 +58,7 @@ pub struct BondGraph {
     name: String,
     graph: DiGraph<Element, Bond>,
     by_name: HashMap<String, ElementId>,
+    bond_by_name: HashMap<String, BondId>,
     parameters: Vec<(String, f64)>,
     inputs: Vec<(String, Option<String>)>,
     initial: Vec<(String, f64)>,
@@ -120,20 +121,22 @@ impl BondGraph {
                 element: from.to_string(),
             });
         }
-        if self.graph.edge_weights().any(|bond| bond.name == name) {
+        if self.bond_by_name.contains_key(name) {
             return Err(Error::DuplicateName {
                 what: "bond",
                 name: name.to_string(),
             });
         }
-        Ok(self.graph.add_edge(
+        let id = self.graph.add_edge(
             a,
             b,
             Bond {
                 name: name.to_string(),
                 effort_by: None,
             },
-        ))
+        );
+        self.bond_by_name.insert(name.to_string(), id);
+        Ok(id)
     }
 
     /// Fixes the causality of a bond: `end` is the end that sets its effort.
