@@ -7,5 +7,7 @@ pub mod equations;
 pub mod error;
 pub mod expr;
 pub mod model;
+#[cfg(feature = "solver")]
+pub mod simulation;
 
 pub use error::{Error, Result};

@@ -26,6 +26,10 @@ pub struct Compiled {
     jacobian_pattern: Vec<(usize, usize)>,
     /// E(x) entries, inputs `[x, z, t]`.
     mass: Option<(Tape, Vec<(usize, usize)>)>,
+    /// True when E depends on neither the states nor time.
+    mass_constant: bool,
+    /// Sensor outputs, same inputs.
+    outputs: Tape,
     algebraic: Option<Algebraic>,
     input: Vec<f64>,
     work: Vec<f64>,
@@ -98,12 +102,16 @@ impl Equations {
                 jacobian_entries.push(self.arena.diff(f, xs[j])?);
             }
         }
+        let mut mass_constant = true;
         let mass = match self.mass.clone() {
             Some(entries) => {
                 let pattern: Vec<(usize, usize)> =
                     entries.iter().map(|&(i, j, _)| (i, j)).collect();
                 let values: Vec<ExprId> =
                     entries.iter().map(|&(_, _, e)| numeric(self, e)).collect();
+                mass_constant = values
+                    .iter()
+                    .all(|&v| self.arena.free_symbols(v).is_empty());
                 Some((Tape::compile(&self.arena, &values, &leaves)?, pattern))
             }
             None => None,
@@ -133,10 +141,18 @@ impl Equations {
             })
         };
         let rhs_tape = Tape::compile(&self.arena, &rhs, &leaves)?;
+        let outputs: Vec<ExprId> = self
+            .outputs
+            .clone()
+            .into_iter()
+            .map(|o| numeric(self, o.value))
+            .collect();
+        let outputs = Tape::compile(&self.arena, &outputs, &leaves)?;
         let jacobian = Tape::compile(&self.arena, &jacobian_entries, &leaves)?;
         let work_len = [
             Some(rhs_tape.work_len()),
             Some(jacobian.work_len()),
+            Some(outputs.work_len()),
             mass.as_ref().map(|(m, _)| m.work_len()),
             algebraic
                 .as_ref()
@@ -159,6 +175,8 @@ impl Equations {
             jacobian,
             jacobian_pattern,
             mass,
+            mass_constant,
+            outputs,
             algebraic,
             input: vec![0.0; leaves.len()],
             work: vec![0.0; work_len],
@@ -172,9 +190,30 @@ impl Compiled {
         self.n
     }
 
+    /// Number of sensor outputs.
+    pub fn output_count(&self) -> usize {
+        self.outputs.n_outputs()
+    }
+
     /// True when the equations are `E(x)·ẋ = f` with a non-identity `E`.
     pub fn has_mass_matrix(&self) -> bool {
         self.mass.is_some()
+    }
+
+    /// True when `E` (if any) depends on neither the states nor time.
+    pub fn mass_is_constant(&self) -> bool {
+        self.mass_constant
+    }
+
+    /// The sensor outputs at (x, t) into `y`.
+    ///
+    /// # Errors
+    /// As [`Compiled::rhs`].
+    pub fn outputs(&mut self, t: f64, x: &[f64], y: &mut [f64]) -> Result<()> {
+        self.prepare(t, x)?;
+        self.outputs
+            .eval(&self.input, y, &mut self.work[..self.outputs.work_len()]);
+        Ok(())
     }
 
     /// Fills the input buffer with `x` and `t` and solves the algebraic unknowns.
@@ -189,13 +228,21 @@ impl Compiled {
         let m = alg.z.len();
         for _ in 0..NEWTON_ITERATIONS {
             self.input[n..n + m].copy_from_slice(&alg.z);
-            alg.residual.eval(&self.input, &mut alg.r, &mut self.work);
+            alg.residual.eval(
+                &self.input,
+                &mut alg.r,
+                &mut self.work[..alg.residual.work_len()],
+            );
             let size = alg.r.iter().fold(0.0f64, |a, r| a.max(r.abs()));
             let scale = alg.z.iter().fold(1.0f64, |a, z| a.max(z.abs()));
             if size <= 1e-13 * scale {
                 return Ok(());
             }
-            alg.jacobian.eval(&self.input, &mut alg.j, &mut self.work);
+            alg.jacobian.eval(
+                &self.input,
+                &mut alg.j,
+                &mut self.work[..alg.jacobian.work_len()],
+            );
             let j = nalgebra::DMatrix::from_row_slice(m, m, &alg.j);
             let r = nalgebra::DVector::from_column_slice(&alg.r);
             let Some(step) = j.lu().solve(&r) else {
@@ -218,7 +265,8 @@ impl Compiled {
     /// algebraic unknowns.
     pub fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
         self.prepare(t, x)?;
-        self.rhs.eval(&self.input, dx, &mut self.work);
+        self.rhs
+            .eval(&self.input, dx, &mut self.work[..self.rhs.work_len()]);
         Ok(())
     }
 
@@ -231,8 +279,12 @@ impl Compiled {
             return Ok(false);
         }
         self.prepare(t, x)?;
-        self.jacobian
-            .eval(&self.input, &mut self.entries, &mut self.work);
+        let values = &mut self.entries[..self.jacobian_pattern.len()];
+        self.jacobian.eval(
+            &self.input,
+            values,
+            &mut self.work[..self.jacobian.work_len()],
+        );
         jac.fill(0.0);
         for (&(i, j), v) in self.jacobian_pattern.iter().zip(&self.entries) {
             jac[i * self.n + j] = *v;
@@ -254,7 +306,7 @@ impl Compiled {
                 self.prepare(t, x)?;
                 let (tape, pattern) = self.mass.as_ref().expect("checked above");
                 let values = &mut self.entries[..pattern.len()];
-                tape.eval(&self.input, values, &mut self.work);
+                tape.eval(&self.input, values, &mut self.work[..tape.work_len()]);
                 for (&(i, j), v) in pattern.iter().zip(values.iter()) {
                     mass[i * n + j] = *v;
                 }

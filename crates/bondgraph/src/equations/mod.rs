@@ -171,6 +171,11 @@ impl Equations {
             .collect()
     }
 
+    /// Initial values of the states, in order.
+    pub fn initial_state(&self) -> Vec<f64> {
+        self.states.iter().map(|s| s.initial).collect()
+    }
+
     /// The state with this name.
     pub fn state(&self, name: &str) -> Option<&State> {
         self.states.iter().find(|s| s.name == name)

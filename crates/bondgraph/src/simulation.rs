@@ -1,0 +1,131 @@
+//! The adapter between derived equations and the `solver` crate (feature `solver`):
+//! [`ModelSystem`] implements [`solver::System`] with the compiled right-hand
+//! side, its symbolic Jacobian and, for derivative causality left implicit, the
+//! mass matrix `E(x)`.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+use nalgebra::DMatrix;
+use solver::{Mass, System};
+
+use crate::equations::{Compiled, Equations};
+use crate::error::{Error, Result};
+use crate::expr::ExprId;
+
+/// A bond graph's equations as a system for the integrators.
+#[derive(Debug)]
+pub struct ModelSystem {
+    compiled: RefCell<Compiled>,
+    scratch: RefCell<Vec<f64>>,
+    /// The first evaluation error, kept because the solver's interface only sees
+    /// the non-finite values it is turned into.
+    failure: RefCell<Option<Error>>,
+}
+
+impl ModelSystem {
+    /// Compiles the equations (inputs from the model, or from `inputs`: input
+    /// name → expression of `t`).
+    ///
+    /// # Errors
+    /// As [`Equations::compile`].
+    pub fn new(eq: &mut Equations, inputs: &HashMap<String, ExprId>) -> Result<ModelSystem> {
+        let compiled = eq.compile(inputs)?;
+        let n = compiled.dim();
+        Ok(ModelSystem {
+            compiled: RefCell::new(compiled),
+            scratch: RefCell::new(vec![0.0; n * n]),
+            failure: RefCell::new(None),
+        })
+    }
+
+    /// The first evaluation error met, if any (Newton failing on an algebraic
+    /// loop); the solver reports it as a non-finite state at that time.
+    pub fn take_failure(&self) -> Option<Error> {
+        self.failure.borrow_mut().take()
+    }
+
+    /// Number of sensor outputs.
+    pub fn output_count(&self) -> usize {
+        self.compiled.borrow().output_count()
+    }
+
+    /// The sensor outputs at a state.
+    ///
+    /// # Errors
+    /// As [`Compiled::outputs`].
+    pub fn outputs(&self, t: f64, x: &[f64], y: &mut [f64]) -> Result<()> {
+        self.compiled.borrow_mut().outputs(t, x, y)
+    }
+
+    fn record(&self, result: Result<()>, out: &mut [f64]) {
+        if let Err(e) = result {
+            self.failure.borrow_mut().get_or_insert(e);
+            out.fill(f64::NAN);
+        }
+    }
+
+    /// Scatters a dense row-major buffer into a matrix.
+    fn fill(&self, target: &mut DMatrix<f64>) {
+        let scratch = self.scratch.borrow();
+        let n = target.nrows();
+        for i in 0..n {
+            for j in 0..n {
+                target[(i, j)] = scratch[i * n + j];
+            }
+        }
+    }
+}
+
+impl System for ModelSystem {
+    fn dim(&self) -> usize {
+        self.compiled.borrow().dim()
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        let result = self.compiled.borrow_mut().rhs(t, x, dx);
+        self.record(result, dx);
+    }
+
+    fn jacobian(&self, t: f64, x: &[f64], jac: &mut DMatrix<f64>) -> bool {
+        let result = self
+            .compiled
+            .borrow_mut()
+            .jacobian(t, x, &mut self.scratch.borrow_mut());
+        match result {
+            Ok(true) => {
+                self.fill(jac);
+                true
+            }
+            Ok(false) => false,
+            Err(e) => {
+                self.failure.borrow_mut().get_or_insert(e);
+                jac.fill(f64::NAN);
+                true
+            }
+        }
+    }
+
+    fn mass(&self) -> Mass {
+        let c = self.compiled.borrow();
+        match (c.has_mass_matrix(), c.mass_is_constant()) {
+            (false, _) => Mass::Identity,
+            (true, true) => Mass::Constant,
+            (true, false) => Mass::StateDependent,
+        }
+    }
+
+    fn mass_matrix(&self, t: f64, x: &[f64], m: &mut DMatrix<f64>) {
+        let result = self
+            .compiled
+            .borrow_mut()
+            .mass_matrix(t, x, &mut self.scratch.borrow_mut());
+        match result {
+            Ok(()) => self.fill(m),
+            Err(e) => {
+                self.failure.borrow_mut().get_or_insert(e);
+                m.fill(f64::NAN);
+            }
+        }
+    }
+}
