@@ -17,6 +17,11 @@ impl Failure {
         Failure { message, code: 1 }
     }
 
+    /// A solver failure: exit code 3.
+    pub fn solver(message: String) -> Self {
+        Failure { message, code: 3 }
+    }
+
     /// A model error, rendered as `file:line:column: message` with the line and a
     /// caret under the column when the error knows its position.
     pub fn model(path: &Path, text: &str, error: Error) -> Self {

@@ -5,6 +5,7 @@
 
 mod commands;
 mod failure;
+mod plot;
 
 use std::process::ExitCode;
 
@@ -30,6 +31,8 @@ enum Command {
     Check(commands::check::Args),
     /// Write the bond graph as Graphviz DOT with half-arrows and causal strokes.
     Dot(commands::dot::Args),
+    /// Simulate a model: CSV of states and outputs over time, optional SVG plot.
+    Simulate(commands::simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +41,7 @@ fn main() -> ExitCode {
         Command::Derive(args) => commands::derive::run(&args),
         Command::Check(args) => commands::check::run(&args),
         Command::Dot(args) => commands::dot::run(&args),
+        Command::Simulate(args) => commands::simulate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

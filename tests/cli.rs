@@ -162,3 +162,145 @@ fn usage_errors_exit_2_and_missing_files_exit_1() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("no/such/file.ron: cannot read"));
 }
+
+const OSCILLATOR: &str = r#"Model(
+    name: "oscillator",
+    parameters: { "m": 2.0, "k": 50.0, "b": 3.0 },
+    elements: [
+        (name: "v", kind: One),
+        (name: "mass", kind: I(Inertance("m"))),
+        (name: "spring", kind: C(Stiffness("k"))),
+        (name: "damper", kind: R(Resistance("b"))),
+        (name: "x", kind: DisplacementSensor),
+    ],
+    bonds: [(from: "v", to: "mass"), (from: "v", to: "spring"), (from: "v", to: "damper"), (from: "v", to: "x")],
+    initial: { "q_spring": 0.1 },
+)"#;
+
+fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn simulate_writes_the_analytic_solution_as_csv() {
+    let path = temp_file("oscillator.ron", OSCILLATOR);
+    let o = bondkit(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--t-end",
+        "5",
+        "--every",
+        "0.5",
+        "--rtol",
+        "1e-10",
+        "--atol",
+        "1e-12",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("rhs evaluations"),
+        "statistics on stderr"
+    );
+    let (header, rows) = parse_csv(&stdout(&o));
+    assert_eq!(header, ["t", "p_mass", "q_spring", "q_x", "x"]);
+    assert_eq!(rows.len(), 11);
+    let (m, k, b, x0) = (2.0f64, 50.0f64, 3.0f64, 0.1f64);
+    let w = (k / m).sqrt();
+    let zeta = b / (2.0 * (k * m).sqrt());
+    let wd = w * (1.0 - zeta * zeta).sqrt();
+    for row in &rows {
+        let t = row[0];
+        let exact =
+            (-zeta * w * t).exp() * (x0 * (wd * t).cos() + zeta * w * x0 / wd * (wd * t).sin());
+        assert!(
+            (row[2] - exact).abs() < 1e-8,
+            "t = {t}: {} vs {exact}",
+            row[2]
+        );
+        // The sensor integrates the velocity from zero: x = q_spring − x0.
+        assert!((row[4] - (exact - x0)).abs() < 1e-8);
+    }
+}
+
+#[test]
+fn simulate_overrides_initial_values_and_inputs() {
+    let text = OSCILLATOR
+        .replace(
+            "parameters: {",
+            "inputs: { \"F\": \"0\" },\n    parameters: {",
+        )
+        .replace(
+            "elements: [",
+            "elements: [\n        (name: \"push\", kind: Se(effort: \"F\")),",
+        )
+        .replace("bonds: [", "bonds: [(from: \"push\", to: \"v\"), ");
+    let path = temp_file("forced.ron", &text);
+    // A constant force k·0.2 with q starting at 0.2 is an equilibrium.
+    let o = bondkit(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--t-end",
+        "1",
+        "--every",
+        "0.5",
+        "--initial",
+        "q_spring=0.2",
+        "--input",
+        "F=0.2*k",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, rows) = parse_csv(&stdout(&o));
+    for row in &rows {
+        assert!(
+            (row[2] - 0.2).abs() < 1e-12 && row[1].abs() < 1e-12,
+            "{row:?}"
+        );
+    }
+    let o = bondkit(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--t-end",
+        "1",
+        "--initial",
+        "q_nothing=1",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no state `q_nothing`"));
+}
+
+#[test]
+fn simulate_blow_up_exits_3_with_the_time() {
+    // q̇ = q² from q = 1 blows up at t = 1.
+    let text = r#"Model(
+    name: "blow-up",
+    elements: [
+        (name: "feed", kind: MSf(flow: "q_store^2")),
+        (name: "node", kind: Zero),
+        (name: "store", kind: C(Compliance("1"))),
+        (name: "meter", kind: EffortSensor),
+    ],
+    bonds: [(from: "feed", to: "node"), (from: "node", to: "store"), (from: "node", to: "meter")],
+    initial: { "q_store": 1.0 },
+)"#;
+    let path = temp_file("blowup.ron", text);
+    let o = bondkit(&["simulate", path.to_str().unwrap(), "--t-end", "2"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    let t: f64 = err
+        .split("t = ")
+        .nth(1)
+        .and_then(|s| s.split([' ', ')', ',']).next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!((t - 1.0).abs() < 1e-2, "{err}");
+}

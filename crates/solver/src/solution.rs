@@ -80,7 +80,17 @@ impl<S: System + ?Sized> Integrator<'_, S> {
 
     /// Run to the end time (or a terminal event) and return the states at
     /// `times`, which must be ascending and lie in `[t, t_end]`.
-    pub fn solve_at(mut self, times: &[f64]) -> Result<Solution, Error> {
+    pub fn solve_at(self, times: &[f64]) -> Result<Solution, Error> {
+        self.solve_at_with_progress(times, |_| {})
+    }
+
+    /// As [`Integrator::solve_at`], calling `progress` with the time reached after
+    /// every accepted step (for progress bars over long runs).
+    pub fn solve_at_with_progress(
+        mut self,
+        times: &[f64],
+        mut progress: impl FnMut(f64),
+    ) -> Result<Solution, Error> {
         let ordered = times.windows(2).all(|w| w[0] <= w[1]);
         let in_range = |t: f64| t >= self.t() && t <= self.t_end();
         if let Some(&bad) = times.iter().find(|&&t| !ordered || !in_range(t)) {
@@ -103,6 +113,7 @@ impl<S: System + ?Sized> Integrator<'_, S> {
                 break;
             }
             let outcome = self.step()?;
+            progress(self.t());
             done = self.record(outcome, &mut sol)?;
         }
         sol.stats = self.stats();
