@@ -1,5 +1,65 @@
-//! Bond graphs: model, expressions, causality and automatic state equations.
-//! (Crate documentation is written as the modules land.)
+//! Bond graphs: build a model, assign causality, derive its state equations.
+//!
+//! A bond graph describes a physical system by the power it exchanges. Elements
+//! store energy (C, I), dissipate it (R), supply it (Se, Sf), convert it (TF, GY)
+//! or distribute it (0- and 1-junctions); bonds between them carry an effort `e`
+//! and a flow `f` whose product is power. This crate takes such a graph, decides
+//! which end of each bond computes which variable (causality), and from that
+//! writes every variable as an expression of the states: the state equations
+//! come out with no hand derivation.
+//!
+//! ```
+//! use bondgraph::equations::Equations;
+//! use bondgraph::model::{BondGraph, ElementKind};
+//!
+//! // A series RLC circuit: one current, so one 1-junction.
+//! let mut g = BondGraph::new("rlc");
+//! g.parameter("R", 10.0)?;
+//! g.parameter("L", 0.1)?;
+//! g.parameter("C", 1e-3)?;
+//! g.input("V", Some("sin(t)"))?;
+//! g.add("source", ElementKind::se("V"))?;
+//! g.add("loop", ElementKind::One)?;
+//! g.add("resistor", ElementKind::resistance("R"))?;
+//! g.add("inductor", ElementKind::inertance("L"))?;
+//! g.add("capacitor", ElementKind::compliance("C"))?;
+//! g.bond("source", "loop")?;
+//! for element in ["resistor", "inductor", "capacitor"] {
+//!     g.bond("loop", element)?;
+//! }
+//!
+//! let eq = Equations::derive(&g)?;
+//! let text = eq.to_text();
+//! assert!(text.contains("d/dt q_capacitor = p_inductor / L"));
+//! assert!(text.contains("d/dt p_inductor = V - q_capacitor / C - R * p_inductor / L"));
+//! # Ok::<(), bondgraph::Error>(())
+//! ```
+//!
+//! # Conventions
+//!
+//! - A bond points in the direction of positive power: from a source, into
+//!   storage, resistors and sensors. Two-ports take port 1 as the bond pointing in
+//!   and port 2 as the bond pointing out.
+//! - C: q̇ = f, e = Φ(q) (linear: q/C or k·q). I: ṗ = e, f = Φ(p) (linear: p/I).
+//!   R: e = Φ(f) or f = Φ⁻¹(e) (linear: e = R·f).
+//! - TF with modulus m: e₁ = m·e₂ and f₂ = m·f₁. GY with modulus r: e₁ = r·f₂
+//!   and e₂ = r·f₁. Both conserve power: e₁f₁ = e₂f₂.
+//! - 0-junction: one effort on all bonds, Σ σ·f = 0; 1-junction: one flow, Σ σ·e = 0,
+//!   with σ = +1 for bonds pointing into the junction and −1 for bonds out.
+//! - Causality: a bond's *effort-setting end* computes its effort; the causal
+//!   stroke is drawn at the other end. States are named `q_NAME` and `p_NAME`.
+//!
+//! # Modules
+//!
+//! - [`model`]: the graph, its builder API, and RON model files ([`model::file`]).
+//! - [`causality`]: SCAP, with conflicts, derivative causality and algebraic loops
+//!   reported as data.
+//! - [`equations`]: derivation, printing (text, LaTeX), linear models, energy,
+//!   and compilation to tapes for fast evaluation.
+//! - [`expr`]: the symbolic expressions everything is written in.
+//! - [`dot`]: Graphviz output with causal strokes.
+//! - `simulation` (feature `solver`): the derived equations as a system for the
+//!   `solver` crate's integrators.
 
 pub mod causality;
 pub mod dot;
