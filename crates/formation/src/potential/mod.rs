@@ -1,0 +1,1 @@
+//! Harmonic potential fields on a grid (being written).
