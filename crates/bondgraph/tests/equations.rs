@@ -618,3 +618,66 @@ fn sensors_gyrator_modulated_sources_and_nonlinear_inertia() {
         close(output("impulse"), pi, "momentum sensor");
     }
 }
+
+#[test]
+fn external_functions_with_partials() {
+    use bondgraph::model::ExternalFunction;
+    use std::sync::Arc;
+    let mut g = model("external", &[("m", 1.0)], &[]);
+    g.function(ExternalFunction {
+        name: "cube".into(),
+        arity: 1,
+        eval: Arc::new(|a: &[f64]| a[0].powi(3)),
+        partials: vec![Some("cube_slope".into())],
+    })
+    .unwrap();
+    g.function(ExternalFunction {
+        name: "cube_slope".into(),
+        arity: 1,
+        eval: Arc::new(|a: &[f64]| 3.0 * a[0] * a[0]),
+        partials: vec![None],
+    })
+    .unwrap();
+    add(
+        &mut g,
+        &[
+            ("v", ElementKind::One),
+            ("mass", ElementKind::inertance("m")),
+            ("hard", ElementKind::C(CLaw::Effort("cube(q)".into()))),
+        ],
+        &[("v", "mass"), ("v", "hard")],
+    );
+    let mut eq = Equations::derive(&g).unwrap();
+    let at = Point {
+        states: &[("p_mass", 0.0), ("q_hard", 0.5)],
+        inputs: &[],
+        t: 0.0,
+    };
+    close(rhs(&eq, "p_mass", &at), -0.125, "ṗ = −cube(q)");
+    let lin = eq.linearize(&[0.0, 0.5], &[], 0.0).unwrap();
+    close(lin.a[(0, 1)], -0.75, "∂ṗ/∂q = −cube_slope(q)");
+    // A partial naming no function is reported when deriving.
+    let mut bad = model("bad", &[], &[]);
+    bad.function(ExternalFunction {
+        name: "f".into(),
+        arity: 1,
+        eval: Arc::new(|a: &[f64]| a[0]),
+        partials: vec![Some("nowhere".into())],
+    })
+    .unwrap();
+    add(
+        &mut bad,
+        &[
+            ("s", ElementKind::se("f(t)")),
+            ("r", ElementKind::resistance("1")),
+        ],
+        &[("s", "r")],
+    );
+    assert!(matches!(
+        Equations::derive(&bad),
+        Err(bondgraph::Error::UnknownName {
+            what: "function",
+            ..
+        })
+    ));
+}

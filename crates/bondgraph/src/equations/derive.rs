@@ -83,6 +83,7 @@ struct Deriver<'m> {
 impl<'m> Deriver<'m> {
     fn new(model: &'m BondGraph, causality: Causality) -> Result<Self> {
         let mut arena = Arena::new();
+        register_functions(&mut arena, model)?;
         let mut globals: HashMap<String, ExprId> = HashMap::new();
         let declare = |globals: &mut HashMap<String, ExprId>, name: &str, sym: ExprId| {
             if globals.insert(name.to_string(), sym).is_some() {
@@ -923,6 +924,27 @@ fn acyclic_order(
     );
     let order = petgraph::algo::toposort(&sub, None).expect("tearing leaves no cycle");
     order.into_iter().map(|i| nodes[sub[i].index()]).collect()
+}
+
+/// Registers the model's external functions, then links each to its partials.
+fn register_functions(arena: &mut Arena, model: &BondGraph) -> Result<()> {
+    for f in model.functions() {
+        arena.register_external(&f.name, f.arity, f.eval.clone())?;
+    }
+    for f in model.functions() {
+        let id = arena.external_by_name(&f.name).expect("registered above");
+        for (arg, partial) in f.partials.iter().enumerate() {
+            let Some(partial) = partial else { continue };
+            let p = arena
+                .external_by_name(partial)
+                .ok_or_else(|| Error::UnknownName {
+                    what: "function",
+                    name: partial.clone(),
+                })?;
+            arena.set_partial(id, arg, p)?;
+        }
+    }
+    Ok(())
 }
 
 /// Parses an element's expression, wrapping errors with the element and field.

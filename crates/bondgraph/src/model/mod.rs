@@ -6,6 +6,7 @@ pub mod file;
 
 pub(crate) use element::CausalRole;
 pub use element::Element;
+
 pub use element::{CLaw, ElementKind, End, ILaw, RLaw};
 
 use std::collections::HashMap;
@@ -29,6 +30,32 @@ pub struct Bond {
     pub name: String,
     /// Causality fixed by the user: which end sets the effort.
     pub effort_by: Option<End>,
+}
+
+/// A function of numbers that laws may call by name (a field lookup, a table),
+/// with the names of its partial derivatives (functions registered too) so that
+/// Jacobians can be formed. Registered with [`BondGraph::function`].
+#[derive(Clone)]
+pub struct ExternalFunction {
+    /// Name used in expressions.
+    pub name: String,
+    /// Number of arguments.
+    pub arity: usize,
+    /// The numeric body.
+    pub eval: crate::expr::ExternalEval,
+    /// For each argument, the name of the function giving the partial derivative
+    /// with respect to it (`None`: not differentiable there).
+    pub partials: Vec<Option<String>>,
+}
+
+impl std::fmt::Debug for ExternalFunction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ExternalFunction")
+            .field("name", &self.name)
+            .field("arity", &self.arity)
+            .field("partials", &self.partials)
+            .finish_non_exhaustive()
+    }
 }
 
 /// A bond graph model.
@@ -62,6 +89,7 @@ pub struct BondGraph {
     parameters: Vec<(String, f64)>,
     inputs: Vec<(String, Option<String>)>,
     initial: Vec<(String, f64)>,
+    functions: Vec<ExternalFunction>,
 }
 
 impl BondGraph {
@@ -206,6 +234,37 @@ impl BondGraph {
         self.inputs
             .push((name.to_string(), value.map(str::to_string)));
         Ok(())
+    }
+
+    /// Registers a function that laws may call. Partials name other registered
+    /// functions (registered before or after); they are checked when the model
+    /// is derived.
+    ///
+    /// # Errors
+    /// [`Error::InvalidName`], [`Error::DuplicateName`], or [`Error::Arity`] when
+    /// `partials` does not have one entry per argument.
+    pub fn function(&mut self, function: ExternalFunction) -> Result<()> {
+        check_identifier(&function.name)?;
+        if self.functions.iter().any(|f| f.name == function.name) {
+            return Err(Error::DuplicateName {
+                what: "function",
+                name: function.name,
+            });
+        }
+        if function.partials.len() != function.arity {
+            return Err(Error::Arity {
+                function: function.name,
+                expected: function.arity,
+                found: function.partials.len(),
+            });
+        }
+        self.functions.push(function);
+        Ok(())
+    }
+
+    /// Registered functions, in the order registered.
+    pub fn functions(&self) -> &[ExternalFunction] {
+        &self.functions
     }
 
     /// Sets the initial value of a state (`q_spring`, `p_mass`); states not set
