@@ -4,6 +4,91 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
+    // ----- topologies ------------------------------------------------------------------
+    /// A link or setting names a robot that does not exist.
+    #[error("unknown robot `{name}`")]
+    UnknownRobot {
+        /// The name.
+        name: String,
+    },
+    /// Two robots with one name.
+    #[error("robot `{name}` is defined twice")]
+    DuplicateRobot {
+        /// The name.
+        name: String,
+    },
+    /// A link from a robot to itself.
+    #[error("robot `{name}` is linked to itself")]
+    SelfLink {
+        /// The robot.
+        name: String,
+    },
+    /// A robot other than the leader that follows no one.
+    #[error("robot `{name}` follows no partner: give it a link")]
+    NoPartner {
+        /// The robot.
+        name: String,
+    },
+    /// Unidirectional links that go round in a cycle.
+    #[error("unidirectional links form a cycle: {}", robots.join(" <- "))]
+    UnidirectionalCycle {
+        /// The robots on the cycle.
+        robots: Vec<String>,
+    },
+    /// More than one robot marked as leader.
+    #[error("two leaders: `{first}` and `{second}`")]
+    TwoLeaders {
+        /// The first leader.
+        first: String,
+        /// The second.
+        second: String,
+    },
+    /// No robot marked as leader.
+    #[error("the formation has no leader")]
+    NoLeader,
+    /// A mass, gain, length or time that must be positive (or non-negative).
+    #[error("{what} must be {expected}, got {value}")]
+    BadValue {
+        /// What the value is for (`mass of R1`, `k of R1 <- R0`, `horizon`).
+        what: String,
+        /// What it must be.
+        expected: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A robot that starts inside an obstacle.
+    #[error("robot `{robot}` starts inside obstacle {obstacle}")]
+    StartsInsideObstacle {
+        /// The robot.
+        robot: String,
+        /// Index of the obstacle in the scenario.
+        obstacle: usize,
+    },
+    // ----- scenarios and runs ----------------------------------------------------------
+    /// A scenario file that is not valid RON or does not fit the format.
+    #[error("{line}:{column}: {message}")]
+    Ron {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What the RON reader said.
+        message: String,
+    },
+    /// An error from the bond-graph core while building or deriving the formation.
+    #[error(transparent)]
+    BondGraph(#[from] bondgraph::Error),
+    /// The integrator failed.
+    #[error("simulation failed: {0}")]
+    Solver(#[from] solver::Error),
+    /// Writing a report file failed.
+    #[error("cannot write `{path}`: {message}")]
+    Write {
+        /// The file.
+        path: String,
+        /// What the system said.
+        message: String,
+    },
     // ----- potential fields ----------------------------------------------------------
     /// A grid, tolerance or solver setting that is out of range.
     #[error("bad potential-field setting `{name}` = {value}")]

@@ -1,6 +1,11 @@
-//! Virtual bond graphs of multi-robot formations (being written).
+//! Virtual bond graphs of multi-robot formations (crate docs being written).
 
 pub mod error;
+pub mod formation;
+pub mod obstacle;
 pub mod potential;
+pub mod topology;
+pub mod trajectory;
+pub mod virtual_graph;
 
 pub use error::{Error, Result};

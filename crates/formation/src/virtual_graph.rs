@@ -1,0 +1,359 @@
+//! The virtual bond graph of a formation, built element by element so that the
+//! bond-graph core derives the control laws: nothing here writes a force.
+//!
+//! Per robot `R` and axis `a` (`x`, `y`):
+//! - a 1-junction `R_ja` (the robot's velocity on that axis) with the mass
+//!   `R_ma` (I, state `p_R_ma`), the friction `R_fa` (R) on agents, a
+//!   displacement sensor `R_a` (position signal, state `q_R_a`) and a flow
+//!   sensor `R_va` (velocity signal).
+//!
+//! Per link follower ← partner (prefix `L_F_P`): the elongation rate
+//! l̇ = c·(v_Px − v_Fx) + s·(v_Py − v_Fy), with (c, s) the unit vector from F to
+//! P computed from the position signals, is summed on a 0-junction from the
+//! robots' velocity junctions through MTFs with moduli −c, −s (follower) and
+//! c, s (partner, when power-coupled); a unidirectional partner's velocity comes
+//! in through a modulated flow source instead, which takes the reaction so the
+//! partner feels nothing. The 0-junction feeds a 1-junction carrying the spring
+//! (C, state = elongation l − l₀) and the damper (R): the effort there is
+//! e = k(l − l₀) + b·l̇ (eq. 4), and the MTFs hand c·e, s·e back to the robots.
+//!
+//! Obstacle springs (section 4.1) are the same construction with the obstacle's
+//! centre as a watched partner: the C state is the distance l (so the spring law
+//! is μ_F − k_o/l³ towards the obstacle, f(l) away from it), the flow source
+//! carries the obstacle's velocity (eq. 22; absent when static, eq. 15).
+//!
+//! The leader's tracking law (eq. 21) per axis: a modulated flow source with
+//! q̇_d(t) and the leader's velocity junction meet on a 0-junction whose third
+//! bond carries q̇_d − q̇ to a 1-junction with the spring K_P (state q_d − q) and
+//! the damper K_D; a modulated effort source adds m·q̈_d(t).
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use bondgraph::expr::{Arena, ExprId, SymbolKind};
+use bondgraph::model::{BondGraph, CLaw, ElementKind, ExternalFunction};
+
+use crate::error::Result;
+use crate::formation::{FieldForce, Formation, LeaderControl};
+use crate::topology::Coupling;
+
+const AXES: [&str; 2] = ["x", "y"];
+
+/// The far end of a spring link.
+enum Partner<'a> {
+    /// A robot bonded to the link: it feels the reaction.
+    Coupled(&'a str),
+    /// A robot whose position and velocity are only read.
+    Watched(&'a str),
+    /// A point given as expressions (an obstacle's centre) with its velocity.
+    Point {
+        position: [String; 2],
+        velocity: [f64; 2],
+    },
+}
+
+/// Names of the elements of robot `r` on axis `a`.
+fn junction(r: &str, a: &str) -> String {
+    format!("{r}_j{a}")
+}
+
+/// Builds the virtual bond graph of a formation.
+///
+/// # Errors
+/// [`Formation::validate`]'s errors, and the builder's (which would mean a bug
+/// here rather than bad input).
+pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
+    f.validate()?;
+    let mut g = BondGraph::new("formation");
+    let topo = &f.topology;
+    g.parameter("m", f.mass)?;
+    if f.friction > 0.0 {
+        g.parameter("b_r", f.friction)?;
+    }
+    if f.leader_damping > 0.0 {
+        g.parameter("b_L", f.leader_damping)?;
+    }
+    // One parameter pair per distinct link gain set, in order of appearance.
+    let mut gain_sets: Vec<(f64, f64)> = Vec::new();
+    for l in &topo.links {
+        if !gain_sets
+            .iter()
+            .any(|&(k, b)| k.to_bits() == l.k.to_bits() && b.to_bits() == l.b.to_bits())
+        {
+            gain_sets.push((l.k, l.b));
+            let n = gain_sets.len();
+            g.parameter(&format!("k_{n}"), l.k)?;
+            g.parameter(&format!("b_{n}"), l.b)?;
+        }
+    }
+    for r in &topo.robots {
+        add_robot(&mut g, f, &r.name, r.level, r.position, r.velocity)?;
+    }
+    let position = |name: &str| topo.robots[topo.index(name).expect("validated")].position;
+    for l in &topo.links {
+        let set = 1 + gain_sets
+            .iter()
+            .position(|&(k, b)| k.to_bits() == l.k.to_bits() && b.to_bits() == l.b.to_bits())
+            .expect("every gain set was recorded");
+        let partner = match l.coupling {
+            Coupling::PowerCoupled => Partner::Coupled(&l.partner),
+            Coupling::Unidirectional => Partner::Watched(&l.partner),
+        };
+        let (a, b) = (position(&l.follower), position(&l.partner));
+        let elongation = (b[0] - a[0]).hypot(b[1] - a[1]) - l.length;
+        spring_link(
+            &mut g,
+            &format!("L_{}_{}", l.follower, l.partner),
+            &l.follower,
+            &partner,
+            CLaw::Stiffness(format!("k_{set}")),
+            &format!("b_{set}"),
+            elongation,
+        )?;
+    }
+    if let LeaderControl::Tracking { trajectory, kp, kd } = &f.leader {
+        g.parameter("K_P", *kp)?;
+        g.parameter("K_D", *kd)?;
+        let leader = &topo.robots[topo.leader_index()];
+        let mut desired = trajectory.compile()?;
+        let start = desired.at(0.0);
+        for (k, (a, law)) in AXES.iter().zip(trajectory.laws()).enumerate() {
+            let (sum, track) = (format!("track_{a}_sum"), format!("track_{a}"));
+            g.add(&format!("track_{a}_ref"), ElementKind::msf(&law.velocity))?;
+            g.add(&sum, ElementKind::Zero)?;
+            g.add(&track, ElementKind::One)?;
+            g.add(&format!("track_{a}_k"), ElementKind::stiffness("K_P"))?;
+            g.add(&format!("track_{a}_b"), ElementKind::resistance("K_D"))?;
+            g.add(
+                &format!("track_{a}_ff"),
+                ElementKind::mse(&format!("m * ({})", law.acceleration)),
+            )?;
+            g.bond(&format!("track_{a}_ref"), &sum)?;
+            g.bond(&sum, &junction(&leader.name, a))?;
+            g.bond(&sum, &track)?;
+            g.bond(&track, &format!("track_{a}_k"))?;
+            g.bond(&track, &format!("track_{a}_b"))?;
+            g.bond(&format!("track_{a}_ff"), &junction(&leader.name, a))?;
+            g.initial(
+                &format!("q_track_{a}_k"),
+                start.position[k] - leader.position[k],
+            )?;
+        }
+    }
+    if let Some(spring) = &f.avoidance {
+        g.parameter("k_o", spring.k)?;
+        g.parameter("mu_F", spring.mu)?;
+        g.parameter("b_o", spring.b)?;
+        for (i, o) in f.obstacles.iter().enumerate() {
+            for r in &topo.robots {
+                let c = o.center;
+                let distance = (r.position[0] - c[0]).hypot(r.position[1] - c[1]);
+                let partner = Partner::Point {
+                    position: o.center_text(),
+                    velocity: o.velocity(),
+                };
+                spring_link(
+                    &mut g,
+                    &format!("O{i}_{}", r.name),
+                    &r.name,
+                    &partner,
+                    CLaw::Effort("mu_F - k_o / q^3".into()),
+                    "b_o",
+                    distance,
+                )?;
+            }
+        }
+    }
+    for law in &f.forces {
+        add_force_law(&mut g, f, law)?;
+    }
+    for field in &f.fields {
+        add_field(&mut g, f, field)?;
+    }
+    Ok(g)
+}
+
+/// A robot's junctions, masses, sensors and friction.
+fn add_robot(
+    g: &mut BondGraph,
+    f: &Formation,
+    r: &str,
+    level: u32,
+    position: [f64; 2],
+    velocity: [f64; 2],
+) -> Result<()> {
+    let friction = match (level, f.friction > 0.0, f.leader_damping > 0.0) {
+        (0, _, true) => Some("b_L"),
+        (0, _, false) => None,
+        (_, true, _) => Some("b_r"),
+        _ => None,
+    };
+    for (k, a) in AXES.iter().enumerate() {
+        let j = junction(r, a);
+        g.add(&j, ElementKind::One)?;
+        g.add(&format!("{r}_m{a}"), ElementKind::inertance("m"))?;
+        g.add(&format!("{r}_{a}"), ElementKind::DisplacementSensor)?;
+        g.add(&format!("{r}_v{a}"), ElementKind::FlowSensor)?;
+        g.bond(&j, &format!("{r}_m{a}"))?;
+        g.bond(&j, &format!("{r}_{a}"))?;
+        g.bond(&j, &format!("{r}_v{a}"))?;
+        if let Some(b) = friction {
+            g.add(&format!("{r}_f{a}"), ElementKind::resistance(b))?;
+            g.bond(&j, &format!("{r}_f{a}"))?;
+        }
+        g.initial(&format!("q_{r}_{a}"), position[k])?;
+        g.initial(&format!("p_{r}_m{a}"), f.mass * velocity[k])?;
+    }
+    Ok(())
+}
+
+/// One spring-damper between a robot and a partner, on the distance between them.
+fn spring_link(
+    g: &mut BondGraph,
+    prefix: &str,
+    follower: &str,
+    partner: &Partner,
+    spring: CLaw,
+    damping: &str,
+    initial: f64,
+) -> Result<()> {
+    let far: [String; 2] = match partner {
+        Partner::Coupled(p) | Partner::Watched(p) => [format!("{p}_x"), format!("{p}_y")],
+        Partner::Point { position, .. } => position.clone(),
+    };
+    let d = [
+        format!("({} - {follower}_x)", far[0]),
+        format!("({} - {follower}_y)", far[1]),
+    ];
+    let length = format!("sqrt({}^2 + {}^2)", d[0], d[1]);
+    let unit = [
+        format!("{} / {length}", d[0]),
+        format!("{} / {length}", d[1]),
+    ];
+    let sum = format!("{prefix}_sum");
+    g.add(&sum, ElementKind::Zero)?;
+    g.add(prefix, ElementKind::One)?;
+    g.add(&format!("{prefix}_k"), ElementKind::C(spring))?;
+    g.add(&format!("{prefix}_b"), ElementKind::resistance(damping))?;
+    g.bond(&sum, prefix)?;
+    g.bond(prefix, &format!("{prefix}_k"))?;
+    g.bond(prefix, &format!("{prefix}_b"))?;
+    g.initial(&format!("q_{prefix}_k"), initial)?;
+    for (a, u) in AXES.iter().zip(&unit) {
+        let mtf = format!("{prefix}_f{a}");
+        g.add(&mtf, ElementKind::mtf(&format!("-({u})")))?;
+        g.bond(&junction(follower, a), &mtf)?;
+        g.bond(&mtf, &sum)?;
+    }
+    let watched_flow = match partner {
+        Partner::Coupled(p) => {
+            for (a, u) in AXES.iter().zip(&unit) {
+                let mtf = format!("{prefix}_p{a}");
+                g.add(&mtf, ElementKind::mtf(u))?;
+                g.bond(&junction(p, a), &mtf)?;
+                g.bond(&mtf, &sum)?;
+            }
+            None
+        }
+        Partner::Watched(p) => Some(format!("({}) * {p}_vx + ({}) * {p}_vy", unit[0], unit[1])),
+        Partner::Point { velocity, .. } if velocity.iter().any(|v| v.abs() > 0.0) => Some(format!(
+            "({}) * {} + ({}) * {}",
+            unit[0], velocity[0], unit[1], velocity[1]
+        )),
+        Partner::Point { .. } => None,
+    };
+    if let Some(flow) = watched_flow {
+        let source = format!("{prefix}_p");
+        g.add(&source, ElementKind::msf(&flow))?;
+        g.bond(&source, &sum)?;
+    }
+    Ok(())
+}
+
+/// The robots a force law acts on, by name and level.
+fn targets<'a>(f: &'a Formation, on: crate::formation::Targets) -> impl Iterator<Item = &'a str> {
+    f.topology
+        .robots
+        .iter()
+        .filter(move |r| on.includes(r.level))
+        .map(|r| r.name.as_str())
+}
+
+/// An expression force, instantiated per robot by substituting its own signals
+/// for `x`, `y`, `vx`, `vy`.
+fn add_force_law(g: &mut BondGraph, f: &Formation, law: &crate::formation::ForceLaw) -> Result<()> {
+    let mut arena = Arena::new();
+    let locals = ["x", "y", "vx", "vy"];
+    let placeholders: Vec<ExprId> = locals
+        .iter()
+        .map(|n| arena.symbol(SymbolKind::Signal, &format!("%{n}")))
+        .collect();
+    let params: Vec<String> = g.parameters().iter().map(|(n, _)| n.clone()).collect();
+    let mut parse = |text: &str| {
+        arena.parse(text, &mut |a, n| {
+            if n == "t" {
+                return Some(a.time());
+            }
+            if let Some(i) = locals.iter().position(|l| *l == n) {
+                return Some(placeholders[i]);
+            }
+            params
+                .iter()
+                .any(|p| p == n)
+                .then(|| a.symbol(SymbolKind::Parameter, n))
+        })
+    };
+    let templates = [parse(&law.fx)?, parse(&law.fy)?];
+    for r in targets(f, law.on) {
+        let own: HashMap<ExprId, ExprId> = locals
+            .iter()
+            .zip(&placeholders)
+            .map(|(n, &p)| (p, arena.symbol(SymbolKind::Signal, &format!("{r}_{n}"))))
+            .collect();
+        for (a, template) in AXES.iter().zip(templates) {
+            let e = arena.substitute(template, &own);
+            let name = format!("{}_{r}_{a}", law.name);
+            g.add(&name, ElementKind::mse(&arena.to_text(e)))?;
+            g.bond(&name, &junction(r, a))?;
+        }
+    }
+    Ok(())
+}
+
+/// A field force as external functions `NAME_fx`, `NAME_fy` of the position,
+/// with their partials `NAME_fx_x`, … , and a modulated effort source per axis.
+fn add_field(g: &mut BondGraph, f: &Formation, field: &FieldForce) -> Result<()> {
+    let name = &field.name;
+    for (k, a) in AXES.iter().enumerate() {
+        let force = field.force.clone();
+        g.function(ExternalFunction {
+            name: format!("{name}_f{a}"),
+            arity: 2,
+            eval: Arc::new(move |p: &[f64]| force([p[0], p[1]])[k]),
+            partials: vec![
+                Some(format!("{name}_f{a}_x")),
+                Some(format!("{name}_f{a}_y")),
+            ],
+        })?;
+        for (i, wrt) in AXES.iter().enumerate() {
+            let jacobian = field.jacobian.clone();
+            g.function(ExternalFunction {
+                name: format!("{name}_f{a}_{wrt}"),
+                arity: 2,
+                eval: Arc::new(move |p: &[f64]| jacobian([p[0], p[1]])[k][i]),
+                partials: vec![None, None],
+            })?;
+        }
+    }
+    for r in targets(f, field.on) {
+        for a in AXES {
+            let source = format!("{name}_{r}_{a}");
+            g.add(
+                &source,
+                ElementKind::mse(&format!("{name}_f{a}({r}_x, {r}_y)")),
+            )?;
+            g.bond(&source, &junction(r, a))?;
+        }
+    }
+    Ok(())
+}
