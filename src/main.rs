@@ -33,6 +33,9 @@ enum Command {
     Dot(commands::dot::Args),
     /// Simulate a model: CSV of states and outputs over time, optional SVG plot.
     Simulate(commands::simulate::Args),
+    /// Formation scenarios: virtual bond graphs of multi-robot formations.
+    #[command(subcommand)]
+    Formation(commands::formation::Command),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +45,7 @@ fn main() -> ExitCode {
         Command::Check(args) => commands::check::run(&args),
         Command::Dot(args) => commands::dot::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Formation(command) => commands::formation::run(&command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

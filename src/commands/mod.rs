@@ -3,6 +3,7 @@
 pub mod check;
 pub mod derive;
 pub mod dot;
+pub mod formation;
 pub mod simulate;
 
 use std::path::Path;

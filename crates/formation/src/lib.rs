@@ -2,8 +2,12 @@
 
 pub mod error;
 pub mod formation;
+pub mod metrics;
 pub mod obstacle;
 pub mod potential;
+pub mod report;
+pub mod run;
+pub mod scenario;
 pub mod topology;
 pub mod trajectory;
 pub mod virtual_graph;

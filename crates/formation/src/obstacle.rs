@@ -159,7 +159,10 @@ mod tests {
             },
         };
         assert_eq!(o.center_at(10.0), [9.0 - 4.5, 2.0 + 4.5]);
-        assert!((o.clearance([4.5, 6.5], 10.0) + 0.5).abs() < 1e-12, "the centre is 0.5 inside");
+        assert!(
+            (o.clearance([4.5, 6.5], 10.0) + 0.5).abs() < 1e-12,
+            "the centre is 0.5 inside"
+        );
         assert!((o.clearance([4.5, 7.5], 10.0) - 0.5).abs() < 1e-12);
         assert_eq!(o.center_text()[0], "(9 + -0.45 * t)");
     }

@@ -258,19 +258,24 @@ pub struct Gains {
 /// robots i − 1 and i of level j − 1 (those that exist) and is power-coupled to
 /// its neighbours on its own level. Robots are named `R0`, `R1`, … level by level.
 ///
-/// Positions: the desired shape (every link at its natural length if all levels
-/// share one length), the leader at `apex`, the pyramid opening around the
-/// direction `axis` (radians) with its rows perpendicular to it.
+/// Positions: a mesh of equilateral triangles of side `side` (the desired shape
+/// when `side` is the links' natural length), the leader at `apex`, the pyramid
+/// opening around the direction `axis` (radians) with its rows perpendicular to it.
 ///
 /// `gains(j)` gives the gains of level-j links (j ≥ 1).
-pub fn pyramid(levels: u32, apex: [f64; 2], axis: f64, gains: impl Fn(u32) -> Gains) -> Topology {
+pub fn pyramid(
+    levels: u32,
+    apex: [f64; 2],
+    axis: f64,
+    side: f64,
+    gains: impl Fn(u32) -> Gains,
+) -> Topology {
     let mut robots = Vec::new();
     let mut links = Vec::new();
     let name = |j: u32, i: u32| format!("R{}", j * (j + 1) / 2 + i);
     for j in 0..levels {
         let g = gains(j.max(1));
         // Row j sits j·h along the axis, h the height of an equilateral triangle.
-        let side = g.length;
         let h = side * 3f64.sqrt() / 2.0;
         let (ax, ay) = (axis.cos(), axis.sin());
         let (px, py) = (-ay, ax);
@@ -382,7 +387,7 @@ pub fn vee(per_arm: usize, apex: [f64; 2], axis: f64, half_angle: f64, gains: Ga
 /// A diamond: a leader, two wing robots following it and coupled to each other,
 /// and a tail robot following both wings.
 pub fn diamond(apex: [f64; 2], axis: f64, gains: Gains) -> Topology {
-    let mut t = pyramid(2, apex, axis, |_| gains);
+    let mut t = pyramid(2, apex, axis, gains.length, |_| gains);
     let h = gains.length * 3f64.sqrt();
     t.robots.push(Robot {
         name: "R3".into(),
@@ -417,7 +422,7 @@ mod tests {
 
     #[test]
     fn the_paper_pyramid() {
-        let t = pyramid(3, [0.0, 0.0], 0.0, |_| g());
+        let t = pyramid(3, [0.0, 0.0], 0.0, 2.0, |_| g());
         t.validate().unwrap();
         let names: Vec<&str> = t.robots.iter().map(|r| r.name.as_str()).collect();
         assert_eq!(names, ["R0", "R1", "R2", "R3", "R4", "R5"]);
@@ -471,7 +476,7 @@ mod tests {
 
     #[test]
     fn bigger_pyramids_have_interior_scheme_b() {
-        let t = pyramid(10, [0.0, 0.0], 1.0, |_| g());
+        let t = pyramid(10, [0.0, 0.0], 1.0, 2.0, |_| g());
         t.validate().unwrap();
         assert_eq!(t.robots.len(), 55);
         // Robot i of level j has two partners above and two beside it exactly when
@@ -492,13 +497,13 @@ mod tests {
 
     #[test]
     fn bad_topologies_are_named() {
-        let mut t = pyramid(2, [0.0, 0.0], 0.0, |_| g());
+        let mut t = pyramid(2, [0.0, 0.0], 0.0, 2.0, |_| g());
         t.links[0].partner = "R9".into();
         assert!(matches!(t.validate(), Err(Error::UnknownRobot { name }) if name == "R9"));
-        let mut t = pyramid(2, [0.0, 0.0], 0.0, |_| g());
+        let mut t = pyramid(2, [0.0, 0.0], 0.0, 2.0, |_| g());
         t.links[0].partner = "R1".into();
         assert!(matches!(t.validate(), Err(Error::SelfLink { .. })));
-        let mut t = pyramid(2, [0.0, 0.0], 0.0, |_| g());
+        let mut t = pyramid(2, [0.0, 0.0], 0.0, 2.0, |_| g());
         t.links.retain(|l| l.follower != "R2" && l.partner != "R2");
         assert!(matches!(t.validate(), Err(Error::NoPartner { name }) if name == "R2"));
         let mut t = line(3, [0.0, 0.0], 0.0, g());

@@ -46,7 +46,7 @@ fn paper_formation(obstacle: Obstacle) -> Formation {
         },
     };
     Formation {
-        topology: pyramid(3, [1.0, 1.0], 5.0 * PI / 4.0, gains),
+        topology: pyramid(3, [1.0, 1.0], 5.0 * PI / 4.0, 2.0, gains),
         mass: M,
         friction: BR,
         leader_damping: 0.0,

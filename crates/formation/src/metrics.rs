@@ -1,0 +1,146 @@
+//! What a run is judged by: tracking and goal errors, clearance to obstacles,
+//! formation shape error, closest approach between robots.
+
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::formation::LeaderControl;
+use crate::run::Run;
+
+/// Distance within which the leader counts as at the goal, for `time_to_goal`.
+pub const GOAL_RADIUS: f64 = 0.05;
+
+/// Time series and summary figures of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Metrics {
+    /// |q_d − q_leader| at every output time (empty without a trajectory).
+    #[serde(skip)]
+    pub tracking_error: Vec<f64>,
+    /// Largest |l − l₀| over the links at every output time.
+    #[serde(skip)]
+    pub shape_error: Vec<f64>,
+    /// Distance of the leader to the goal at the end.
+    pub final_goal_error: f64,
+    /// First time after which the leader stays within [`GOAL_RADIUS`] of the goal.
+    pub time_to_goal: Option<f64>,
+    /// Largest tracking error.
+    pub max_tracking_error: Option<f64>,
+    /// Tracking error at the end.
+    pub final_tracking_error: Option<f64>,
+    /// Least signed distance of any robot to any obstacle (negative inside).
+    pub min_clearance: Option<f64>,
+    /// Least clearance of each robot, in topology order.
+    pub min_clearance_per_robot: Vec<Option<f64>>,
+    /// Shape error at the end.
+    pub final_shape_error: f64,
+    /// Largest shape error.
+    pub max_shape_error: f64,
+    /// Closest approach between any two robots over the run.
+    pub min_pair_distance: f64,
+    /// Closest approach between any two robots at the end.
+    pub final_min_pair_distance: f64,
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+impl Metrics {
+    /// Computes the metrics of a run.
+    ///
+    /// # Errors
+    /// When the scenario's trajectory cannot be compiled.
+    pub fn of(run: &Run) -> Result<Metrics> {
+        let s = &run.scenario;
+        let topo = s.topology()?;
+        let leader = topo.leader_index();
+        let tracking_error: Vec<f64> = match &s.leader {
+            LeaderControl::Tracking { trajectory, .. } => {
+                let mut desired = trajectory.compile()?;
+                run.times
+                    .iter()
+                    .zip(&run.positions)
+                    .map(|(&t, p)| distance(desired.at(t).position, p[leader]))
+                    .collect()
+            }
+            LeaderControl::Free => vec![],
+        };
+        let links: Vec<(usize, usize, f64)> = topo
+            .links
+            .iter()
+            .map(|l| {
+                (
+                    topo.index(&l.follower).expect("valid"),
+                    topo.index(&l.partner).expect("valid"),
+                    l.length,
+                )
+            })
+            .collect();
+        let shape_error: Vec<f64> = run
+            .positions
+            .iter()
+            .map(|p| {
+                links
+                    .iter()
+                    .map(|&(a, b, l0)| (distance(p[a], p[b]) - l0).abs())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let closest = |p: &Vec<[f64; 2]>| {
+            let mut least = f64::INFINITY;
+            for i in 0..p.len() {
+                for j in 0..i {
+                    least = least.min(distance(p[i], p[j]));
+                }
+            }
+            least
+        };
+        let min_clearance_per_robot: Vec<Option<f64>> = (0..run.robots.len())
+            .map(|r| {
+                s.obstacles
+                    .iter()
+                    .flat_map(|o| {
+                        run.times
+                            .iter()
+                            .zip(&run.positions)
+                            .map(move |(&t, p)| o.clearance(p[r], t))
+                    })
+                    .reduce(f64::min)
+            })
+            .collect();
+        let goal_error: Vec<f64> = run
+            .positions
+            .iter()
+            .map(|p| distance(p[leader], s.goal))
+            .collect();
+        let last_outside = goal_error.iter().rposition(|&e| e > GOAL_RADIUS);
+        let time_to_goal = match last_outside {
+            None => run.times.first().copied(),
+            Some(i) if i + 1 < run.times.len() => Some(run.times[i + 1]),
+            Some(_) => None,
+        };
+        let last = run.positions.last().expect("a run has its initial point");
+        Ok(Metrics {
+            final_goal_error: *goal_error.last().expect("non-empty"),
+            time_to_goal,
+            max_tracking_error: tracking_error.iter().copied().reduce(f64::max),
+            final_tracking_error: tracking_error.last().copied(),
+            min_clearance: min_clearance_per_robot
+                .iter()
+                .flatten()
+                .copied()
+                .reduce(f64::min),
+            min_clearance_per_robot,
+            final_shape_error: *shape_error.last().expect("non-empty"),
+            max_shape_error: shape_error.iter().copied().fold(0.0, f64::max),
+            min_pair_distance: run
+                .positions
+                .iter()
+                .map(closest)
+                .fold(f64::INFINITY, f64::min),
+            final_min_pair_distance: closest(last),
+            tracking_error,
+            shape_error,
+        })
+    }
+}

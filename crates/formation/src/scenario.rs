@@ -1,0 +1,220 @@
+//! Scenario files (RON): a formation, its control and obstacles, the horizon and
+//! the solver settings of one run. The format is documented in
+//! `docs/scenario-format.md`; the paper's scenarios are in `scenarios/paper/`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::formation::{ForceLaw, Formation, LeaderControl};
+use crate::obstacle::{Obstacle, SpringDamper};
+use crate::topology::{Gains, Link, Robot, Topology, positive, pyramid};
+
+/// How the robots and links are given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum FormationSpec {
+    /// The paper's pyramid (see [`crate::topology::pyramid`]).
+    Pyramid {
+        /// Number of levels (3 in the paper: 6 robots).
+        levels: u32,
+        /// Where the leader starts.
+        apex: [f64; 2],
+        /// Direction the pyramid opens towards, in degrees.
+        axis_degrees: f64,
+        /// Spacing of the starting positions; the links' natural length when
+        /// absent (the formation then starts in its desired shape).
+        #[serde(default)]
+        side: Option<f64>,
+        /// Gains of level-1 links, level-2 links, …; the last entry serves the
+        /// levels beyond.
+        gains: Vec<Gains>,
+    },
+    /// Robots and links written out.
+    Explicit {
+        /// The robots; the one at level 0 leads.
+        robots: Vec<Robot>,
+        /// The links.
+        links: Vec<Link>,
+    },
+}
+
+/// Solver settings of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SolverSpec {
+    /// `Dopri5`, `Rodas4` or `Rk4`.
+    pub method: MethodSpec,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Fixed step (RK4 only).
+    #[serde(default)]
+    pub step: Option<f64>,
+}
+
+/// The integration method of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MethodSpec {
+    /// Dormand–Prince 5(4), adaptive.
+    Dopri5,
+    /// Rodas4, stiff.
+    Rodas4,
+    /// Classical RK4, fixed step.
+    Rk4,
+}
+
+impl Default for SolverSpec {
+    fn default() -> Self {
+        SolverSpec {
+            method: MethodSpec::Dopri5,
+            rtol: 1e-9,
+            atol: 1e-9,
+            step: None,
+        }
+    }
+}
+
+impl SolverSpec {
+    /// The solver's options.
+    pub fn options(&self) -> solver::Options {
+        let method = match self.method {
+            MethodSpec::Dopri5 => solver::Method::Dopri5,
+            MethodSpec::Rodas4 => solver::Method::Rodas4,
+            MethodSpec::Rk4 => solver::Method::Rk4,
+        };
+        let o = solver::Options::new(method).rtol(self.rtol).atol(self.atol);
+        match self.step {
+            Some(h) => o.fixed_step(h),
+            None => o,
+        }
+    }
+}
+
+/// One scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name (used in reports).
+    pub name: String,
+    /// A line or two on what the scenario shows.
+    #[serde(default)]
+    pub description: String,
+    /// Robots and links.
+    pub formation: FormationSpec,
+    /// Mass of every robot.
+    pub mass: f64,
+    /// Friction of every agent.
+    pub friction: f64,
+    /// Friction of the leader.
+    #[serde(default)]
+    pub leader_damping: f64,
+    /// The leader's control.
+    pub leader: LeaderControl,
+    /// Where the leader should end (for the goal error).
+    pub goal: [f64; 2],
+    /// Obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// The spring-damper avoidance law on every robot, when used.
+    #[serde(default)]
+    pub avoidance: Option<SpringDamper>,
+    /// Extra force laws.
+    #[serde(default)]
+    pub forces: Vec<ForceLaw>,
+    /// Simulated time (s).
+    pub horizon: f64,
+    /// Output interval of the trajectory (s).
+    #[serde(default = "default_output_step")]
+    pub output_step: f64,
+    /// Solver settings.
+    #[serde(default)]
+    pub solver: SolverSpec,
+}
+
+fn default_output_step() -> f64 {
+    0.01
+}
+
+impl Scenario {
+    /// Reads a scenario from RON text.
+    ///
+    /// # Errors
+    /// [`Error::Ron`] with line and column.
+    pub fn from_ron(text: &str) -> Result<Scenario> {
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        options.from_str(text).map_err(|e| Error::Ron {
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })
+    }
+
+    /// Pretty RON text.
+    pub fn to_ron(&self) -> String {
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        options
+            .to_string_pretty(self, ron::ser::PrettyConfig::new().struct_names(true))
+            .expect("a scenario always serialises")
+    }
+
+    /// The topology the formation spec stands for.
+    ///
+    /// # Errors
+    /// [`Error::BadValue`] for a pyramid with no levels or no gains.
+    pub fn topology(&self) -> Result<Topology> {
+        match &self.formation {
+            FormationSpec::Explicit { robots, links } => Ok(Topology {
+                robots: robots.clone(),
+                links: links.clone(),
+            }),
+            FormationSpec::Pyramid {
+                levels,
+                apex,
+                axis_degrees,
+                side,
+                gains,
+            } => {
+                positive("number of pyramid levels", f64::from(*levels))?;
+                let last = *gains.last().ok_or_else(|| Error::BadValue {
+                    what: "pyramid gains".into(),
+                    expected: "at least one entry",
+                    value: 0.0,
+                })?;
+                let of_level = |j: u32| gains.get(j as usize - 1).copied().unwrap_or(last);
+                let side = side.unwrap_or(last.length);
+                positive("pyramid side", side)?;
+                Ok(pyramid(
+                    *levels,
+                    *apex,
+                    axis_degrees.to_radians(),
+                    side,
+                    of_level,
+                ))
+            }
+        }
+    }
+
+    /// The formation, without field forces (the caller adds those).
+    ///
+    /// # Errors
+    /// As [`Scenario::topology`], and [`Error::BadValue`] for a horizon or output
+    /// step that is not positive.
+    pub fn formation(&self) -> Result<Formation> {
+        positive("horizon", self.horizon)?;
+        positive("output step", self.output_step)?;
+        let f = Formation {
+            topology: self.topology()?,
+            mass: self.mass,
+            friction: self.friction,
+            leader_damping: self.leader_damping,
+            leader: self.leader.clone(),
+            obstacles: self.obstacles.clone(),
+            avoidance: self.avoidance,
+            forces: self.forces.clone(),
+            fields: vec![],
+        };
+        f.validate()?;
+        Ok(f)
+    }
+}

@@ -1,0 +1,149 @@
+//! The paper's strategy-1 scenarios run end to end, judged by the expected
+//! outcomes of scenarios.md, and bad scenarios rejected with clear errors.
+
+use formation::Error;
+use formation::metrics::Metrics;
+use formation::run::run;
+use formation::scenario::Scenario;
+
+fn load(name: &str) -> Scenario {
+    let path = format!(
+        "{}/../../scenarios/paper/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    Scenario::from_ron(&std::fs::read_to_string(&path).unwrap())
+        .unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+#[test]
+fn s1_keeps_every_robot_out_and_ends_near_but_not_on_the_goal() {
+    let s = load("s1.ron");
+    let r = run(&s, vec![]).unwrap();
+    let m = Metrics::of(&r).unwrap();
+    assert!(
+        m.min_clearance.unwrap() > 0.0,
+        "a robot entered the square: {m:?}"
+    );
+    assert!(
+        m.final_goal_error < 0.05,
+        "the leader ends near (9, 9): {}",
+        m.final_goal_error
+    );
+    assert!(
+        m.final_goal_error > 1e-4,
+        "but the obstacle spring still pushes it off: {}",
+        m.final_goal_error
+    );
+    assert!(
+        m.min_pair_distance > 1.0,
+        "no two robots come close: {}",
+        m.min_pair_distance
+    );
+    // Outputs every 0.01 s from 0 to the horizon.
+    assert_eq!(r.times.len(), 3001);
+    assert!((r.times[1] - 0.01).abs() < 1e-12 && (r.times[3000] - 30.0).abs() < 1e-12);
+}
+
+#[test]
+fn s1_moving_keeps_every_robot_clear_of_the_moving_square() {
+    let r = run(&load("s1-moving.ron"), vec![]).unwrap();
+    let m = Metrics::of(&r).unwrap();
+    assert!(m.min_clearance.unwrap() > 0.0, "{m:?}");
+    assert!(m.final_goal_error < 0.1);
+}
+
+#[test]
+fn results_do_not_depend_on_the_step_size() {
+    // The paper runs use tight tolerances so that a tenfold looser one changes
+    // the answer by far less than any figure reported.
+    let tight = run(&load("s1.ron"), vec![]).unwrap();
+    let mut loose = load("s1.ron");
+    loose.solver.rtol = 1e-7;
+    loose.solver.atol = 1e-7;
+    let loose = run(&loose, vec![]).unwrap();
+    let (a, b) = (
+        tight.positions.last().unwrap(),
+        loose.positions.last().unwrap(),
+    );
+    for (p, q) in a.iter().zip(b) {
+        assert!(
+            (p[0] - q[0]).abs() < 1e-5 && (p[1] - q[1]).abs() < 1e-5,
+            "{p:?} vs {q:?}"
+        );
+    }
+}
+
+#[test]
+fn written_files_have_the_documented_shape() {
+    let r = run(&load("s1.ron"), vec![]).unwrap();
+    let m = Metrics::of(&r).unwrap();
+    let dir = std::env::temp_dir().join(format!("formation-report-{}", std::process::id()));
+    let files = formation::report::write(&r, &m, &dir).unwrap();
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,R0_x,R0_y,R0_vx,R0_vy,R1_x"),
+        "{header}"
+    );
+    assert_eq!(header.split(',').count(), 1 + 4 * 6);
+    assert_eq!(csv.lines().count(), 3002);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "final_goal_error",
+        "max_tracking_error",
+        "final_tracking_error",
+        "min_clearance",
+        "final_shape_error",
+        "max_shape_error",
+        "min_pair_distance",
+    ] {
+        assert!(json[key].is_number(), "{key}");
+    }
+    assert!(json["solver"]["steps"].as_u64().unwrap() > 0);
+    assert_eq!(json["parameters"]["mass"], 1.5);
+    for name in ["snapshots", "tracking_error", "paths"] {
+        for ext in ["svg", "png"] {
+            let path = dir.join(format!("{name}.{ext}"));
+            assert!(files.contains(&path), "{}", path.display());
+            assert!(
+                std::fs::metadata(&path).unwrap().len() > 1000,
+                "{}",
+                path.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_scenarios_are_rejected_with_reasons() {
+    let text = std::fs::read_to_string(format!(
+        "{}/../../scenarios/paper/s1.ron",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    // A robot starting inside the obstacle.
+    let s = Scenario::from_ron(&text.replace("center: (3.5, 3.5)", "center: (1.0, 1.0)")).unwrap();
+    assert!(
+        matches!(run(&s, vec![]), Err(Error::StartsInsideObstacle { robot, .. }) if robot == "R0")
+    );
+    // Non-positive mass, gain and horizon.
+    let s = Scenario::from_ron(&text.replace("mass: 1.5", "mass: 0.0")).unwrap();
+    assert!(matches!(run(&s, vec![]), Err(Error::BadValue { what, .. }) if what == "mass"));
+    let s = Scenario::from_ron(&text.replace("kp: 61.0", "kp: -61.0")).unwrap();
+    assert!(matches!(run(&s, vec![]), Err(Error::BadValue { what, .. }) if what == "K_P"));
+    let s = Scenario::from_ron(&text.replace("horizon: 30.0", "horizon: 0.0")).unwrap();
+    assert!(matches!(run(&s, vec![]), Err(Error::BadValue { what, .. }) if what == "horizon"));
+    let s = Scenario::from_ron(&text.replace("k: 20.0", "k: 0.0")).unwrap();
+    assert!(matches!(run(&s, vec![]), Err(Error::BadValue { .. })));
+    // Malformed RON gives line and column.
+    match Scenario::from_ron(&text.replace("mass: 1.5,", "mass: 1.5")) {
+        Err(Error::Ron { line, .. }) => assert!(line > 10),
+        other => panic!("{other:?}"),
+    }
+    // Unknown fields are not silently ignored.
+    assert!(matches!(
+        Scenario::from_ron(&text.replace("mass: 1.5,", "mass: 1.5, masss: 2.0,")),
+        Err(Error::Ron { .. })
+    ));
+}

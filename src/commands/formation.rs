@@ -1,0 +1,95 @@
+//! `bondkit formation run SCENARIO --out DIR`: run a formation scenario and write
+//! its trajectory, summary and figures.
+
+use std::path::{Path, PathBuf};
+
+use formation::metrics::Metrics;
+use formation::scenario::Scenario;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::failure::Failure;
+
+#[derive(clap::Subcommand)]
+pub enum Command {
+    /// Run one scenario file: DIR/trajectory.csv, DIR/summary.json, figures.
+    Run {
+        /// The scenario file (RON).
+        scenario: PathBuf,
+        /// Output folder (created if needed).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+}
+
+pub fn run(command: &Command) -> Result<(), Failure> {
+    match command {
+        Command::Run { scenario, out } => run_one(scenario, out),
+    }
+}
+
+/// Reads a scenario file, with `file:line:column` on errors.
+pub fn load(path: &Path) -> Result<Scenario, Failure> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
+    Scenario::from_ron(&text).map_err(|e| match e {
+        formation::Error::Ron {
+            line,
+            column,
+            message,
+        } => Failure::model(
+            path,
+            &text,
+            bondgraph::Error::Ron {
+                line,
+                column,
+                message,
+            },
+        ),
+        other => Failure::input(format!("{}: {other}", path.display())),
+    })
+}
+
+fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
+    let scenario = load(path)?;
+    let bar = ProgressBar::new(1000);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} {bar:40} t = {msg}").expect("a valid template"),
+    );
+    bar.set_prefix(scenario.name.clone());
+    let horizon = scenario.horizon;
+    let result = formation::run::run_with_progress(&scenario, vec![], |t| {
+        bar.set_position((1000.0 * t / horizon) as u64);
+        bar.set_message(format!("{t:.2}"));
+    });
+    bar.finish_and_clear();
+    let run = result.map_err(|e| match e {
+        formation::Error::Solver(s) => Failure::solver(format!("{}: {s}", path.display())),
+        other => Failure::input(format!("{}: {other}", path.display())),
+    })?;
+    let metrics = Metrics::of(&run).map_err(|e| Failure::input(e.to_string()))?;
+    let files =
+        formation::report::write(&run, &metrics, out).map_err(|e| Failure::input(e.to_string()))?;
+    #[allow(clippy::print_stdout)] // the command's report
+    {
+        println!(
+            "{}: {} robots, {} states, {} steps",
+            scenario.name,
+            run.robots.len(),
+            run.states,
+            run.stats.steps
+        );
+        println!("  final goal error      {:.4} m", metrics.final_goal_error);
+        if let Some(e) = metrics.max_tracking_error {
+            println!("  max tracking error    {e:.4} m");
+        }
+        if let Some(c) = metrics.min_clearance {
+            println!("  least clearance       {c:.4} m");
+        }
+        println!("  final shape error     {:.4} m", metrics.final_shape_error);
+        println!("  closest approach      {:.4} m", metrics.min_pair_distance);
+        for f in files {
+            println!("  wrote {}", f.display());
+        }
+    }
+    Ok(())
+}
