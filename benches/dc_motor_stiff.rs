@@ -39,7 +39,7 @@ fn motor() -> (Equations, ModelSystem) {
         model.set_parameter(name, value).unwrap();
     }
     let mut eq = Equations::derive(&model).unwrap();
-    let sys = ModelSystem::new(&mut eq, &HashMap::new()).unwrap();
+    let sys = ModelSystem::new(&mut eq, &HashMap::new(), true).unwrap();
     (eq, sys)
 }
 

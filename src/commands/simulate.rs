@@ -111,7 +111,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .map_err(|e| Failure::input(format!("--input {name}: {e}")))?;
         overrides.insert(name.to_string(), e);
     }
-    let sys = ModelSystem::new(&mut eq, &overrides)
+    let stiff = matches!(args.method, MethodArg::Rodas4);
+    let sys = ModelSystem::new(&mut eq, &overrides, stiff)
         .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
     let every = args.every.unwrap_or(args.t_end / 500.0);
     if !(every > 0.0) {

@@ -25,12 +25,17 @@ pub struct ModelSystem {
 
 impl ModelSystem {
     /// Compiles the equations (inputs from the model, or from `inputs`: input
-    /// name → expression of `t`).
+    /// name → expression of `t`), with the symbolic Jacobian when `jacobian`
+    /// (stiff methods use it; without it they fall back to finite differences).
     ///
     /// # Errors
     /// As [`Equations::compile`].
-    pub fn new(eq: &mut Equations, inputs: &HashMap<String, ExprId>) -> Result<ModelSystem> {
-        let compiled = eq.compile(inputs)?;
+    pub fn new(
+        eq: &mut Equations,
+        inputs: &HashMap<String, ExprId>,
+        jacobian: bool,
+    ) -> Result<ModelSystem> {
+        let compiled = eq.compile_with(inputs, jacobian)?;
         let n = compiled.dim();
         Ok(ModelSystem {
             compiled: RefCell::new(compiled),

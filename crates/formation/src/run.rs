@@ -74,7 +74,8 @@ pub fn run_with_progress(
     let mut eq = Equations::derive(&graph)?;
     let derive = seconds(clock.elapsed());
     let clock = Instant::now();
-    let sys = ModelSystem::new(&mut eq, &HashMap::new())?;
+    let stiff = scenario.solver.method == crate::scenario::MethodSpec::Rodas4;
+    let sys = ModelSystem::new(&mut eq, &HashMap::new(), stiff)?;
     let compile = seconds(clock.elapsed());
     let clock = Instant::now();
     let mut times: Vec<f64> = (0..)

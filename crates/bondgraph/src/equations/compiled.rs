@@ -22,7 +22,7 @@ pub struct Compiled {
     /// f, inputs `[x, z, t]`.
     rhs: Tape,
     /// ∂f/∂x as (row, column) entries, same inputs.
-    jacobian: Tape,
+    jacobian: Option<Tape>,
     jacobian_pattern: Vec<(usize, usize)>,
     /// E(x) entries, inputs `[x, z, t]`.
     mass: Option<(Tape, Vec<(usize, usize)>)>,
@@ -48,14 +48,28 @@ struct Algebraic {
 }
 
 impl Equations {
-    /// Compiles the equations for simulation. Inputs take their expressions of `t`
-    /// from the model, or from `overrides` (input name → expression of `t`, which
-    /// wins).
+    /// Compiles the equations for simulation, with the symbolic Jacobian. Inputs
+    /// take their expressions of `t` from the model, or from `overrides` (input
+    /// name → expression of `t`, which wins).
     ///
     /// # Errors
     /// [`Error::UnboundSymbol`] for an input with no expression; differentiation
     /// errors for the Jacobians.
     pub fn compile(&mut self, overrides: &HashMap<String, ExprId>) -> Result<Compiled> {
+        self.compile_with(overrides, true)
+    }
+
+    /// As [`Equations::compile`]; without `jacobian` the symbolic Jacobian is not
+    /// formed (explicit methods never ask for it, and for large models it is most
+    /// of the compile time) and [`Compiled::jacobian`] reports it unavailable.
+    ///
+    /// # Errors
+    /// As [`Equations::compile`].
+    pub fn compile_with(
+        &mut self,
+        overrides: &HashMap<String, ExprId>,
+        jacobian: bool,
+    ) -> Result<Compiled> {
         let mut map = self.parameter_values();
         for u in &self.inputs {
             let value = overrides.get(&u.name).copied().or(u.value);
@@ -89,7 +103,7 @@ impl Equations {
         // them up from its free symbols rather than testing every state.
         let state_index: HashMap<ExprId, usize> =
             xs.iter().enumerate().map(|(j, &x)| (x, j)).collect();
-        for (i, &f) in rhs.iter().enumerate() {
+        for (i, &f) in rhs.iter().enumerate().filter(|_| jacobian) {
             let mut columns: Vec<usize> = self
                 .arena
                 .free_symbols(f)
@@ -148,10 +162,13 @@ impl Equations {
             .map(|o| numeric(self, o.value))
             .collect();
         let outputs = Tape::compile(&self.arena, &outputs, &leaves)?;
-        let jacobian = Tape::compile(&self.arena, &jacobian_entries, &leaves)?;
+        let jacobian = match jacobian {
+            true => Some(Tape::compile(&self.arena, &jacobian_entries, &leaves)?),
+            false => None,
+        };
         let work_len = [
             Some(rhs_tape.work_len()),
-            Some(jacobian.work_len()),
+            jacobian.as_ref().map(Tape::work_len),
             Some(outputs.work_len()),
             mass.as_ref().map(|(m, _)| m.work_len()),
             algebraic
@@ -271,20 +288,18 @@ impl Compiled {
     }
 
     /// ∂f/∂x at (x, t) into a dense row-major `n × n` slice. Returns `false`
-    /// (and leaves `jac` alone) when the model has algebraic unknowns: their
+    /// (and leaves `jac` alone) when compiled without it, or when the model has
+    /// algebraic unknowns: their
     /// dependence on x would need the implicit-function correction, so callers
     /// should fall back to finite differences.
     pub fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) -> Result<bool> {
-        if self.algebraic.is_some() {
+        if self.algebraic.is_some() || self.jacobian.is_none() {
             return Ok(false);
         }
         self.prepare(t, x)?;
+        let tape = self.jacobian.as_ref().expect("checked above");
         let values = &mut self.entries[..self.jacobian_pattern.len()];
-        self.jacobian.eval(
-            &self.input,
-            values,
-            &mut self.work[..self.jacobian.work_len()],
-        );
+        tape.eval(&self.input, values, &mut self.work[..tape.work_len()]);
         jac.fill(0.0);
         for (&(i, j), v) in self.jacobian_pattern.iter().zip(&self.entries) {
             jac[i * self.n + j] = *v;
