@@ -151,3 +151,150 @@ impl Arena {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::super::SymbolKind;
+    use super::*;
+
+    /// Parses `src` over `x`, `y` and `t`.
+    fn parse(a: &mut Arena, src: &str) -> ExprId {
+        a.parse(src, &mut |a, n| match n {
+            "x" => Some(a.symbol(SymbolKind::State, "x")),
+            "y" => Some(a.symbol(SymbolKind::State, "y")),
+            "t" => Some(a.time()),
+            _ => None,
+        })
+        .expect(src)
+    }
+
+    fn at(a: &Arena, e: ExprId, x: f64, y: f64) -> f64 {
+        a.eval(e, &|id| match a.node(id) {
+            Node::Symbol(_, n) if n == "x" => Some(x),
+            Node::Symbol(_, n) if n == "y" => Some(y),
+            Node::Time => Some(0.25),
+            _ => None,
+        })
+        .expect("bound")
+    }
+
+    /// d(src)/dx agrees with the hand-written `want` at a few points.
+    fn check(src: &str, want: impl Fn(f64, f64) -> f64) {
+        let mut a = Arena::new();
+        let e = parse(&mut a, src);
+        let x = a.symbol(SymbolKind::State, "x");
+        let d = a.diff(e, x).expect("differentiable");
+        for (px, py) in [(0.3, 1.7), (1.25, 0.6), (2.5, 0.4)] {
+            let (got, want) = (at(&a, d, px, py), want(px, py));
+            assert!(
+                (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                "d/dx {src} at ({px}, {py}): {got} vs {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_function() {
+        check("sin(x)", |x, _| x.cos());
+        check("cos(x)", |x, _| -x.sin());
+        check("tan(x)", |x, _| 1.0 / x.cos().powi(2));
+        check("sqrt(x)", |x, _| 0.5 / x.sqrt());
+        check("exp(x)", |x, _| x.exp());
+        check("ln(x)", |x, _| 1.0 / x);
+        check("abs(x - 1)", |x, _| (x - 1.0).signum());
+        check("sign(x) + step(x)", |_, _| 0.0);
+        check("atan2(y, x)", |x, y| -y / (x * x + y * y));
+        check("atan2(x, y)", |x, y| y / (x * x + y * y));
+        check("min(x, y)", |x, y| if x <= y { 1.0 } else { 0.0 });
+        check("max(x, y)", |x, y| if x >= y { 1.0 } else { 0.0 });
+        check("x^3", |x, _| 3.0 * x * x);
+        check("x^y", |x, y| y * x.powf(y - 1.0));
+        check("y^x", |x, y| y.powf(x) * y.ln());
+        check("x^x", |x, _| x.powf(x) * (x.ln() + 1.0));
+        check("1 / x", |x, _| -1.0 / (x * x));
+        check("x * y * sin(x)", |x, y| y * x.sin() + x * y * x.cos());
+        check("t * x + y", |_, _| 0.25);
+    }
+
+    #[test]
+    fn chain_rule() {
+        check("sin(x^2 * y)", |x, y| (x * x * y).cos() * 2.0 * x * y);
+        check("exp(sin(3 * x))", |x, _| {
+            (3.0 * x).sin().exp() * (3.0 * x).cos() * 3.0
+        });
+        check("ln(x^2 + 1)^2", |x, _| {
+            2.0 * (x * x + 1.0).ln() * 2.0 * x / (x * x + 1.0)
+        });
+    }
+
+    #[test]
+    fn exact_forms() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let t = a.time();
+        let e = parse(&mut a, "3 * x^2 + 2 * x + 7");
+        let d = a.diff(e, x).expect("polynomial");
+        assert_eq!(d, parse(&mut a, "6 * x + 2"));
+        let e = parse(&mut a, "x * t");
+        assert_eq!(a.diff(e, t).expect("product"), x);
+        let e = parse(&mut a, "y");
+        assert_eq!(a.diff(e, x).expect("constant"), a.num(0.0));
+        // Ties pick the first argument only, never both.
+        for (src, want) in [("min(x, 2 - x)", 1.0), ("max(2 - x, x)", -1.0)] {
+            let e = parse(&mut a, src);
+            let d = a.diff(e, x).expect("min/max");
+            assert!((at(&a, d, 1.0, 0.0) - want).abs() < 1e-15, "{src}");
+        }
+    }
+
+    #[test]
+    fn externals() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let y = a.symbol(SymbolKind::State, "y");
+        let f = a
+            .register_external("f", 2, Arc::new(|v: &[f64]| v[0] * v[0] * v[1]))
+            .expect("new");
+        let fx = a
+            .register_external("f_x", 2, Arc::new(|v: &[f64]| 2.0 * v[0] * v[1]))
+            .expect("new");
+        let call = {
+            let x2 = a.mul(x, x);
+            a.external(f, &[x2, y]).expect("arity 2")
+        };
+        // Not known yet.
+        assert_eq!(
+            a.diff(call, x),
+            Err(Error::NotDifferentiable {
+                function: "f".into(),
+                argument: 0
+            })
+        );
+        a.set_partial(f, 0, fx).expect("same arity");
+        // ∂/∂x f(x², y) = f_x(x², y) · 2x
+        let d = a.diff(call, x).expect("partial known");
+        let v = a
+            .eval(d, &|id| Some(if id == x { 1.5 } else { 0.5 }))
+            .expect("bound");
+        assert!((v - 2.0 * 1.5f64.powi(2) * 0.5 * 2.0 * 1.5).abs() < 1e-12);
+        // ∂/∂y needs the unknown second partial.
+        assert!(matches!(
+            a.diff(call, y),
+            Err(Error::NotDifferentiable { argument: 1, .. })
+        ));
+        let one_arg = a
+            .register_external("g", 1, Arc::new(|v: &[f64]| v[0]))
+            .expect("new");
+        assert!(matches!(
+            a.set_partial(f, 1, one_arg),
+            Err(Error::Arity { .. })
+        ));
+        assert!(matches!(a.set_partial(f, 2, fx), Err(Error::Arity { .. })));
+        assert!(matches!(
+            a.register_external("sin", 1, Arc::new(|v: &[f64]| v[0])),
+            Err(Error::DuplicateFunction { .. })
+        ));
+    }
+}

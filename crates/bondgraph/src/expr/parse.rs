@@ -316,3 +316,144 @@ impl Parser<'_, '_> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::super::{Arena, SymbolKind};
+    use super::*;
+
+    fn value(src: &str) -> f64 {
+        let mut a = Arena::new();
+        let e = a.parse(src, &mut |_, _| None).expect(src);
+        a.as_num(e).expect("folds to a number")
+    }
+
+    fn error(src: &str) -> (SyntaxError, Range<usize>) {
+        let mut a = Arena::new();
+        a.register_external("f", 2, Arc::new(|v: &[f64]| v[0] + v[1]))
+            .expect("fresh name");
+        let x = a.symbol(SymbolKind::State, "x");
+        match a.parse(src, &mut |_, n| (n == "x").then_some(x)) {
+            Err(Error::Syntax { kind, span }) => (kind, span),
+            other => panic!("{src}: expected a syntax error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        for (src, v) in [
+            ("2^3^2", 512.0),
+            ("-2^2", -4.0),
+            ("(-2)^2", 4.0),
+            ("1-2-3", -4.0),
+            ("8/4/2", 1.0),
+            ("2*3+4*5", 26.0),
+            ("2+3*4^2", 50.0),
+            ("2^-1", 0.5),
+            ("-2*-3", 6.0),
+            ("2 ^ - 2 ^ 2", 0.0625),
+            ("+4 - +1", 3.0),
+            ("min(3, 1 + 1) * max(.5, 1E0)", 2.0),
+            ("  1.5e-3 *\t1e3\n", 1.5),
+            ("sqrt(4) + atan2(0, 1) + 2.", 4.0),
+        ] {
+            assert!(
+                (value(src) - v).abs() < 1e-15,
+                "{src} = {}, want {v}",
+                value(src)
+            );
+        }
+    }
+
+    #[test]
+    fn names_calls_and_resolution() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let t = a.time();
+        let f = a
+            .register_external("gain", 1, Arc::new(|v: &[f64]| 2.0 * v[0]))
+            .expect("fresh name");
+        let e = a
+            .parse("gain(x) * t", &mut |a, n| match n {
+                "x" => Some(x),
+                "t" => Some(a.time()),
+                _ => None,
+            })
+            .expect("parses");
+        let g = a.external(f, &[x]).expect("arity 1");
+        assert_eq!(e, a.mul(g, t));
+        // A built-in name not followed by `(` is an ordinary name.
+        let sin = a.symbol(SymbolKind::Parameter, "sin");
+        let e = a.parse("sin * 2", &mut |_, _| Some(sin)).expect("parses");
+        let two = a.num(2.0);
+        assert_eq!(e, a.mul(sin, two));
+    }
+
+    #[test]
+    fn errors_with_spans() {
+        assert_eq!(error("x + y"), (SyntaxError::UnknownName("y".into()), 4..5));
+        assert_eq!(
+            error("2 * foo(x)"),
+            (SyntaxError::UnknownFunction("foo".into()), 4..7)
+        );
+        let arity = |function: &str, expected, found| SyntaxError::WrongArity {
+            function: function.into(),
+            expected,
+            found,
+        };
+        assert_eq!(error("1 + sin(x, x)"), (arity("sin", 1, 2), 4..13));
+        assert_eq!(error("f(x)"), (arity("f", 2, 1), 0..4));
+        assert_eq!(error("min()"), (arity("min", 2, 0), 0..5));
+        let unexpected = |expected, found: &str| SyntaxError::UnexpectedToken {
+            expected,
+            found: found.into(),
+        };
+        assert_eq!(
+            error("x x"),
+            (unexpected("an operator or the end", "x"), 2..3)
+        );
+        assert_eq!(
+            error("(x))"),
+            (unexpected("an operator or the end", ")"), 3..4)
+        );
+        assert_eq!(
+            error("2x"),
+            (unexpected("an operator or the end", "x"), 1..2)
+        );
+        assert_eq!(error("(x"), (SyntaxError::UnexpectedEnd, 2..2));
+        assert_eq!(error(""), (SyntaxError::UnexpectedEnd, 0..0));
+        assert_eq!(error("x *"), (SyntaxError::UnexpectedEnd, 3..3));
+        assert_eq!(
+            error("x * )"),
+            (unexpected("a number, a name or `(`", ")"), 4..5)
+        );
+        assert_eq!(error("f(x; x)"), (SyntaxError::UnexpectedChar(';'), 3..4));
+        assert_eq!(error("f(x x)"), (unexpected("`,` or `)`", "x"), 4..5));
+        assert_eq!(error("x + é"), (SyntaxError::UnexpectedChar('é'), 4..6));
+        assert_eq!(
+            error("1.2.3"),
+            (SyntaxError::BadNumber("1.2.3".into()), 0..5)
+        );
+        assert_eq!(error("x + 2e"), (SyntaxError::BadNumber("2e".into()), 4..6));
+        assert_eq!(error(" . "), (SyntaxError::BadNumber(".".into()), 1..2));
+        let deep = "(".repeat(100_000);
+        assert_eq!(error(&deep), (SyntaxError::TooDeep(MAX_DEPTH), 256..257));
+        // Just below the limit is fine (and fits the 2 MiB test-thread stack).
+        let ok = "(".repeat(MAX_DEPTH - 4) + "-x^-x" + &")".repeat(MAX_DEPTH - 4);
+        assert!(Arena::new().parse(&ok, &mut |a, _| Some(a.time())).is_ok());
+        let minus = "-".repeat(100_000) + "x";
+        assert_eq!(error(&minus).0, SyntaxError::TooDeep(MAX_DEPTH));
+    }
+
+    #[test]
+    fn never_panics_on_junk() {
+        let mut a = Arena::new();
+        for src in [
+            "é", "((", "))", ",", "^", "x^", "1e+", "sin(", "sin(,)", "∑x", "\u{0}", "f(", "1 2",
+        ] {
+            let _ = a.parse(src, &mut |_, _| None);
+        }
+    }
+}

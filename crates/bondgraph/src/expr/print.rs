@@ -225,10 +225,17 @@ fn expand_sum(out: &mut Vec<Piece>, terms: Vec<(bool, Item)>) {
     }
 }
 
-/// The numerator of a product: coefficient and factors joined by `times`.
-fn expand_numer(out: &mut Vec<Piece>, coef: Option<f64>, numer: Vec<Item>, times: &'static str) {
+/// The numerator of a product: coefficient and factors joined by `times`, or
+/// `one` when there are none.
+fn expand_numer(
+    out: &mut Vec<Piece>,
+    coef: Option<f64>,
+    numer: Vec<Item>,
+    times: &'static str,
+    one: &'static str,
+) {
     if coef.is_none() && numer.is_empty() {
-        out.push(Piece::Lit("1"));
+        out.push(Piece::Lit(one));
     }
     join(
         out,
@@ -280,7 +287,7 @@ impl Style for Text {
                 if neg {
                     out.push(Piece::Lit("-"));
                 }
-                expand_numer(out, coef, numer, " * ");
+                expand_numer(out, coef, numer, " * ", "1");
                 for d in denom {
                     out.push(Piece::Lit(" / "));
                     out.push(Piece::Item(d, POWER));
@@ -445,10 +452,10 @@ impl Style for Latex {
                     out.push(Piece::Lit("-"));
                 }
                 if denom.is_empty() {
-                    expand_numer(out, coef, numer, " \\cdot ");
+                    expand_numer(out, coef, numer, " \\cdot ", "1");
                 } else {
                     out.push(Piece::Lit("\\frac{"));
-                    expand_numer(out, coef, numer, " \\cdot ");
+                    expand_numer(out, coef, numer, " \\cdot ", "1");
                     out.push(Piece::Lit("}{"));
                     join(out, denom, " \\cdot ", NEG);
                     out.push(Piece::Lit("}"));
@@ -582,7 +589,7 @@ impl Style for Rust {
                 if neg {
                     out.push(Piece::Lit("-"));
                 }
-                expand_numer(out, coef, numer, " * ");
+                expand_numer(out, coef, numer, " * ", "1.0");
                 for d in denom {
                     out.push(Piece::Lit(" / "));
                     out.push(Piece::Item(d, ATOM));
@@ -639,4 +646,202 @@ impl Style for Rust {
 
 pub(super) fn rust(arena: &Arena, e: ExprId) -> String {
     render(arena, &Rust, e)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+    use std::sync::Arc;
+
+    use super::super::{Arena, ExprId, SymbolKind};
+
+    /// An arena with a few symbols, `t`, and an external `f(a, b)`.
+    fn setup() -> (Arena, HashMap<String, ExprId>) {
+        let mut a = Arena::new();
+        let mut names = HashMap::new();
+        for n in [
+            "x", "y", "z", "k", "m", "p_mass", "alpha", "omega_0", "Omega",
+        ] {
+            names.insert(n.to_owned(), a.symbol(SymbolKind::State, n));
+        }
+        names.insert("t".to_owned(), a.time());
+        a.register_external("f", 2, Arc::new(|v: &[f64]| v[0] * v[1]))
+            .expect("fresh name");
+        (a, names)
+    }
+
+    /// (source, text, LaTeX, Rust)
+    const CASES: &[(&str, &str, &str, &str)] = &[
+        ("1 + x", "x + 1", "x + 1", "x + 1.0"),
+        ("x - y", "x - y", "x - y", "x - y"),
+        ("-y + x", "x - y", "x - y", "x - y"),
+        ("-x - y", "-x - y", "-x - y", "-x - y"),
+        ("1 - x", "1 - x", "1 - x", "1.0 - x"),
+        ("x * -2", "-2 * x", "-2 \\cdot x", "-2.0 * x"),
+        ("x / 2", "x / 2", "\\frac{x}{2}", "x / 2.0"),
+        ("-x / 4", "-x / 4", "-\\frac{x}{4}", "-x / 4.0"),
+        ("x / y", "x / y", "\\frac{x}{y}", "x / y"),
+        ("x^-1", "1 / x", "\\frac{1}{x}", "1.0 / x"),
+        ("x^-2", "1 / x^2", "\\frac{1}{x^{2}}", "1.0 / x.powi(2)"),
+        (
+            "x*y/(z*k)",
+            "x * y / z / k",
+            "\\frac{x \\cdot y}{z \\cdot k}",
+            "x * y / z / k",
+        ),
+        (
+            "2.5*x/y",
+            "2.5 * x / y",
+            "\\frac{2.5 \\cdot x}{y}",
+            "2.5 * x / y",
+        ),
+        (
+            "(x+y)^2",
+            "(x + y)^2",
+            "\\left(x + y\\right)^{2}",
+            "(x + y).powi(2)",
+        ),
+        ("x^0.5", "x^0.5", "x^{0.5}", "x.powf(0.5)"),
+        ("x^y", "x^y", "x^{y}", "x.powf(y)"),
+        ("x^y^z", "x^y^z", "x^{y^{z}}", "x.powf(y.powf(z))"),
+        (
+            "(x^y)^z",
+            "(x^y)^z",
+            "\\left(x^{y}\\right)^{z}",
+            "x.powf(y).powf(z)",
+        ),
+        (
+            "(-2)^x",
+            "(-2)^x",
+            "\\left(-2\\right)^{x}",
+            "(-2.0_f64).powf(x)",
+        ),
+        ("2^x", "2^x", "2^{x}", "2.0_f64.powf(x)"),
+        ("-x^2", "-x^2", "-x^{2}", "-x.powi(2)"),
+        ("-(x+y)", "-(x + y)", "-\\left(x + y\\right)", "-(x + y)"),
+        (
+            "k*(x - y)",
+            "k * (x - y)",
+            "k \\cdot \\left(x - y\\right)",
+            "k * (x - y)",
+        ),
+        (
+            "sqrt(x^2 + 1)",
+            "sqrt(x^2 + 1)",
+            "\\sqrt{x^{2} + 1}",
+            "(x.powi(2) + 1.0).sqrt()",
+        ),
+        (
+            "sin(x)^2",
+            "sin(x)^2",
+            "\\sin\\left(x\\right)^{2}",
+            "x.sin().powi(2)",
+        ),
+        ("exp(-t)", "exp(-t)", "\\exp\\left(-t\\right)", "(-t).exp()"),
+        (
+            "ln(-2)",
+            "ln(-2)",
+            "\\ln\\left(-2\\right)",
+            "(-2.0_f64).ln()",
+        ),
+        ("abs(x)", "abs(x)", "\\left|x\\right|", "x.abs()"),
+        (
+            "atan2(y, x)",
+            "atan2(y, x)",
+            "\\operatorname{atan2}\\left(y, x\\right)",
+            "y.atan2(x)",
+        ),
+        (
+            "max(x, 3)",
+            "max(x, 3)",
+            "\\max\\left(x, 3\\right)",
+            "x.max(3.0)",
+        ),
+        (
+            "f(x, 1)",
+            "f(x, 1)",
+            "\\operatorname{f}\\left(x, 1\\right)",
+            "f(x, 1.0)",
+        ),
+        (
+            "p_mass / m",
+            "p_mass / m",
+            "\\frac{p_{\\mathrm{mass}}}{m}",
+            "p_mass / m",
+        ),
+        (
+            "alpha * omega_0 * Omega",
+            "alpha * omega_0 * Omega",
+            "\\alpha \\cdot \\omega_{0} \\cdot \\Omega",
+            "alpha * omega_0 * Omega",
+        ),
+        (
+            "1.5e-7 * x",
+            "1.5e-7 * x",
+            "1.5 \\cdot 10^{-7} \\cdot x",
+            "1.5e-7 * x",
+        ),
+        ("1/0", "1 / 0", "\\frac{1}{0}", "1.0 / 0.0"),
+        (
+            "step(x - 1)",
+            "step(x - 1)",
+            "\\operatorname{step}\\left(x - 1\\right)",
+            "(if x - 1.0 >= 0.0 { 1.0 } else { 0.0 })",
+        ),
+        (
+            "sign(x)",
+            "sign(x)",
+            "\\operatorname{sign}\\left(x\\right)",
+            "({ let s: f64 = x; if s > 0.0 { 1.0 } else if s < 0.0 { -1.0 } else { s } })",
+        ),
+    ];
+
+    #[test]
+    fn exact_output_and_round_trip() {
+        let (mut a, names) = setup();
+        for &(src, text, latex, rust) in CASES {
+            let e = a.parse(src, &mut |_, n| names.get(n).copied()).expect(src);
+            assert_eq!(a.to_text(e), text, "text of {src}");
+            assert_eq!(a.to_latex(e), latex, "LaTeX of {src}");
+            assert_eq!(a.to_rust(e), rust, "Rust of {src}");
+            let back = a
+                .parse(text, &mut |_, n| names.get(n).copied())
+                .expect(text);
+            assert_eq!(back, e, "round trip of {src}");
+        }
+    }
+
+    #[test]
+    fn extreme_numbers_round_trip() {
+        let (mut a, _) = setup();
+        for v in [
+            1e300,
+            1e-300,
+            0.1,
+            1.0 / 3.0,
+            -2.5e-12,
+            123456789.125,
+            f64::INFINITY,
+        ] {
+            let e = a.num(v);
+            let back = a.parse(&a.to_text(e), &mut |_, _| None).expect("number");
+            assert_eq!(back, e, "{v}");
+        }
+        let e = a.num(2.0);
+        assert_eq!(a.to_rust(e), "2.0");
+        let e = a.num(1e300);
+        assert_eq!(a.to_rust(e), "1e300");
+    }
+
+    #[test]
+    fn deep_expression_prints_without_recursion() {
+        let (mut a, names) = setup();
+        let mut e = names["x"];
+        for _ in 0..20_000 {
+            e = a.call1(super::Func1::Sin, e);
+        }
+        let s = a.to_text(e);
+        assert!(s.starts_with("sin(sin("));
+        assert_eq!(s.len(), 20_000 * 5 + 1);
+    }
 }
