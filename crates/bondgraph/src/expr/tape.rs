@@ -68,85 +68,35 @@ impl Op {
     }
 }
 
-/// One instruction; `d` is the destination register, the others are operand
-/// registers. Kept at 16 bytes.
+/// One instruction; `d` is the destination register, `a`, `b` operand registers
+/// and `k` an index into the immediate constants. Kept at 16 bytes.
 #[derive(Clone, Copy, Debug)]
 enum Ins {
-    Add {
-        d: u32,
-        a: u32,
-        b: u32,
-    },
-    Sub {
-        d: u32,
-        a: u32,
-        b: u32,
-    },
-    Mul {
-        d: u32,
-        a: u32,
-        b: u32,
-    },
-    Div {
-        d: u32,
-        a: u32,
-        b: u32,
-    },
-    Neg {
-        d: u32,
-        a: u32,
-    },
-    Square {
-        d: u32,
-        a: u32,
-    },
-    Recip {
-        d: u32,
-        a: u32,
-    },
-    Powi {
-        d: u32,
-        a: u32,
-        n: i32,
-    },
-    Powf {
-        d: u32,
-        a: u32,
-        b: u32,
-    },
-    Pow {
-        d: u32,
-        a: u32,
-        b: u32,
-    },
-    F1 {
-        f: Func1,
-        d: u32,
-        a: u32,
-    },
-    F2 {
-        f: Func2,
-        d: u32,
-        a: u32,
-        b: u32,
-    },
+    Add { d: u32, a: u32, b: u32 },
+    Sub { d: u32, a: u32, b: u32 },
+    Mul { d: u32, a: u32, b: u32 },
+    Div { d: u32, a: u32, b: u32 },
+    AddC { d: u32, a: u32, k: u32 },
+    MulC { d: u32, a: u32, k: u32 },
+    /// `a / c`
+    DivC { d: u32, a: u32, k: u32 },
+    /// `c / a`
+    CDiv { d: u32, a: u32, k: u32 },
+    /// `a.powf(c)` for a non-integer constant `c`.
+    PowfC { d: u32, a: u32, k: u32 },
+    Neg { d: u32, a: u32 },
+    Square { d: u32, a: u32 },
+    Recip { d: u32, a: u32 },
+    Powi { d: u32, a: u32, n: i32 },
+    Pow { d: u32, a: u32, b: u32 },
+    F1 { f: Func1, d: u32, a: u32 },
+    F2 { f: Func2, d: u32, a: u32, b: u32 },
     /// Left-to-right sum of `args[start..start + len]`.
-    Sum {
-        d: u32,
-        start: u32,
-        len: u32,
-    },
+    Sum { d: u32, start: u32, len: u32 },
     /// Left-to-right product of `args[start..start + len]`.
-    Prod {
-        d: u32,
-        start: u32,
-        len: u32,
-    },
+    Prod { d: u32, start: u32, len: u32 },
     /// External call `calls[call]`.
-    Ext {
-        d: u32,
-        call: u32,
-    },
+    Ext { d: u32, call: u32 },
 }
 
 #[derive(Clone, Copy)]
@@ -157,16 +107,28 @@ struct ExtCall {
 }
 
 /// The compiled program behind [`super::Tape`].
+///
+/// Work buffer layout: `[inputs | register constants | outputs | temporaries |
+/// external arguments]`. Roots write straight into the output area, so the
+/// outputs leave with one copy.
 #[derive(Clone)]
 pub(crate) struct Program {
     code: Vec<Ins>,
+    /// Constants read by the `…C` instructions.
+    imms: Vec<f64>,
+    /// Constants needed in registers, copied in on every evaluation.
+    consts: Vec<f64>,
     /// Operand registers of `Sum`, `Prod` and `Ext` instructions.
     args: Vec<u32>,
     calls: Vec<ExtCall>,
     funcs: Vec<ExternalEval>,
-    consts: Vec<f64>,
     n_inputs: usize,
-    outputs: Vec<u32>,
+    n_outputs: usize,
+    /// First register of the output area.
+    out_base: usize,
+    /// `(output, register)` for outputs that are not computed into the output area
+    /// (inputs, constants, repeated roots).
+    out_copies: Vec<(u32, u32)>,
     /// First register of the external-argument area.
     scratch: usize,
     work_len: usize,
@@ -259,9 +221,13 @@ impl Lower<'_> {
                     let all: Box<[Ir]> = terms.iter().map(|&(_, v)| v).collect();
                     self.op(Op::Sum(all))
                 } else {
-                    let (neg, first) = terms[0];
-                    let mut acc = if neg { self.un(Un::Neg, first) } else { first };
-                    for &(neg, v) in &terms[1..] {
+                    let (mut acc, rest) = match terms[..] {
+                        // `-a + b` is exactly `b - a` (IEEE addition commutes).
+                        [(true, a), (false, b), ..] => (self.bin(Bin::Sub, b, a), &terms[2..]),
+                        [(true, a), ..] => (self.un(Un::Neg, a), &terms[1..]),
+                        _ => (terms[0].1, &terms[1..]),
+                    };
+                    for &(neg, v) in rest {
                         acc = self.bin(if neg { Bin::Sub } else { Bin::Add }, acc, v);
                     }
                     acc
@@ -339,7 +305,7 @@ impl Program {
     }
 
     pub(crate) fn n_outputs(&self) -> usize {
-        self.outputs.len()
+        self.n_outputs
     }
 
     pub(crate) fn work_len(&self) -> usize {
@@ -351,30 +317,24 @@ impl Program {
     }
 
     pub(crate) fn eval(&self, inputs: &[f64], outputs: &mut [f64], w: &mut [f64]) {
-        assert_eq!(
-            inputs.len(),
-            self.n_inputs,
-            "Tape::eval: wrong number of inputs"
-        );
-        assert_eq!(
-            outputs.len(),
-            self.outputs.len(),
-            "Tape::eval: wrong number of outputs"
-        );
-        assert_eq!(
-            w.len(),
-            self.work_len,
-            "Tape::eval: work buffer of wrong length"
-        );
+        assert_eq!(inputs.len(), self.n_inputs, "Tape::eval: wrong number of inputs");
+        assert_eq!(outputs.len(), self.n_outputs, "Tape::eval: wrong number of outputs");
+        assert_eq!(w.len(), self.work_len, "Tape::eval: work buffer of wrong length");
         let n = self.n_inputs;
         w[..n].copy_from_slice(inputs);
         w[n..n + self.consts.len()].copy_from_slice(&self.consts);
+        let k = &self.imms;
         for ins in &self.code {
             match *ins {
                 Ins::Add { d, a, b } => w[d as usize] = w[a as usize] + w[b as usize],
                 Ins::Sub { d, a, b } => w[d as usize] = w[a as usize] - w[b as usize],
                 Ins::Mul { d, a, b } => w[d as usize] = w[a as usize] * w[b as usize],
                 Ins::Div { d, a, b } => w[d as usize] = w[a as usize] / w[b as usize],
+                Ins::AddC { d, a, k: c } => w[d as usize] = w[a as usize] + k[c as usize],
+                Ins::MulC { d, a, k: c } => w[d as usize] = w[a as usize] * k[c as usize],
+                Ins::DivC { d, a, k: c } => w[d as usize] = w[a as usize] / k[c as usize],
+                Ins::CDiv { d, a, k: c } => w[d as usize] = k[c as usize] / w[a as usize],
+                Ins::PowfC { d, a, k: c } => w[d as usize] = w[a as usize].powf(k[c as usize]),
                 Ins::Neg { d, a } => w[d as usize] = -w[a as usize],
                 Ins::Square { d, a } => {
                     let x = w[a as usize];
@@ -382,7 +342,6 @@ impl Program {
                 }
                 Ins::Recip { d, a } => w[d as usize] = 1.0 / w[a as usize],
                 Ins::Powi { d, a, n } => w[d as usize] = num::powi(w[a as usize], n),
-                Ins::Powf { d, a, b } => w[d as usize] = w[a as usize].powf(w[b as usize]),
                 Ins::Pow { d, a, b } => w[d as usize] = num::pow(w[a as usize], w[b as usize]),
                 Ins::F1 { f, d, a } => w[d as usize] = num::apply1(f, w[a as usize]),
                 Ins::F2 { f, d, a, b } => {
@@ -390,50 +349,70 @@ impl Program {
                 }
                 Ins::Sum { d, start, len } => {
                     let args = &self.args[start as usize..(start + len) as usize];
-                    let acc = args[1..]
-                        .iter()
-                        .fold(w[args[0] as usize], |acc, &r| acc + w[r as usize]);
-                    w[d as usize] = acc;
+                    let first = w[args[0] as usize];
+                    w[d as usize] = args[1..].iter().fold(first, |acc, &r| acc + w[r as usize]);
                 }
                 Ins::Prod { d, start, len } => {
                     let args = &self.args[start as usize..(start + len) as usize];
-                    let acc = args[1..]
-                        .iter()
-                        .fold(w[args[0] as usize], |acc, &r| acc * w[r as usize]);
-                    w[d as usize] = acc;
+                    let first = w[args[0] as usize];
+                    w[d as usize] = args[1..].iter().fold(first, |acc, &r| acc * w[r as usize]);
                 }
                 Ins::Ext { d, call } => {
                     let c = self.calls[call as usize];
                     let args = &self.args[c.start as usize..(c.start + c.len) as usize];
                     let s = self.scratch;
-                    for (k, &r) in args.iter().enumerate() {
-                        w[s + k] = w[r as usize];
+                    for (i, &r) in args.iter().enumerate() {
+                        w[s + i] = w[r as usize];
                     }
-                    let v = (self.funcs[c.func as usize])(&w[s..s + args.len()]);
-                    w[d as usize] = v;
+                    w[d as usize] = (self.funcs[c.func as usize])(&w[s..s + args.len()]);
                 }
             }
         }
-        for (o, &r) in outputs.iter_mut().zip(&self.outputs) {
-            *o = w[r as usize];
+        outputs.copy_from_slice(&w[self.out_base..self.out_base + self.n_outputs]);
+        for &(o, r) in &self.out_copies {
+            outputs[o as usize] = w[r as usize];
         }
     }
 }
 
+/// Which operand of `op`, a constant, becomes an immediate.
+fn immediate(op: &Op, ops: &[Op]) -> Option<usize> {
+    let is_const = |o: Ir| matches!(ops[o as usize], Op::Const(_));
+    match op {
+        Op::Bin(Bin::Add | Bin::Mul | Bin::Div, [a, b]) => {
+            if is_const(*b) {
+                Some(1)
+            } else if is_const(*a) {
+                Some(0)
+            } else {
+                None
+            }
+        }
+        Op::Bin(Bin::Powf, _) => Some(1),
+        _ => None,
+    }
+}
+
 /// Register allocation and instruction selection for lowered `ops`.
-fn allocate(ops: &[Op], outputs: &[Ir], n_inputs: usize, funcs: Vec<ExternalEval>) -> Program {
+fn allocate(ops: &[Op], roots: &[Ir], n_inputs: usize, funcs: Vec<ExternalEval>) -> Program {
+    let is_leaf = |i: usize| matches!(ops[i], Op::Input(_) | Op::Const(_));
     // Liveness: a value is needed when a root or a needed value uses it. `last[i]`
     // is the position of its last use (`usize::MAX` for roots: kept to the end).
+    // A constant needs a register unless it is only ever an immediate.
     let mut needed = vec![false; ops.len()];
+    let mut in_reg = vec![false; ops.len()];
     let mut last = vec![0usize; ops.len()];
-    for &r in outputs {
+    for &r in roots {
         needed[r as usize] = true;
+        in_reg[r as usize] = true;
         last[r as usize] = usize::MAX;
     }
     for i in (0..ops.len()).rev() {
         if needed[i] {
-            for &o in ops[i].operands() {
+            let imm = immediate(&ops[i], ops);
+            for (pos, &o) in ops[i].operands().iter().enumerate() {
                 needed[o as usize] = true;
+                in_reg[o as usize] |= imm != Some(pos);
                 last[o as usize] = last[o as usize].max(i);
             }
         }
@@ -444,44 +423,87 @@ fn allocate(ops: &[Op], outputs: &[Ir], n_inputs: usize, funcs: Vec<ExternalEval
     for (i, op) in ops.iter().enumerate() {
         match op {
             Op::Input(s) => reg[i] = *s,
-            Op::Const(bits) if needed[i] => {
+            Op::Const(bits) if in_reg[i] => {
                 reg[i] = (n_inputs + consts.len()) as u32;
                 consts.push(f64::from_bits(*bits));
             }
             _ => {}
         }
     }
-    let mut next = (n_inputs + consts.len()) as u32;
+    // Each computed root gets its slot of the output area.
+    let out_base = n_inputs + consts.len();
+    let mut out_slot: HashMap<Ir, u32> = HashMap::new();
+    let mut copies = Vec::new();
+    for (j, &r) in roots.iter().enumerate() {
+        if is_leaf(r as usize) || out_slot.contains_key(&r) {
+            copies.push((j as u32, r));
+        } else {
+            out_slot.insert(r, (out_base + j) as u32);
+        }
+    }
+    let mut next = (out_base + roots.len()) as u32;
     let mut free: Vec<u32> = Vec::new();
     let mut code = Vec::new();
+    let mut imms: Vec<f64> = Vec::new();
+    let mut imm_index: HashMap<u64, u32> = HashMap::new();
     let mut args = Vec::new();
     let mut calls = Vec::new();
     let mut max_arity = 0;
     for (i, op) in ops.iter().enumerate() {
-        if !needed[i] || matches!(op, Op::Input(_) | Op::Const(_)) {
+        if !needed[i] || is_leaf(i) {
             continue;
         }
+        // Operands are read before the destination is written, so a register
+        // freed here may be the destination of this very instruction.
+        let operands = op.operands();
+        for (k, &o) in operands.iter().enumerate() {
+            let o = o as usize;
+            if !is_leaf(o) && last[o] == i && !operands[..k].contains(&(o as Ir)) {
+                free.push(reg[o]);
+            }
+        }
+        let d = match out_slot.get(&(i as Ir)) {
+            Some(&slot) => slot,
+            None => free.pop().unwrap_or_else(|| {
+                next += 1;
+                next - 1
+            }),
+        };
         let r = |o: Ir| reg[o as usize];
+        let mut imm = |o: Ir| {
+            let Op::Const(bits) = ops[o as usize] else {
+                unreachable!("immediates are constants")
+            };
+            *imm_index.entry(bits).or_insert_with(|| {
+                imms.push(f64::from_bits(bits));
+                (imms.len() - 1) as u32
+            })
+        };
         let mut list = |v: &[Ir]| {
             let start = args.len() as u32;
             args.extend(v.iter().map(|&o| r(o)));
             (start, v.len() as u32)
         };
-        // Operands are read before the destination is written, so a register
-        // freed here may be the destination of this very instruction.
-        let operands = op.operands();
-        for (k, &o) in operands.iter().enumerate() {
-            let is_temp = !matches!(ops[o as usize], Op::Input(_) | Op::Const(_));
-            if is_temp && last[o as usize] == i && !operands[..k].contains(&o) {
-                free.push(reg[o as usize]);
+        let ins = match (op, immediate(op, ops)) {
+            (Op::Bin(Bin::Add, [a, b]), Some(1)) => Ins::AddC { d, a: r(*a), k: imm(*b) },
+            (Op::Bin(Bin::Add, [a, b]), Some(_)) => Ins::AddC { d, a: r(*b), k: imm(*a) },
+            (Op::Bin(Bin::Mul, [a, b]), Some(1)) => Ins::MulC { d, a: r(*a), k: imm(*b) },
+            (Op::Bin(Bin::Mul, [a, b]), Some(_)) => Ins::MulC { d, a: r(*b), k: imm(*a) },
+            (Op::Bin(Bin::Div, [a, b]), Some(1)) => Ins::DivC { d, a: r(*a), k: imm(*b) },
+            (Op::Bin(Bin::Div, [a, b]), Some(_)) => Ins::CDiv { d, a: r(*b), k: imm(*a) },
+            (Op::Bin(Bin::Powf, [a, b]), _) => Ins::PowfC { d, a: r(*a), k: imm(*b) },
+            (Op::Bin(bin, [a, b]), _) => {
+                let (a, b) = (r(*a), r(*b));
+                match *bin {
+                    Bin::Add => Ins::Add { d, a, b },
+                    Bin::Sub => Ins::Sub { d, a, b },
+                    Bin::Mul => Ins::Mul { d, a, b },
+                    Bin::Div => Ins::Div { d, a, b },
+                    Bin::Pow | Bin::Powf => Ins::Pow { d, a, b },
+                    Bin::F2(f) => Ins::F2 { f, d, a, b },
+                }
             }
-        }
-        let d = free.pop().unwrap_or_else(|| {
-            next += 1;
-            next - 1
-        });
-        let ins = match op {
-            Op::Un(u, [a]) => {
+            (Op::Un(u, [a]), _) => {
                 let a = r(*a);
                 match *u {
                     Un::Neg => Ins::Neg { d, a },
@@ -491,40 +513,24 @@ fn allocate(ops: &[Op], outputs: &[Ir], n_inputs: usize, funcs: Vec<ExternalEval
                     Un::F1(f) => Ins::F1 { f, d, a },
                 }
             }
-            Op::Bin(bin, [a, b]) => {
-                let (a, b) = (r(*a), r(*b));
-                match *bin {
-                    Bin::Add => Ins::Add { d, a, b },
-                    Bin::Sub => Ins::Sub { d, a, b },
-                    Bin::Mul => Ins::Mul { d, a, b },
-                    Bin::Div => Ins::Div { d, a, b },
-                    Bin::Powf => Ins::Powf { d, a, b },
-                    Bin::Pow => Ins::Pow { d, a, b },
-                    Bin::F2(f) => Ins::F2 { f, d, a, b },
-                }
-            }
-            Op::Sum(v) => {
+            (Op::Sum(v), _) => {
                 let (start, len) = list(v);
                 Ins::Sum { d, start, len }
             }
-            Op::Prod(v) => {
+            (Op::Prod(v), _) => {
                 let (start, len) = list(v);
                 Ins::Prod { d, start, len }
             }
-            Op::Ext(func, v) => {
+            (Op::Ext(func, v), _) => {
                 let (start, len) = list(v);
                 max_arity = max_arity.max(v.len());
-                calls.push(ExtCall {
-                    func: *func,
-                    start,
-                    len,
-                });
+                calls.push(ExtCall { func: *func, start, len });
                 Ins::Ext {
                     d,
                     call: (calls.len() - 1) as u32,
                 }
             }
-            Op::Input(_) | Op::Const(_) => continue,
+            (Op::Input(_) | Op::Const(_), _) => continue,
         };
         reg[i] = d;
         code.push(ins);
@@ -532,13 +538,165 @@ fn allocate(ops: &[Op], outputs: &[Ir], n_inputs: usize, funcs: Vec<ExternalEval
     let scratch = next as usize;
     Program {
         code,
+        imms,
+        consts,
         args,
         calls,
         funcs,
-        consts,
         n_inputs,
-        outputs: outputs.iter().map(|&o| reg[o as usize]).collect(),
+        n_outputs: roots.len(),
+        out_base,
+        out_copies: copies.into_iter().map(|(j, r)| (j, reg[r as usize])).collect(),
         scratch,
         work_len: scratch + max_arity,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::super::{SymbolKind, Tape};
+    use super::*;
+
+    fn arena() -> (Arena, Vec<ExprId>) {
+        let mut a = Arena::new();
+        let leaves = vec![
+            a.symbol(SymbolKind::State, "x"),
+            a.symbol(SymbolKind::State, "y"),
+            a.symbol(SymbolKind::Parameter, "k"),
+            a.time(),
+        ];
+        a.register_external("f", 3, Arc::new(|v: &[f64]| v[0] * v[1] - v[2]))
+            .expect("new");
+        (a, leaves)
+    }
+
+    fn parse(a: &mut Arena, leaves: &[ExprId], src: &str) -> ExprId {
+        let l = leaves.to_vec();
+        a.parse(src, &mut |_, n| match n {
+            "x" => Some(l[0]),
+            "y" => Some(l[1]),
+            "k" => Some(l[2]),
+            "t" => Some(l[3]),
+            _ => None,
+        })
+        .expect(src)
+    }
+
+    fn run(tape: &Tape, inputs: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; tape.n_outputs()];
+        let mut work = tape.new_work();
+        tape.eval(inputs, &mut out, &mut work);
+        out
+    }
+
+    #[test]
+    fn agrees_bitwise_with_tree_eval() {
+        let (mut a, leaves) = arena();
+        let srcs = [
+            "x + y",
+            "x - y",
+            "-x - y + 3",
+            "-x + y",
+            "x * y * k * t",
+            "-x * y / k",
+            "x / y / k",
+            "2 * x / 3",
+            "1 / x",
+            "3 / x",
+            "1 / x^2 + 1 / y^3",
+            "x^-3",
+            "x^2 + y^2 + k^2 + t^2",
+            "x^0.3 * y^x",
+            "(x + y)^2 - (x - y)^2 * k",
+            "sin(x) + cos(y) + tan(k) + sqrt(t) + exp(-x) + ln(y)",
+            "abs(x - y) + sign(x - 1) + step(y - 1)",
+            "atan2(y, x) * min(x, k) - max(y, t)",
+            "atan2(2, x) + min(x, 1)",
+            "f(x, y^2, sin(k)) / f(1, 2, 3)",
+            "k * (x - y) - 0.5 * (y - t)",
+            "x^y^k",
+            "3",
+            "x",
+            "x + y",
+            "1 / 0 + x",
+        ];
+        let roots: Vec<ExprId> = srcs.iter().map(|s| parse(&mut a, &leaves, s)).collect();
+        let tape = Tape::compile(&a, &roots, &leaves).expect("all bound");
+        assert_eq!((tape.n_inputs(), tape.n_outputs()), (4, srcs.len()));
+        for point in [[1.3, 0.7, 2.1, 0.25], [-0.4, 1.9, 0.6, 3.5], [2.0, 2.0, 2.0, 2.0]] {
+            let out = run(&tape, &point);
+            for (i, &r) in roots.iter().enumerate() {
+                let tree = a.eval(r, &|id| leaves.iter().position(|&l| l == id).map(|k| point[k]));
+                let tree = tree.expect("bound");
+                assert!(
+                    tree.to_bits() == out[i].to_bits() || (tree.is_nan() && out[i].is_nan()),
+                    "{}: tape {} vs tree {tree}",
+                    srcs[i],
+                    out[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn shared_work_is_done_once() {
+        let (mut a, leaves) = arena();
+        // sin(x) appears in both roots: sin, add, mul.
+        let r1 = parse(&mut a, &leaves, "sin(x) + y");
+        let r2 = parse(&mut a, &leaves, "sin(x) * y");
+        let tape = Tape::compile(&a, &[r1, r2], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 3);
+        // `x / k` is shared by `x / k` and the subtracted term of `y - x / k`: one
+        // division and one subtraction, no negation.
+        let r1 = parse(&mut a, &leaves, "x / k");
+        let r2 = parse(&mut a, &leaves, "y - x / k");
+        let tape = Tape::compile(&a, &[r1, r2], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 2);
+        assert_eq!(run(&tape, &[3.0, 1.0, 2.0, 0.0]), vec![1.5, -0.5]);
+        // `-x + y` is one subtraction.
+        let r = parse(&mut a, &leaves, "-x + y");
+        let tape = Tape::compile(&a, &[r], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 1);
+        // Leaves, numbers and repeated roots need no instruction.
+        let three = a.num(3.0);
+        let tape = Tape::compile(&a, &[leaves[1], three, r1, r1], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 1);
+        assert_eq!(run(&tape, &[3.0, 7.0, 2.0, 0.0]), vec![7.0, 3.0, 1.5, 1.5]);
+    }
+
+    #[test]
+    fn registers_are_reused() {
+        let (mut a, leaves) = arena();
+        let mut e = leaves[0];
+        for i in 0..1000 {
+            e = a.call1(if i % 2 == 0 { Func1::Sin } else { Func1::Cos }, e);
+            e = a.add(e, leaves[1]);
+        }
+        let tape = Tape::compile(&a, &[e], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 2000);
+        // 4 inputs, the output, and one temporary reused all the way.
+        assert_eq!(tape.work_len(), 6);
+        let point = [0.5, 0.1, 0.0, 0.0];
+        let tree = a.eval(e, &|id| leaves.iter().position(|&l| l == id).map(|k| point[k]));
+        assert_eq!(run(&tape, &point)[0].to_bits(), tree.expect("bound").to_bits());
+    }
+
+    #[test]
+    fn unbound_leaf_is_an_error() {
+        let (mut a, leaves) = arena();
+        let e = parse(&mut a, &leaves, "x + t");
+        let err = Tape::compile(&a, &[e], &leaves[..2]).expect_err("t is not an input");
+        assert_eq!(err, Error::UnboundSymbol { name: "t".into() });
+        let e = parse(&mut a, &leaves, "k * 2");
+        let err = Tape::compile(&a, &[e], &leaves[..2]).expect_err("k is not an input");
+        assert_eq!(err, Error::UnboundSymbol { name: "k".into() });
+    }
+
+    #[test]
+    fn tape_is_send_sync_clone() {
+        fn check<T: Send + Sync + Clone>() {}
+        check::<Tape>();
     }
 }
