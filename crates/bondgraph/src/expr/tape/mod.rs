@@ -1,0 +1,410 @@
+//! Compilation of expressions to a flat register program: `lower` turns arena
+//! nodes into a hash-consed IR, `schedule` orders it, allocates registers and
+//! selects instructions, and this module runs the result.
+//!
+//! Simple arithmetic comes in batches: one instruction applies one operation to
+//! many independent register triples, so the interpreter dispatches once per
+//! batch rather than once per operation. Models built from many alike elements
+//! (a chain of masses and springs) then run close to hand-written code.
+
+mod lower;
+mod schedule;
+
+use super::num;
+use super::{Arena, ExprId, ExternalEval, Func1, Func2};
+use crate::error::Result;
+
+/// The operation of a batch. `C` forms take an immediate constant as operand `b`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    /// `a + c`
+    AddC,
+    /// `a · c`
+    MulC,
+    /// `a / c`
+    DivC,
+    /// `c / a`
+    CDiv,
+    Neg,
+    Square,
+    Recip,
+}
+
+/// One instruction; `d` is the destination register, `a`, `b` operand registers
+/// and `k` an index into the immediate constants. Kept at 16 bytes.
+#[derive(Clone, Copy, Debug)]
+enum Ins {
+    /// `tri[start..start + len]`: `[d, a, b]` triples, each `d = kind(a, b)`, in
+    /// order.
+    Batch {
+        kind: Kind,
+        start: u32,
+        len: u32,
+    },
+    /// `a.powf(c)` for a non-integer constant `c`.
+    PowfC {
+        d: u32,
+        a: u32,
+        k: u32,
+    },
+    Powi {
+        d: u32,
+        a: u32,
+        n: i32,
+    },
+    Pow {
+        d: u32,
+        a: u32,
+        b: u32,
+    },
+    F1 {
+        f: Func1,
+        d: u32,
+        a: u32,
+    },
+    F2 {
+        f: Func2,
+        d: u32,
+        a: u32,
+        b: u32,
+    },
+    /// Left-to-right sum of `args[start..start + len]`.
+    Sum {
+        d: u32,
+        start: u32,
+        len: u32,
+    },
+    /// Left-to-right product of `args[start..start + len]`.
+    Prod {
+        d: u32,
+        start: u32,
+        len: u32,
+    },
+    /// External call `calls[call]`.
+    Ext {
+        d: u32,
+        call: u32,
+    },
+}
+
+#[derive(Clone, Copy)]
+struct ExtCall {
+    func: u32,
+    start: u32,
+    len: u32,
+}
+
+/// The compiled program behind [`super::Tape`].
+///
+/// Work buffer layout: `[inputs | register constants | outputs | temporaries |
+/// external arguments]`. Roots are computed straight into the output area, so
+/// the outputs leave with one copy.
+#[derive(Clone)]
+pub(crate) struct Program {
+    code: Vec<Ins>,
+    /// Register triples of the batches.
+    tri: Vec<[u32; 3]>,
+    /// Constants read by the `C` operations.
+    imms: Vec<f64>,
+    /// Constants needed in registers, copied in on every evaluation.
+    consts: Vec<f64>,
+    /// Operand registers of `Sum`, `Prod` and `Ext` instructions.
+    args: Vec<u32>,
+    calls: Vec<ExtCall>,
+    funcs: Vec<ExternalEval>,
+    n_inputs: usize,
+    n_outputs: usize,
+    /// First register of the output area.
+    out_base: usize,
+    /// `(output, register)` for outputs not computed into the output area
+    /// (inputs, constants, repeated roots).
+    out_copies: Vec<(u32, u32)>,
+    /// First register of the external-argument area.
+    scratch: usize,
+    work_len: usize,
+}
+
+impl Program {
+    pub(crate) fn compile(arena: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> Result<Self> {
+        let lowered = lower::lower(arena, roots, inputs)?;
+        let funcs = lowered
+            .funcs
+            .iter()
+            .map(|&f| arena.store.external(f).eval.clone())
+            .collect();
+        Ok(schedule::allocate(&lowered, inputs.len(), funcs))
+    }
+
+    pub(crate) fn n_inputs(&self) -> usize {
+        self.n_inputs
+    }
+
+    pub(crate) fn n_outputs(&self) -> usize {
+        self.n_outputs
+    }
+
+    pub(crate) fn work_len(&self) -> usize {
+        self.work_len
+    }
+
+    /// Operations executed per evaluation (a batch counts each of its operations).
+    pub(crate) fn instruction_count(&self) -> usize {
+        let batched: usize = self
+            .code
+            .iter()
+            .map(|ins| match ins {
+                Ins::Batch { len, .. } => *len as usize - 1,
+                _ => 0,
+            })
+            .sum();
+        self.code.len() + batched
+    }
+
+    pub(crate) fn eval(&self, inputs: &[f64], outputs: &mut [f64], w: &mut [f64]) {
+        assert_eq!(
+            inputs.len(),
+            self.n_inputs,
+            "Tape::eval: wrong number of inputs"
+        );
+        assert_eq!(
+            outputs.len(),
+            self.n_outputs,
+            "Tape::eval: wrong number of outputs"
+        );
+        assert_eq!(
+            w.len(),
+            self.work_len,
+            "Tape::eval: work buffer of wrong length"
+        );
+        let n = self.n_inputs;
+        w[..n].copy_from_slice(inputs);
+        w[n..n + self.consts.len()].copy_from_slice(&self.consts);
+        for ins in &self.code {
+            match *ins {
+                Ins::Batch { kind, start, len } => {
+                    self.batch(kind, &self.tri[start as usize..(start + len) as usize], w);
+                }
+                Ins::PowfC { d, a, k } => w[d as usize] = w[a as usize].powf(self.imms[k as usize]),
+                Ins::Powi { d, a, n } => w[d as usize] = num::powi(w[a as usize], n),
+                Ins::Pow { d, a, b } => w[d as usize] = num::pow(w[a as usize], w[b as usize]),
+                Ins::F1 { f, d, a } => w[d as usize] = num::apply1(f, w[a as usize]),
+                Ins::F2 { f, d, a, b } => {
+                    w[d as usize] = num::apply2(f, w[a as usize], w[b as usize]);
+                }
+                Ins::Sum { d, start, len } => {
+                    let args = &self.args[start as usize..(start + len) as usize];
+                    let first = w[args[0] as usize];
+                    w[d as usize] = args[1..].iter().fold(first, |acc, &r| acc + w[r as usize]);
+                }
+                Ins::Prod { d, start, len } => {
+                    let args = &self.args[start as usize..(start + len) as usize];
+                    let first = w[args[0] as usize];
+                    w[d as usize] = args[1..].iter().fold(first, |acc, &r| acc * w[r as usize]);
+                }
+                Ins::Ext { d, call } => {
+                    let c = self.calls[call as usize];
+                    let args = &self.args[c.start as usize..(c.start + c.len) as usize];
+                    let s = self.scratch;
+                    for (i, &r) in args.iter().enumerate() {
+                        w[s + i] = w[r as usize];
+                    }
+                    w[d as usize] = (self.funcs[c.func as usize])(&w[s..s + args.len()]);
+                }
+            }
+        }
+        outputs.copy_from_slice(&w[self.out_base..self.out_base + self.n_outputs]);
+        for &(o, r) in &self.out_copies {
+            outputs[o as usize] = w[r as usize];
+        }
+    }
+
+    /// Runs one batch: a tight loop per operation, no dispatch inside.
+    fn batch(&self, kind: Kind, tri: &[[u32; 3]], w: &mut [f64]) {
+        let k = &self.imms;
+        macro_rules! each {
+            (|$a:ident, $b:ident| $e:expr) => {
+                for &[d, a, b] in tri {
+                    let ($a, $b) = (a as usize, b as usize);
+                    w[d as usize] = $e;
+                }
+            };
+        }
+        match kind {
+            Kind::Add => each!(|a, b| w[a] + w[b]),
+            Kind::Sub => each!(|a, b| w[a] - w[b]),
+            Kind::Mul => each!(|a, b| w[a] * w[b]),
+            Kind::Div => each!(|a, b| w[a] / w[b]),
+            Kind::AddC => each!(|a, c| w[a] + k[c]),
+            Kind::MulC => each!(|a, c| w[a] * k[c]),
+            Kind::DivC => each!(|a, c| w[a] / k[c]),
+            Kind::CDiv => each!(|a, c| k[c] / w[a]),
+            Kind::Neg => each!(|a, _b| -w[a]),
+            Kind::Square => each!(|a, _b| w[a] * w[a]),
+            Kind::Recip => each!(|a, _b| 1.0 / w[a]),
+        }
+    }
+}
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::super::{SymbolKind, Tape};
+    use super::*;
+    use crate::error::Error;
+
+    fn arena() -> (Arena, Vec<ExprId>) {
+        let mut a = Arena::new();
+        let leaves = vec![
+            a.symbol(SymbolKind::State, "x"),
+            a.symbol(SymbolKind::State, "y"),
+            a.symbol(SymbolKind::Parameter, "k"),
+            a.time(),
+        ];
+        a.register_external("f", 3, Arc::new(|v: &[f64]| v[0] * v[1] - v[2]))
+            .expect("new");
+        (a, leaves)
+    }
+
+    fn parse(a: &mut Arena, leaves: &[ExprId], src: &str) -> ExprId {
+        let l = leaves.to_vec();
+        a.parse(src, &mut |_, n| match n {
+            "x" => Some(l[0]),
+            "y" => Some(l[1]),
+            "k" => Some(l[2]),
+            "t" => Some(l[3]),
+            _ => None,
+        })
+        .expect(src)
+    }
+
+    fn run(tape: &Tape, inputs: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; tape.n_outputs()];
+        let mut work = tape.new_work();
+        tape.eval(inputs, &mut out, &mut work);
+        out
+    }
+
+    #[test]
+    fn agrees_bitwise_with_tree_eval() {
+        let (mut a, leaves) = arena();
+        let srcs = [
+            "x + y",
+            "x - y",
+            "-x - y + 3",
+            "-x + y",
+            "x * y * k * t",
+            "-x * y / k",
+            "x / y / k",
+            "2 * x / 3",
+            "1 / x",
+            "3 / x",
+            "1 / x^2 + 1 / y^3",
+            "x^-3",
+            "x^2 + y^2 + k^2 + t^2",
+            "x^0.3 * y^x",
+            "(x + y)^2 - (x - y)^2 * k",
+            "sin(x) + cos(y) + tan(k) + sqrt(t) + exp(-x) + ln(y)",
+            "abs(x - y) + sign(x - 1) + step(y - 1)",
+            "atan2(y, x) * min(x, k) - max(y, t)",
+            "atan2(2, x) + min(x, 1)",
+            "f(x, y^2, sin(k)) / f(1, 2, 3)",
+            "k * (x - y) - 0.5 * (y - t)",
+            "x^y^k",
+            "3",
+            "x",
+            "x + y",
+            "1 / 0 + x",
+        ];
+        let roots: Vec<ExprId> = srcs.iter().map(|s| parse(&mut a, &leaves, s)).collect();
+        let tape = Tape::compile(&a, &roots, &leaves).expect("all bound");
+        assert_eq!((tape.n_inputs(), tape.n_outputs()), (4, srcs.len()));
+        for point in [
+            [1.3, 0.7, 2.1, 0.25],
+            [-0.4, 1.9, 0.6, 3.5],
+            [2.0, 2.0, 2.0, 2.0],
+        ] {
+            let out = run(&tape, &point);
+            for (i, &r) in roots.iter().enumerate() {
+                let tree = a.eval(r, &|id| {
+                    leaves.iter().position(|&l| l == id).map(|k| point[k])
+                });
+                let tree = tree.expect("bound");
+                assert!(
+                    tree.to_bits() == out[i].to_bits() || (tree.is_nan() && out[i].is_nan()),
+                    "{}: tape {} vs tree {tree}",
+                    srcs[i],
+                    out[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn shared_work_is_done_once() {
+        let (mut a, leaves) = arena();
+        // sin(x) appears in both roots: sin, add, mul.
+        let r1 = parse(&mut a, &leaves, "sin(x) + y");
+        let r2 = parse(&mut a, &leaves, "sin(x) * y");
+        let tape = Tape::compile(&a, &[r1, r2], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 3);
+        // `x / k` is shared by `x / k` and the subtracted term of `y - x / k`: one
+        // division and one subtraction, no negation.
+        let r1 = parse(&mut a, &leaves, "x / k");
+        let r2 = parse(&mut a, &leaves, "y - x / k");
+        let tape = Tape::compile(&a, &[r1, r2], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 2);
+        assert_eq!(run(&tape, &[3.0, 1.0, 2.0, 0.0]), vec![1.5, -0.5]);
+        // `-x + y` is one subtraction.
+        let r = parse(&mut a, &leaves, "-x + y");
+        let tape = Tape::compile(&a, &[r], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 1);
+        // Leaves, numbers and repeated roots need no instruction.
+        let three = a.num(3.0);
+        let tape = Tape::compile(&a, &[leaves[1], three, r1, r1], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 1);
+        assert_eq!(run(&tape, &[3.0, 7.0, 2.0, 0.0]), vec![7.0, 3.0, 1.5, 1.5]);
+    }
+
+    #[test]
+    fn registers_are_reused() {
+        let (mut a, leaves) = arena();
+        let mut e = leaves[0];
+        for i in 0..1000 {
+            e = a.call1(if i % 2 == 0 { Func1::Sin } else { Func1::Cos }, e);
+            e = a.add(e, leaves[1]);
+        }
+        let tape = Tape::compile(&a, &[e], &leaves).expect("bound");
+        assert_eq!(tape.instruction_count(), 2000);
+        // 4 inputs, the output, and one temporary reused all the way.
+        assert_eq!(tape.work_len(), 6);
+        let point = [0.5, 0.1, 0.0, 0.0];
+        let tree = a.eval(e, &|id| {
+            leaves.iter().position(|&l| l == id).map(|k| point[k])
+        });
+        assert_eq!(
+            run(&tape, &point)[0].to_bits(),
+            tree.expect("bound").to_bits()
+        );
+    }
+
+    #[test]
+    fn unbound_leaf_is_an_error() {
+        let (mut a, leaves) = arena();
+        let e = parse(&mut a, &leaves, "x + t");
+        let err = Tape::compile(&a, &[e], &leaves[..2]).expect_err("t is not an input");
+        assert_eq!(err, Error::UnboundSymbol { name: "t".into() });
+        let e = parse(&mut a, &leaves, "k * 2");
+        let err = Tape::compile(&a, &[e], &leaves[..2]).expect_err("k is not an input");
+        assert_eq!(err, Error::UnboundSymbol { name: "k".into() });
+    }
+
+    #[test]
+    fn tape_is_send_sync_clone() {
+        fn check<T: Send + Sync + Clone>() {}
+        check::<Tape>();
+    }
+}
