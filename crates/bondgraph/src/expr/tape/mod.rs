@@ -1,14 +1,20 @@
 //! Compilation of expressions to a flat register program: `lower` turns arena
-//! nodes into a hash-consed IR, `schedule` orders it, allocates registers and
-//! selects instructions, and this module runs the result.
+//! nodes into a hash-consed IR, `order` plans the execution order, `alloc`
+//! allocates registers and selects instructions, and this module (with the loops
+//! in `kernel`) runs the result.
 //!
 //! Simple arithmetic comes in batches: one instruction applies one operation to
 //! many independent register triples, so the interpreter dispatches once per
-//! batch rather than once per operation. Models built from many alike elements
-//! (a chain of masses and springs) then run close to hand-written code.
+//! batch rather than once per operation. Where the triples of a batch step
+//! through registers with constant strides (as they do for models built from many
+//! alike elements, such as a chain of masses and springs) the batch becomes a
+//! strided run, which needs no triple table and, when consecutive, runs as a
+//! plain loop over slices (see `kernel`).
 
+mod alloc;
+mod kernel;
 mod lower;
-mod schedule;
+mod order;
 
 use super::num;
 use super::{Arena, ExprId, ExternalEval, Func1, Func2};
@@ -44,6 +50,11 @@ enum Ins {
         kind: Kind,
         start: u32,
         len: u32,
+    },
+    /// `runs[run]`.
+    Run {
+        kind: Kind,
+        run: u32,
     },
     /// `a.powf(c)` for a non-integer constant `c`.
     PowfC {
@@ -91,6 +102,18 @@ enum Ins {
     },
 }
 
+/// `len` operations `d + j·sd = kind(a + j·sa, b + j·sb)` for `j` in `0..len`.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    d: u32,
+    a: u32,
+    b: u32,
+    sd: u32,
+    sa: u32,
+    sb: u32,
+    len: u32,
+}
+
 #[derive(Clone, Copy)]
 struct ExtCall {
     func: u32,
@@ -108,6 +131,7 @@ pub(crate) struct Program {
     code: Vec<Ins>,
     /// Register triples of the batches.
     tri: Vec<[u32; 3]>,
+    runs: Vec<Run>,
     /// Constants read by the `C` operations.
     imms: Vec<f64>,
     /// Constants needed in registers, copied in on every evaluation.
@@ -136,7 +160,7 @@ impl Program {
             .iter()
             .map(|&f| arena.store.external(f).eval.clone())
             .collect();
-        Ok(schedule::allocate(&lowered, inputs.len(), funcs))
+        Ok(alloc::allocate(&lowered, inputs.len(), funcs))
     }
 
     pub(crate) fn n_inputs(&self) -> usize {
@@ -158,6 +182,7 @@ impl Program {
             .iter()
             .map(|ins| match ins {
                 Ins::Batch { len, .. } => *len as usize - 1,
+                Ins::Run { run, .. } => self.runs[*run as usize].len as usize - 1,
                 _ => 0,
             })
             .sum();
@@ -186,8 +211,10 @@ impl Program {
         for ins in &self.code {
             match *ins {
                 Ins::Batch { kind, start, len } => {
-                    self.batch(kind, &self.tri[start as usize..(start + len) as usize], w);
+                    let tri = &self.tri[start as usize..(start + len) as usize];
+                    kernel::batch(kind, tri, w, &self.imms);
                 }
+                Ins::Run { kind, run } => kernel::run(kind, self.runs[run as usize], w, &self.imms),
                 Ins::PowfC { d, a, k } => w[d as usize] = w[a as usize].powf(self.imms[k as usize]),
                 Ins::Powi { d, a, n } => w[d as usize] = num::powi(w[a as usize], n),
                 Ins::Pow { d, a, b } => w[d as usize] = num::pow(w[a as usize], w[b as usize]),
@@ -221,33 +248,8 @@ impl Program {
             outputs[o as usize] = w[r as usize];
         }
     }
-
-    /// Runs one batch: a tight loop per operation, no dispatch inside.
-    fn batch(&self, kind: Kind, tri: &[[u32; 3]], w: &mut [f64]) {
-        let k = &self.imms;
-        macro_rules! each {
-            (|$a:ident, $b:ident| $e:expr) => {
-                for &[d, a, b] in tri {
-                    let ($a, $b) = (a as usize, b as usize);
-                    w[d as usize] = $e;
-                }
-            };
-        }
-        match kind {
-            Kind::Add => each!(|a, b| w[a] + w[b]),
-            Kind::Sub => each!(|a, b| w[a] - w[b]),
-            Kind::Mul => each!(|a, b| w[a] * w[b]),
-            Kind::Div => each!(|a, b| w[a] / w[b]),
-            Kind::AddC => each!(|a, c| w[a] + k[c]),
-            Kind::MulC => each!(|a, c| w[a] * k[c]),
-            Kind::DivC => each!(|a, c| w[a] / k[c]),
-            Kind::CDiv => each!(|a, c| k[c] / w[a]),
-            Kind::Neg => each!(|a, _b| -w[a]),
-            Kind::Square => each!(|a, _b| w[a] * w[a]),
-            Kind::Recip => each!(|a, _b| 1.0 / w[a]),
-        }
-    }
 }
+
 #[cfg(test)]
 mod tests {
     use std::sync::Arc;
@@ -389,6 +391,118 @@ mod tests {
             run(&tape, &point)[0].to_bits(),
             tree.expect("bound").to_bits()
         );
+    }
+
+    /// A chain of `n` masses and springs with dampers: roots and inputs, with
+    /// parameters as inputs or numbers, states in blocks or interleaved.
+    fn chain(
+        a: &mut Arena,
+        n: usize,
+        numeric: bool,
+        interleave: bool,
+    ) -> (Vec<ExprId>, Vec<ExprId>) {
+        let sym = |a: &mut Arena, kind, s: &str, i| a.symbol(kind, &format!("{s}{i}"));
+        let p: Vec<ExprId> = (0..n).map(|i| sym(a, SymbolKind::State, "p", i)).collect();
+        let q: Vec<ExprId> = (0..n).map(|i| sym(a, SymbolKind::State, "q", i)).collect();
+        let mut inputs: Vec<ExprId> = if interleave {
+            (0..n).flat_map(|i| [p[i], q[i]]).collect()
+        } else {
+            p.iter().chain(&q).copied().collect()
+        };
+        let mut param = |a: &mut Arena, s: &str, base: f64| -> Vec<ExprId> {
+            (0..n)
+                .map(|i| {
+                    if numeric {
+                        a.num(base + 0.01 * i as f64)
+                    } else {
+                        let e = sym(a, SymbolKind::Parameter, s, i);
+                        inputs.push(e);
+                        e
+                    }
+                })
+                .collect()
+        };
+        let (m, k, b) = (param(a, "m", 1.0), param(a, "k", 2.0), param(a, "b", 0.1));
+        let v: Vec<ExprId> = (0..n).map(|i| a.div(p[i], m[i])).collect();
+        let f: Vec<ExprId> = (0..n).map(|i| a.mul(k[i], q[i])).collect();
+        let mut dq = vec![v[0]];
+        let mut dp = Vec::new();
+        for i in 0..n {
+            if i > 0 {
+                dq.push(a.sub(v[i], v[i - 1]));
+            }
+            let mut e = f[i];
+            if i + 1 < n {
+                e = a.sub(e, f[i + 1]);
+            }
+            let bv = a.mul(b[i], v[i]);
+            // A shared constant (stride 0) and an offset term.
+            let half = a.num(0.5);
+            let hq = a.mul(half, q[i]);
+            e = a.sub(e, bv);
+            dp.push(a.add(e, hq));
+        }
+        let roots = if interleave {
+            (0..n).flat_map(|i| [dq[i], dp[i]]).collect()
+        } else {
+            dq.into_iter().chain(dp).collect()
+        };
+        (roots, inputs)
+    }
+
+    #[test]
+    fn vectorised_chains_agree_bitwise() {
+        for numeric in [false, true] {
+            for interleave in [false, true] {
+                let mut a = Arena::new();
+                let (roots, inputs) = chain(&mut a, 40, numeric, interleave);
+                let tape = Tape::compile(&a, &roots, &inputs).expect("bound");
+                assert!(tape.prog.runs.len() >= 4, "runs formed");
+                let point: Vec<f64> = (0..inputs.len())
+                    .map(|i| 1.0 + (i as f64 * 0.37).sin())
+                    .collect();
+                let out = run(&tape, &point);
+                for (j, &r) in roots.iter().enumerate() {
+                    let value = |id| inputs.iter().position(|&l| l == id).map(|k| point[k]);
+                    let tree = a.eval(r, &value).expect("bound");
+                    assert_eq!(
+                        out[j].to_bits(),
+                        tree.to_bits(),
+                        "output {j} ({numeric}, {interleave})"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn runs_reading_between_their_destinations() {
+        // Outputs alternate `x_i · 3` and `x_i · 3 + y_i`: the second run writes
+        // the odd output slots and reads the even ones, so it cannot be split
+        // into slices and steps through registers instead.
+        let mut a = Arena::new();
+        let x: Vec<ExprId> = (0..20)
+            .map(|i| a.symbol(SymbolKind::State, &format!("x{i}")))
+            .collect();
+        let y: Vec<ExprId> = (0..20)
+            .map(|i| a.symbol(SymbolKind::Input, &format!("y{i}")))
+            .collect();
+        let three = a.num(3.0);
+        let mut roots = Vec::new();
+        for i in 0..20 {
+            let t = a.mul(x[i], three);
+            roots.push(t);
+            roots.push(a.add(t, y[i]));
+        }
+        let inputs: Vec<ExprId> = x.iter().chain(&y).copied().collect();
+        let tape = Tape::compile(&a, &roots, &inputs).expect("bound");
+        assert_eq!(tape.prog.runs.len(), 2);
+        let point: Vec<f64> = (0..40).map(|i| i as f64 * 0.25 - 3.0).collect();
+        let out = run(&tape, &point);
+        for i in 0..20 {
+            assert_eq!(out[2 * i], point[i] * 3.0);
+            assert_eq!(out[2 * i + 1], point[i] * 3.0 + point[20 + i]);
+        }
     }
 
     #[test]

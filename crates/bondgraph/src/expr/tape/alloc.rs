@@ -1,15 +1,17 @@
-//! Ordering, register allocation and instruction selection.
-//!
-//! Operations are ordered by level (the longest path from the leaves), and within
-//! a level by operation, so independent alike operations sit together and form
-//! batches. Registers are allocated by a linear scan over that order that recycles
-//! a register after its last use.
+//! Register allocation and instruction selection, over the order `order` plans.
+//! Registers are allocated by a linear scan that recycles a register after its
+//! last use (vector batches take fresh consecutive ones instead). Batches whose
+//! triples step evenly become strided runs.
 
 use std::collections::HashMap;
 
 use super::super::ExternalEval;
 use super::lower::{Bin, Ir, Lowered, Op, Un};
-use super::{ExtCall, Ins, Kind, Program};
+use super::order::{self, Plan};
+use super::{ExtCall, Ins, Kind, Program, Run};
+
+/// Shortest strided run worth its own instruction.
+const RUN_MIN: usize = 4;
 
 /// Which operand of `op`, a constant, becomes an immediate.
 fn immediate(op: &Op, ops: &[Op]) -> Option<usize> {
@@ -47,11 +49,75 @@ fn kind(op: &Op, imm: Option<usize>) -> Option<Kind> {
     })
 }
 
-/// Immediate constants, each stored once.
+/// Emits the operations of one batch: strided runs where the triples step
+/// evenly, a triple batch for the rest.
+fn emit_batch(
+    kind: Kind,
+    ops: &[[u32; 3]],
+    code: &mut Vec<Ins>,
+    tri: &mut Vec<[u32; 3]>,
+    runs: &mut Vec<Run>,
+) {
+    let mut loose = tri.len();
+    let flush = |code: &mut Vec<Ins>, tri: &Vec<[u32; 3]>, loose: usize| {
+        if tri.len() > loose {
+            code.push(Ins::Batch {
+                kind,
+                start: loose as u32,
+                len: (tri.len() - loose) as u32,
+            });
+        }
+    };
+    let step = |x: [u32; 3], y: [u32; 3]| -> Option<[u32; 3]> {
+        Some([
+            y[0].checked_sub(x[0])?,
+            y[1].checked_sub(x[1])?,
+            y[2].checked_sub(x[2])?,
+        ])
+    };
+    let mut j = 0;
+    while j < ops.len() {
+        let stride = ops.get(j + 1).and_then(|&next| step(ops[j], next));
+        let mut len = 1;
+        if let Some(s) = stride {
+            while j + len < ops.len() && step(ops[j + len - 1], ops[j + len]) == Some(s) {
+                len += 1;
+            }
+        }
+        match stride {
+            Some([sd, sa, sb]) if len >= RUN_MIN => {
+                flush(code, tri, loose);
+                let [d, a, b] = ops[j];
+                runs.push(Run {
+                    d,
+                    a,
+                    b,
+                    sd,
+                    sa,
+                    sb,
+                    len: len as u32,
+                });
+                code.push(Ins::Run {
+                    kind,
+                    run: (runs.len() - 1) as u32,
+                });
+                loose = tri.len();
+                j += len;
+            }
+            _ => {
+                tri.push(ops[j]);
+                j += 1;
+            }
+        }
+    }
+    flush(code, tri, loose);
+}
+
+/// Immediate constants, one per use (not shared: then the immediates of a
+/// batch step as evenly as its registers).
 #[derive(Default)]
 struct Imms {
     values: Vec<f64>,
-    index: HashMap<u64, u32>,
 }
 
 impl Imms {
@@ -59,10 +125,8 @@ impl Imms {
         let Op::Const(bits) = *op else {
             unreachable!("only constants become immediates")
         };
-        *self.index.entry(bits).or_insert_with(|| {
-            self.values.push(f64::from_bits(bits));
-            (self.values.len() - 1) as u32
-        })
+        self.values.push(f64::from_bits(bits));
+        (self.values.len() - 1) as u32
     }
 }
 
@@ -89,23 +153,8 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
         }
     }
 
-    // Order by level, then by operation (operands always precede their users
-    // because they sit on lower levels).
-    let mut level = vec![0u32; n];
-    let mut order = Vec::new();
-    for i in 0..n {
-        if needed[i] && !is_leaf(i) {
-            level[i] = 1 + ops[i]
-                .operands()
-                .iter()
-                .map(|&o| level[o as usize])
-                .max()
-                .unwrap_or(0);
-            order.push(i);
-        }
-    }
     let kinds: Vec<Option<Kind>> = (0..n).map(|i| kind(&ops[i], imm[i])).collect();
-    order.sort_by_key(|&i| (level[i], kinds[i].map_or(u8::MAX, |k| k as u8), i));
+    let Plan { order, vector } = order::plan(ops, &needed, &kinds);
 
     // `last[i]`: position in `order` of the last use; roots are kept to the end.
     let mut last = vec![0usize; n];
@@ -132,33 +181,29 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
         }
     }
     let out_base = n_inputs + consts.len();
-    let mut out_slot: HashMap<Ir, u32> = HashMap::new();
-    let mut copies = Vec::new();
+    let mut out_slot: HashMap<Ir, usize> = HashMap::new();
     for (j, &r) in roots.iter().enumerate() {
-        if is_leaf(r as usize) || out_slot.contains_key(&r) {
-            copies.push((j as u32, r));
-        } else {
-            out_slot.insert(r, (out_base + j) as u32);
+        if !is_leaf(r as usize) {
+            out_slot.entry(r).or_insert(j);
         }
     }
-
+    let slot_of = |i: usize| out_slot.get(&(i as Ir)).map(|&j| (out_base + j) as u32);
     let mut next = (out_base + roots.len()) as u32;
     let mut free: Vec<u32> = Vec::new();
     let mut code = Vec::new();
     let mut tri: Vec<[u32; 3]> = Vec::new();
+    let mut runs: Vec<Run> = Vec::new();
     let mut imms = Imms::default();
     let mut args = Vec::new();
     let mut calls = Vec::new();
     let mut max_arity = 0;
-    // The batch being filled: its kind and first triple.
-    let mut open: Option<(Kind, usize)> = None;
-    let close = |open: &mut Option<(Kind, usize)>, code: &mut Vec<Ins>, end: usize| {
-        if let Some((kind, start)) = open.take() {
-            code.push(Ins::Batch {
-                kind,
-                start: start as u32,
-                len: (end - start) as u32,
-            });
+    // The batch being filled: its kind and triples.
+    let mut open: Option<Kind> = None;
+    let mut pending: Vec<[u32; 3]> = Vec::new();
+    let mut close = |open: &mut Option<Kind>, pending: &mut Vec<[u32; 3]>, code: &mut Vec<Ins>| {
+        if let Some(kind) = open.take() {
+            emit_batch(kind, pending, code, &mut tri, &mut runs);
+            pending.clear();
         }
     };
     for (p, &i) in order.iter().enumerate() {
@@ -172,12 +217,14 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
                 free.push(reg[o]);
             }
         }
-        let d = match out_slot.get(&(i as Ir)) {
-            Some(&slot) => slot,
-            None => free.pop().unwrap_or_else(|| {
-                next += 1;
-                next - 1
-            }),
+        let fresh = |next: &mut u32| {
+            *next += 1;
+            *next - 1
+        };
+        let d = match slot_of(i) {
+            Some(slot) => slot,
+            None if vector[p] => fresh(&mut next),
+            None => free.pop().unwrap_or_else(|| fresh(&mut next)),
         };
         reg[i] = d;
         let r = |o: &Ir| reg[*o as usize];
@@ -190,14 +237,14 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
                 (Op::Un(_, [a]), _) => [d, r(a), 0],
                 _ => unreachable!("batch kinds are unary or binary"),
             };
-            if open.is_some_and(|(k, _)| k != kind) {
-                close(&mut open, &mut code, tri.len());
+            if open.is_some_and(|k| k != kind) {
+                close(&mut open, &mut pending, &mut code);
             }
-            open.get_or_insert((kind, tri.len()));
-            tri.push(triple);
+            open = Some(kind);
+            pending.push(triple);
             continue;
         }
-        close(&mut open, &mut code, tri.len());
+        close(&mut open, &mut pending, &mut code);
         let mut list = |v: &[Ir]| {
             let start = args.len() as u32;
             args.extend(v.iter().map(r));
@@ -246,12 +293,13 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
             _ => unreachable!("leaves and batch kinds are handled above"),
         });
     }
-    close(&mut open, &mut code, tri.len());
+    close(&mut open, &mut pending, &mut code);
 
     let scratch = next as usize;
     Program {
         code,
         tri,
+        runs,
         imms: imms.values,
         consts,
         args,
@@ -260,10 +308,13 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
         n_inputs,
         n_outputs: roots.len(),
         out_base,
-        out_copies: copies
-            .into_iter()
-            .map(|(j, r)| (j, reg[r as usize]))
+        out_copies: roots
+            .iter()
+            .enumerate()
+            .filter(|&(j, &r)| out_slot.get(&r) != Some(&j))
+            .map(|(j, &r)| (j as u32, reg[r as usize]))
             .collect(),
+
         scratch,
         work_len: scratch + max_arity,
     }
