@@ -165,7 +165,8 @@ impl Arena {
     pub(super) fn make_pow(&mut self, a: ExprId, b: ExprId) -> ExprId {
         let (na, nb) = (self.as_num(a), self.as_num(b));
         match (na, nb) {
-            (_, Some(e)) if e == 0.0 => return self.make_num(1.0),
+            // Numbers are normalised, so 0 has one bit pattern.
+            (_, Some(e)) if same(e, 0.0) => return self.make_num(1.0),
             (_, Some(e)) if same(e, 1.0) => return a,
             (Some(x), _) if same(x, 1.0) => return a,
             (Some(x), Some(e)) => {

@@ -95,7 +95,7 @@ fn view(arena: &Arena, item: Item) -> View {
         }
         Node::Mul(ops) => product_view(arena, ops, false),
         Node::Pow(b, e) => match arena.as_num(*e) {
-            Some(v) if v < 0.0 => View::Product {
+            Some(v) if reciprocal(arena, *b, *e) => View::Product {
                 neg: false,
                 coef: None,
                 numer: Vec::new(),
@@ -109,6 +109,12 @@ fn view(arena: &Arena, item: Item) -> View {
     }
 }
 
+/// Whether `b^e` prints as `1 / b^(-e)`: for negative exponents, except on a
+/// number, whose positive power would fold to a number when read back.
+fn reciprocal(arena: &Arena, b: ExprId, e: ExprId) -> bool {
+    arena.as_num(e).is_some_and(|v| v < 0.0) && arena.as_num(b).is_none()
+}
+
 fn product_view(arena: &Arena, ops: &[ExprId], negate: bool) -> View {
     let (c, factors) = match arena.as_num(ops[0]) {
         Some(c) => (c, &ops[1..]),
@@ -119,7 +125,7 @@ fn product_view(arena: &Arena, ops: &[ExprId], negate: bool) -> View {
     let mut denom = Vec::new();
     for &f in factors {
         match arena.node(f) {
-            Node::Pow(b, e) if arena.as_num(*e).is_some_and(|v| v < 0.0) => {
+            Node::Pow(b, e) if reciprocal(arena, *b, *e) => {
                 denom.push(Item::Pow(*b, -arena.as_num(*e).unwrap_or(-1.0)));
             }
             _ => numer.push(Item::Node(f)),

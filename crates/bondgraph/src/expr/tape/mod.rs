@@ -500,8 +500,9 @@ mod tests {
         let point: Vec<f64> = (0..40).map(|i| i as f64 * 0.25 - 3.0).collect();
         let out = run(&tape, &point);
         for i in 0..20 {
-            assert_eq!(out[2 * i], point[i] * 3.0);
-            assert_eq!(out[2 * i + 1], point[i] * 3.0 + point[20 + i]);
+            assert_eq!(out[2 * i].to_bits(), (point[i] * 3.0).to_bits());
+            let want = point[i] * 3.0 + point[20 + i];
+            assert_eq!(out[2 * i + 1].to_bits(), want.to_bits());
         }
     }
 
