@@ -110,9 +110,12 @@ fn view(arena: &Arena, item: Item) -> View {
 }
 
 /// Whether `b^e` prints as `1 / b^(-e)`: for negative exponents, except on a
-/// number, whose positive power would fold to a number when read back.
+/// number (an unfolded `0^-2`), whose positive power would fold when read back.
 fn reciprocal(arena: &Arena, b: ExprId, e: ExprId) -> bool {
-    arena.as_num(e).is_some_and(|v| v < 0.0) && arena.as_num(b).is_none()
+    match arena.as_num(e) {
+        Some(v) => v < 0.0 && (arena.as_num(b).is_none() || same(v, -1.0)),
+        None => false,
+    }
 }
 
 fn product_view(arena: &Arena, ops: &[ExprId], negate: bool) -> View {
@@ -788,6 +791,7 @@ mod tests {
             "1.5e-7 * x",
         ),
         ("1/0", "1 / 0", "\\frac{1}{0}", "1.0 / 0.0"),
+        ("0^-2", "0^(-2)", "0^{-2}", "0.0_f64.powi(-2)"),
         (
             "step(x - 1)",
             "step(x - 1)",
