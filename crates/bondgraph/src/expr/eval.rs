@@ -159,3 +159,61 @@ pub(crate) fn tree(arena: &Arena, e: ExprId, value: &dyn Fn(ExprId) -> Option<f6
     }
     Ok(memo[&e])
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+
+    use super::super::{Func1, SymbolKind, Tape};
+    use super::*;
+
+    #[test]
+    fn sums_and_products_in_evaluation_order() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let y = a.symbol(SymbolKind::State, "y");
+        let e = a
+            .parse("3 - x / y + 2 * x * y", &mut |_, n| match n {
+                "x" => Some(x),
+                "y" => Some(y),
+                _ => None,
+            })
+            .expect("parses");
+        let v = |id| Some(if id == x { 0.7 } else { 0.3 });
+        let want: f64 = 0.7 * 0.3 * 2.0 - 0.7 / 0.3 + 3.0;
+        assert_eq!(tree(&a, e, &v).map(f64::to_bits), Ok(want.to_bits()));
+        let err = tree(&a, e, &|id| (id == x).then_some(1.0));
+        assert_eq!(err, Err(Error::UnboundSymbol { name: "y".into() }));
+    }
+
+    /// Every pass over 100 000 nested calls, none recursing.
+    #[test]
+    fn deep_expressions() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let mut e = x;
+        for _ in 0..100_000 {
+            e = a.call1(Func1::Sin, e);
+        }
+        let v = a.eval(e, &|_| Some(0.5)).expect("bound");
+        assert!(v > 0.0 && v < 0.01);
+        // The derivative of a chain is one product of all its links, which is
+        // built link by link (quadratic), so differentiate a shorter chain.
+        let mut short = x;
+        for _ in 0..2_000 {
+            short = a.call1(Func1::Sin, short);
+        }
+        let d = a.diff(short, x).expect("differentiable");
+        assert!(a.eval(d, &|_| Some(0.5)).expect("bound").is_finite());
+        assert_eq!(a.free_symbols(e), vec![x]);
+        assert!(a.depends_on(e, x));
+        let y = a.symbol(SymbolKind::State, "y");
+        let swapped = a.substitute(e, &HashMap::from([(x, y)]));
+        assert_eq!(a.free_symbols(swapped), vec![y]);
+        assert_eq!(a.simplify(e), e);
+        let tape = Tape::compile(&a, &[e], &[x]).expect("bound");
+        let mut out = [0.0];
+        tape.eval(&[0.5], &mut out, &mut tape.new_work());
+        assert_eq!(out[0].to_bits(), v.to_bits());
+    }
+}

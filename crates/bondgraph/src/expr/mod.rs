@@ -155,6 +155,12 @@ pub enum Node {
 }
 
 /// The expression arena: owns every node, shares equal sub-expressions.
+///
+/// Numbers fold as far as the result stays meaningful: sums and products of
+/// numbers follow IEEE arithmetic, while powers and function calls of numbers
+/// fold only to finite results, so `1 / 0` stays `Pow(0, -1)` and `ln(-1)` stays a
+/// call. Handles ([`ExprId`], [`ExternalId`]) are only meaningful in the arena
+/// that made them; another arena's handles may panic or name other nodes.
 #[derive(Clone, Default)]
 pub struct Arena {
     store: arena::Store,
@@ -421,7 +427,8 @@ impl fmt::Debug for Tape {
 
 impl Tape {
     /// Compiles `roots`; `inputs` lists the leaves (symbols or `t`) whose values are
-    /// passed to [`Tape::eval`], in that order.
+    /// passed to [`Tape::eval`], in that order. (An input may also be any other
+    /// node, which is then taken as given rather than computed.)
     ///
     /// # Errors
     /// [`Error::UnboundSymbol`] when a root depends on a leaf not in `inputs`.
@@ -451,8 +458,9 @@ impl Tape {
     pub fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
         self.prog.eval(inputs, outputs, work);
     }
-    /// Number of instructions one evaluation executes (a measure of its cost; shared
-    /// sub-expressions count once).
+    /// Number of arithmetic operations and calls one evaluation performs (a
+    /// measure of its cost; a shared sub-expression counts once, and each operation
+    /// of a batched instruction counts on its own).
     pub fn instruction_count(&self) -> usize {
         self.prog.instruction_count()
     }
