@@ -154,7 +154,11 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
     }
 
     let kinds: Vec<Option<Kind>> = (0..n).map(|i| kind(&ops[i], imm[i])).collect();
-    let Plan { order, vector } = order::plan(ops, &needed, &kinds);
+    let Plan {
+        order,
+        vector,
+        starts,
+    } = order::plan(ops, &needed, &kinds);
 
     // `last[i]`: position in `order` of the last use; roots are kept to the end.
     let mut last = vec![0usize; n];
@@ -207,6 +211,9 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
         }
     };
     for (p, &i) in order.iter().enumerate() {
+        if starts[p] {
+            close(&mut open, &mut pending, &mut code);
+        }
         let op = &ops[i];
         // Operands are read before the destination is written, so a register
         // freed here may be the destination of this very operation.
@@ -314,7 +321,6 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
             .filter(|&(j, &r)| out_slot.get(&r) != Some(&j))
             .map(|(j, &r)| (j as u32, reg[r as usize]))
             .collect(),
-
         scratch,
         work_len: scratch + max_arity,
     }

@@ -17,6 +17,9 @@ pub(super) struct Plan {
     pub(super) order: Vec<usize>,
     /// Per position of `order`: part of a vector batch.
     pub(super) vector: Vec<bool>,
+    /// Per position of `order`: first of its level and kind (where a batch must
+    /// end, since later levels read what earlier ones write).
+    pub(super) starts: Vec<bool>,
 }
 
 /// A small number per operation, distinguishing what a value is used for.
@@ -63,8 +66,8 @@ pub(super) fn plan(ops: &[Op], needed: &[bool], kinds: &[Option<Kind>]) -> Plan 
     let group = |i: usize| (level[i], kinds[i].map_or(u8::MAX, |k| k as u8));
     order.sort_by_key(|&i| (group(i), i));
 
-    // The role of a value: how its first (needed) user uses it. It tells apart families
-    // whose operands interleave (`p_i / m_i` and `b_i · p_i / m_i`).
+    // The role of a value: how its first (needed) user uses it. It tells apart
+    // families whose operands interleave (`p_i / m_i` and `b_i · p_i / m_i`).
     let mut role: Vec<(u8, usize)> = vec![(u8::MAX, 0); n];
     for op in ops
         .iter()
@@ -80,6 +83,7 @@ pub(super) fn plan(ops: &[Op], needed: &[bool], kinds: &[Option<Kind>]) -> Plan 
 
     let mut pos = vec![0usize; n];
     let mut vector = vec![false; order.len()];
+    let mut starts = vec![false; order.len()];
     let mut start = 0;
     while start < order.len() {
         let g = group(order[start]);
@@ -88,6 +92,7 @@ pub(super) fn plan(ops: &[Op], needed: &[bool], kinds: &[Option<Kind>]) -> Plan 
                 .iter()
                 .take_while(|&&i| group(i) == g)
                 .count();
+        starts[start] = true;
         if kinds[order[start]].is_some() && end - start >= VECTOR_MIN {
             // An operand ranks by its input slot, or by its own position, which
             // orders its register the same way.
@@ -111,5 +116,9 @@ pub(super) fn plan(ops: &[Op], needed: &[bool], kinds: &[Option<Kind>]) -> Plan 
         }
         start = end;
     }
-    Plan { order, vector }
+    Plan {
+        order,
+        vector,
+        starts,
+    }
 }
