@@ -12,7 +12,8 @@ use super::{Arena, ExprId, ExternalId, Func1, Func2, Node};
 /// precedence is below what its position requires.
 const SUM: u8 = 1;
 const PRODUCT: u8 = 2;
-/// A leading minus (`-2`, in text also `-x` is a product).
+/// A negative number (`-2`). A negated product (`-x`, `-2 * x`) ranks as a
+/// product: it reads back the same however the minus binds.
 const NEG: u8 = 3;
 const POWER: u8 = 4;
 const ATOM: u8 = 5;
@@ -23,7 +24,7 @@ const ATOM: u8 = 5;
 enum Item {
     Node(ExprId),
     Num(f64),
-    /// The negation of a negative term (a negative number or scaled product).
+    /// The negation of a sum's term that is a product with a negative coefficient.
     Neg(ExprId),
     /// `base ^ exponent` with a positive exponent (a denominator factor).
     Pow(ExprId, f64),
@@ -60,11 +61,10 @@ fn view(arena: &Arena, item: Item) -> View {
         Item::Pow(b, e) if same(e, 1.0) => return view(arena, Item::Node(b)),
         Item::Pow(b, e) => return View::Pow(Item::Node(b), Item::Num(e)),
         Item::Neg(id) => {
-            return match arena.node(id) {
-                Node::Num(v) => View::Num(-v),
-                Node::Mul(ops) => product_view(arena, ops, true),
-                _ => view(arena, Item::Node(id)),
+            let Node::Mul(ops) = arena.node(id) else {
+                unreachable!("only products with a negative coefficient are negated")
             };
+            return product_view(arena, ops, true);
         }
         Item::Node(id) => id,
     };
