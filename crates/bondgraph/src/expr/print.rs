@@ -12,7 +12,8 @@ use super::{Arena, ExprId, ExternalId, Func1, Func2, Node};
 /// precedence is below what its position requires.
 const SUM: u8 = 1;
 const PRODUCT: u8 = 2;
-/// A leading minus (`-2`, in text also `-x` is a product).
+/// A negative number (`-2`). A negated product (`-x`, `-2 * x`) ranks as a
+/// product: it reads back the same however the minus binds.
 const NEG: u8 = 3;
 const POWER: u8 = 4;
 const ATOM: u8 = 5;
@@ -23,7 +24,7 @@ const ATOM: u8 = 5;
 enum Item {
     Node(ExprId),
     Num(f64),
-    /// The negation of a negative term (a negative number or scaled product).
+    /// The negation of a sum's term that is a product with a negative coefficient.
     Neg(ExprId),
     /// `base ^ exponent` with a positive exponent (a denominator factor).
     Pow(ExprId, f64),
@@ -60,11 +61,10 @@ fn view(arena: &Arena, item: Item) -> View {
         Item::Pow(b, e) if same(e, 1.0) => return view(arena, Item::Node(b)),
         Item::Pow(b, e) => return View::Pow(Item::Node(b), Item::Num(e)),
         Item::Neg(id) => {
-            return match arena.node(id) {
-                Node::Num(v) => View::Num(-v),
-                Node::Mul(ops) => product_view(arena, ops, true),
-                _ => view(arena, Item::Node(id)),
+            let Node::Mul(ops) = arena.node(id) else {
+                unreachable!("only products with a negative coefficient are negated")
             };
+            return product_view(arena, ops, true);
         }
         Item::Node(id) => id,
     };
@@ -95,7 +95,7 @@ fn view(arena: &Arena, item: Item) -> View {
         }
         Node::Mul(ops) => product_view(arena, ops, false),
         Node::Pow(b, e) => match arena.as_num(*e) {
-            Some(v) if v < 0.0 => View::Product {
+            Some(v) if reciprocal(arena, *b, *e) => View::Product {
                 neg: false,
                 coef: None,
                 numer: Vec::new(),
@@ -109,6 +109,15 @@ fn view(arena: &Arena, item: Item) -> View {
     }
 }
 
+/// Whether `b^e` prints as `1 / b^(-e)`: for negative exponents, except on a
+/// number (an unfolded `0^-2`), whose positive power would fold when read back.
+fn reciprocal(arena: &Arena, b: ExprId, e: ExprId) -> bool {
+    match arena.as_num(e) {
+        Some(v) => v < 0.0 && (arena.as_num(b).is_none() || same(v, -1.0)),
+        None => false,
+    }
+}
+
 fn product_view(arena: &Arena, ops: &[ExprId], negate: bool) -> View {
     let (c, factors) = match arena.as_num(ops[0]) {
         Some(c) => (c, &ops[1..]),
@@ -119,7 +128,7 @@ fn product_view(arena: &Arena, ops: &[ExprId], negate: bool) -> View {
     let mut denom = Vec::new();
     for &f in factors {
         match arena.node(f) {
-            Node::Pow(b, e) if arena.as_num(*e).is_some_and(|v| v < 0.0) => {
+            Node::Pow(b, e) if reciprocal(arena, *b, *e) => {
                 denom.push(Item::Pow(*b, -arena.as_num(*e).unwrap_or(-1.0)));
             }
             _ => numer.push(Item::Node(f)),
@@ -225,10 +234,17 @@ fn expand_sum(out: &mut Vec<Piece>, terms: Vec<(bool, Item)>) {
     }
 }
 
-/// The numerator of a product: coefficient and factors joined by `times`.
-fn expand_numer(out: &mut Vec<Piece>, coef: Option<f64>, numer: Vec<Item>, times: &'static str) {
+/// The numerator of a product: coefficient and factors joined by `times`, or
+/// `one` when there are none.
+fn expand_numer(
+    out: &mut Vec<Piece>,
+    coef: Option<f64>,
+    numer: Vec<Item>,
+    times: &'static str,
+    one: &'static str,
+) {
     if coef.is_none() && numer.is_empty() {
-        out.push(Piece::Lit("1"));
+        out.push(Piece::Lit(one));
     }
     join(
         out,
@@ -280,7 +296,7 @@ impl Style for Text {
                 if neg {
                     out.push(Piece::Lit("-"));
                 }
-                expand_numer(out, coef, numer, " * ");
+                expand_numer(out, coef, numer, " * ", "1");
                 for d in denom {
                     out.push(Piece::Lit(" / "));
                     out.push(Piece::Item(d, POWER));
@@ -445,10 +461,10 @@ impl Style for Latex {
                     out.push(Piece::Lit("-"));
                 }
                 if denom.is_empty() {
-                    expand_numer(out, coef, numer, " \\cdot ");
+                    expand_numer(out, coef, numer, " \\cdot ", "1");
                 } else {
                     out.push(Piece::Lit("\\frac{"));
-                    expand_numer(out, coef, numer, " \\cdot ");
+                    expand_numer(out, coef, numer, " \\cdot ", "1");
                     out.push(Piece::Lit("}{"));
                     join(out, denom, " \\cdot ", NEG);
                     out.push(Piece::Lit("}"));
@@ -582,7 +598,7 @@ impl Style for Rust {
                 if neg {
                     out.push(Piece::Lit("-"));
                 }
-                expand_numer(out, coef, numer, " * ");
+                expand_numer(out, coef, numer, " * ", "1.0");
                 for d in denom {
                     out.push(Piece::Lit(" / "));
                     out.push(Piece::Item(d, ATOM));
@@ -639,4 +655,203 @@ impl Style for Rust {
 
 pub(super) fn rust(arena: &Arena, e: ExprId) -> String {
     render(arena, &Rust, e)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+    use std::sync::Arc;
+
+    use super::super::{Arena, ExprId, SymbolKind};
+
+    /// An arena with a few symbols, `t`, and an external `f(a, b)`.
+    fn setup() -> (Arena, HashMap<String, ExprId>) {
+        let mut a = Arena::new();
+        let mut names = HashMap::new();
+        for n in [
+            "x", "y", "z", "k", "m", "p_mass", "alpha", "omega_0", "Omega",
+        ] {
+            names.insert(n.to_owned(), a.symbol(SymbolKind::State, n));
+        }
+        names.insert("t".to_owned(), a.time());
+        a.register_external("f", 2, Arc::new(|v: &[f64]| v[0] * v[1]))
+            .expect("fresh name");
+        (a, names)
+    }
+
+    /// (source, text, LaTeX, Rust)
+    const CASES: &[(&str, &str, &str, &str)] = &[
+        ("1 + x", "x + 1", "x + 1", "x + 1.0"),
+        ("x - y", "x - y", "x - y", "x - y"),
+        ("-y + x", "x - y", "x - y", "x - y"),
+        ("-x - y", "-x - y", "-x - y", "-x - y"),
+        ("1 - x", "1 - x", "1 - x", "1.0 - x"),
+        ("x * -2", "-2 * x", "-2 \\cdot x", "-2.0 * x"),
+        ("x / 2", "x / 2", "\\frac{x}{2}", "x / 2.0"),
+        ("-x / 4", "-x / 4", "-\\frac{x}{4}", "-x / 4.0"),
+        ("x / y", "x / y", "\\frac{x}{y}", "x / y"),
+        ("x^-1", "1 / x", "\\frac{1}{x}", "1.0 / x"),
+        ("x^-2", "1 / x^2", "\\frac{1}{x^{2}}", "1.0 / x.powi(2)"),
+        (
+            "x*y/(z*k)",
+            "x * y / z / k",
+            "\\frac{x \\cdot y}{z \\cdot k}",
+            "x * y / z / k",
+        ),
+        (
+            "2.5*x/y",
+            "2.5 * x / y",
+            "\\frac{2.5 \\cdot x}{y}",
+            "2.5 * x / y",
+        ),
+        (
+            "(x+y)^2",
+            "(x + y)^2",
+            "\\left(x + y\\right)^{2}",
+            "(x + y).powi(2)",
+        ),
+        ("x^0.5", "x^0.5", "x^{0.5}", "x.powf(0.5)"),
+        ("x^y", "x^y", "x^{y}", "x.powf(y)"),
+        ("x^y^z", "x^y^z", "x^{y^{z}}", "x.powf(y.powf(z))"),
+        (
+            "(x^y)^z",
+            "(x^y)^z",
+            "\\left(x^{y}\\right)^{z}",
+            "x.powf(y).powf(z)",
+        ),
+        (
+            "(-2)^x",
+            "(-2)^x",
+            "\\left(-2\\right)^{x}",
+            "(-2.0_f64).powf(x)",
+        ),
+        ("2^x", "2^x", "2^{x}", "2.0_f64.powf(x)"),
+        ("-x^2", "-x^2", "-x^{2}", "-x.powi(2)"),
+        ("-(x+y)", "-(x + y)", "-\\left(x + y\\right)", "-(x + y)"),
+        (
+            "k*(x - y)",
+            "k * (x - y)",
+            "k \\cdot \\left(x - y\\right)",
+            "k * (x - y)",
+        ),
+        (
+            "sqrt(x^2 + 1)",
+            "sqrt(x^2 + 1)",
+            "\\sqrt{x^{2} + 1}",
+            "(x.powi(2) + 1.0).sqrt()",
+        ),
+        (
+            "sin(x)^2",
+            "sin(x)^2",
+            "\\sin\\left(x\\right)^{2}",
+            "x.sin().powi(2)",
+        ),
+        ("exp(-t)", "exp(-t)", "\\exp\\left(-t\\right)", "(-t).exp()"),
+        (
+            "ln(-2)",
+            "ln(-2)",
+            "\\ln\\left(-2\\right)",
+            "(-2.0_f64).ln()",
+        ),
+        ("abs(x)", "abs(x)", "\\left|x\\right|", "x.abs()"),
+        (
+            "atan2(y, x)",
+            "atan2(y, x)",
+            "\\operatorname{atan2}\\left(y, x\\right)",
+            "y.atan2(x)",
+        ),
+        (
+            "max(x, 3)",
+            "max(x, 3)",
+            "\\max\\left(x, 3\\right)",
+            "x.max(3.0)",
+        ),
+        (
+            "f(x, 1)",
+            "f(x, 1)",
+            "\\operatorname{f}\\left(x, 1\\right)",
+            "f(x, 1.0)",
+        ),
+        (
+            "p_mass / m",
+            "p_mass / m",
+            "\\frac{p_{\\mathrm{mass}}}{m}",
+            "p_mass / m",
+        ),
+        (
+            "alpha * omega_0 * Omega",
+            "alpha * omega_0 * Omega",
+            "\\alpha \\cdot \\omega_{0} \\cdot \\Omega",
+            "alpha * omega_0 * Omega",
+        ),
+        (
+            "1.5e-7 * x",
+            "1.5e-7 * x",
+            "1.5 \\cdot 10^{-7} \\cdot x",
+            "1.5e-7 * x",
+        ),
+        ("1/0", "1 / 0", "\\frac{1}{0}", "1.0 / 0.0"),
+        ("0^-2", "0^(-2)", "0^{-2}", "0.0_f64.powi(-2)"),
+        (
+            "step(x - 1)",
+            "step(x - 1)",
+            "\\operatorname{step}\\left(x - 1\\right)",
+            "(if x - 1.0 >= 0.0 { 1.0 } else { 0.0 })",
+        ),
+        (
+            "sign(x)",
+            "sign(x)",
+            "\\operatorname{sign}\\left(x\\right)",
+            "({ let s: f64 = x; if s > 0.0 { 1.0 } else if s < 0.0 { -1.0 } else { s } })",
+        ),
+    ];
+
+    #[test]
+    fn exact_output_and_round_trip() {
+        let (mut a, names) = setup();
+        for &(src, text, latex, rust) in CASES {
+            let e = a.parse(src, &mut |_, n| names.get(n).copied()).expect(src);
+            assert_eq!(a.to_text(e), text, "text of {src}");
+            assert_eq!(a.to_latex(e), latex, "LaTeX of {src}");
+            assert_eq!(a.to_rust(e), rust, "Rust of {src}");
+            let back = a
+                .parse(text, &mut |_, n| names.get(n).copied())
+                .expect(text);
+            assert_eq!(back, e, "round trip of {src}");
+        }
+    }
+
+    #[test]
+    fn extreme_numbers_round_trip() {
+        let (mut a, _) = setup();
+        for v in [
+            1e300,
+            1e-300,
+            0.1,
+            1.0 / 3.0,
+            -2.5e-12,
+            123456789.125,
+            f64::INFINITY,
+        ] {
+            let e = a.num(v);
+            let back = a.parse(&a.to_text(e), &mut |_, _| None).expect("number");
+            assert_eq!(back, e, "{v}");
+        }
+        let e = a.num(2.0);
+        assert_eq!(a.to_rust(e), "2.0");
+        let e = a.num(1e300);
+        assert_eq!(a.to_rust(e), "1e300");
+    }
+
+    #[test]
+    fn deep_expression_prints_without_recursion() {
+        let (mut a, names) = setup();
+        let mut e = names["x"];
+        for _ in 0..20_000 {
+            e = a.call1(super::Func1::Sin, e);
+        }
+        let s = a.to_text(e);
+        assert!(s.starts_with("sin(sin("));
+        assert_eq!(s.len(), 20_000 * 5 + 1);
+    }
 }
