@@ -518,8 +518,9 @@ mod tests {
     }
 
     #[test]
-    fn tape_is_send_sync_clone() {
+    fn tape_is_send_sync_clone_and_compact() {
         fn check<T: Send + Sync + Clone>() {}
         check::<Tape>();
+        assert_eq!(std::mem::size_of::<Ins>(), 16);
     }
 }
