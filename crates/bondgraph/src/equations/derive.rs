@@ -1,6 +1,6 @@
 //! The derivation: from a causal bond graph to [`Equations`].
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use petgraph::algo::tarjan_scc;
 use petgraph::graph::{DiGraph, NodeIndex};
@@ -84,7 +84,7 @@ impl<'m> Deriver<'m> {
     fn new(model: &'m BondGraph, causality: Causality) -> Result<Self> {
         let mut arena = Arena::new();
         register_functions(&mut arena, model)?;
-        let mut globals: HashMap<String, ExprId> = HashMap::new();
+        let mut globals: HashMap<String, ExprId> = HashMap::default();
         let declare = |globals: &mut HashMap<String, ExprId>, name: &str, sym: ExprId| {
             if globals.insert(name.to_string(), sym).is_some() {
                 return Err(Error::DuplicateName {
@@ -108,8 +108,8 @@ impl<'m> Deriver<'m> {
         }
         // States: storage in integral causality, and integrating sensors.
         let mut states = Vec::new();
-        let mut state_of = HashMap::new();
-        let mut signal_symbol = HashMap::new();
+        let mut state_of = HashMap::default();
+        let mut signal_symbol = HashMap::default();
         for (id, el) in model.elements() {
             if let Some(prefix) = el.kind.state_prefix() {
                 if !causality.derivative.contains(&id) {
@@ -176,7 +176,7 @@ impl<'m> Deriver<'m> {
         // bond's effort and flow (placeholders, substituted at use).
         let local_e = arena.symbol(SymbolKind::Signal, "%e");
         let local_f = arena.symbol(SymbolKind::Signal, "%f");
-        let mut parsed = HashMap::new();
+        let mut parsed = HashMap::default();
         for (id, el) in model.elements() {
             let own_state = state_of.get(&id).map(|&i: &usize| states[i].symbol);
             for (field, text) in el.kind.expressions() {
@@ -201,8 +201,8 @@ impl<'m> Deriver<'m> {
             inputs,
             signal_symbol,
             parsed,
-            value: HashMap::new(),
-            signal_value: HashMap::new(),
+            value: HashMap::default(),
+            signal_value: HashMap::default(),
             state_derivative: Vec::new(),
             algebraic: Vec::new(),
             local_e,
@@ -233,7 +233,7 @@ impl<'m> Deriver<'m> {
     fn dependency_graph(&self) -> (DiGraph<(), ()>, Vec<Node>) {
         let model = self.model;
         let mut nodes: Vec<Node> = Vec::new();
-        let mut index: HashMap<Node, NodeIndex> = HashMap::new();
+        let mut index: HashMap<Node, NodeIndex> = HashMap::default();
         let mut g: DiGraph<(), ()> = DiGraph::new();
         let mut node = |g: &mut DiGraph<(), ()>, n: Node| {
             *index.entry(n).or_insert_with(|| {
@@ -312,7 +312,7 @@ impl<'m> Deriver<'m> {
     }
 
     fn with_local(&mut self, e: ExprId, local: ExprId, value: ExprId) -> ExprId {
-        let map = HashMap::from([(local, value)]);
+        let map = HashMap::from_iter([(local, value)]);
         self.arena.substitute(e, &map)
     }
 
@@ -849,7 +849,7 @@ impl<'m> Deriver<'m> {
         let dx_index: HashMap<ExprId, usize> =
             dx.iter().enumerate().map(|(j, &d)| (d, j)).collect();
         let mut block: Vec<usize> = Vec::new();
-        let mut coupling: HashMap<(usize, usize), ExprId> = HashMap::new();
+        let mut coupling: HashMap<(usize, usize), ExprId> = HashMap::default();
         for i in 0..n {
             let free = self.arena.free_symbols(rhs[i]);
             for j in free.iter().filter_map(|s| dx_index.get(s).copied()) {

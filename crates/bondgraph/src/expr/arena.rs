@@ -1,40 +1,32 @@
 //! Node storage with hash-consing, the external-function registry, and the
 //! iterative DAG traversal every other pass builds on.
 
-use std::collections::{HashMap, HashSet};
+use rustc_hash::FxHashSet;
+use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 
 use super::{ExprId, ExternalEval, ExternalId, Node};
 
-/// A node as an interning key: numbers compare and hash by bits, so `0.0` and a
-/// NaN are keys like any other (constructors normalise `-0.0` and NaN payloads).
-#[derive(Clone)]
-pub(crate) struct Key(pub(crate) Node);
-
-impl PartialEq for Key {
-    fn eq(&self, other: &Self) -> bool {
-        match (&self.0, &other.0) {
-            (Node::Num(a), Node::Num(b)) => a.to_bits() == b.to_bits(),
-            (a, b) => a == b,
-        }
+/// Interning equality: numbers compare by bits, so `0.0` and a NaN are keys like
+/// any other (constructors normalise `-0.0` and NaN payloads).
+fn same_node(a: &Node, b: &Node) -> bool {
+    match (a, b) {
+        (Node::Num(x), Node::Num(y)) => x.to_bits() == y.to_bits(),
+        (x, y) => x == y,
     }
 }
 
-impl Eq for Key {}
-
-impl Hash for Key {
-    fn hash<H: Hasher>(&self, state: &mut H) {
-        std::mem::discriminant(&self.0).hash(state);
-        match &self.0 {
-            Node::Num(v) => v.to_bits().hash(state),
-            Node::Time => {}
-            Node::Symbol(kind, name) => (kind, name).hash(state),
-            Node::Add(ops) | Node::Mul(ops) => ops.hash(state),
-            Node::Pow(a, b) => (a, b).hash(state),
-            Node::Call1(f, a) => (f, a).hash(state),
-            Node::Call2(f, a, b) => (f, a, b).hash(state),
-            Node::External(f, args) => (f, args).hash(state),
-        }
+fn hash_node<H: Hasher>(node: &Node, state: &mut H) {
+    std::mem::discriminant(node).hash(state);
+    match node {
+        Node::Num(v) => v.to_bits().hash(state),
+        Node::Time => {}
+        Node::Symbol(kind, name) => (kind, name).hash(state),
+        Node::Add(ops) | Node::Mul(ops) => ops.hash(state),
+        Node::Pow(a, b) => (a, b).hash(state),
+        Node::Call1(f, a) => (f, a).hash(state),
+        Node::Call2(f, a, b) => (f, a, b).hash(state),
+        Node::External(f, args) => (f, args).hash(state),
     }
 }
 
@@ -49,24 +41,47 @@ pub(crate) struct ExternalDef {
 }
 
 /// The arena's private state.
+///
+/// Interning keeps each node once: the table holds handles only and hashes the
+/// node they point to, so a new node is stored (not copied into a key as well),
+/// and the fast Fx hash replaces SipHash (keys come from this program, not from
+/// an adversary).
 #[derive(Clone, Default)]
 pub(crate) struct Store {
     pub(crate) nodes: Vec<Node>,
-    pub(crate) index: HashMap<Key, ExprId>,
+    index: hashbrown::HashTable<ExprId>,
     pub(crate) externals: Vec<ExternalDef>,
     pub(crate) external_names: HashMap<String, ExternalId>,
+}
+
+fn hash_of(node: &Node) -> u64 {
+    use std::hash::BuildHasher;
+    rustc_hash::FxBuildHasher.hash_one(KeyRef(node))
+}
+
+/// A borrowed node, hashed the way interning hashes it.
+struct KeyRef<'a>(&'a Node);
+
+impl Hash for KeyRef<'_> {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        hash_node(self.0, state);
+    }
 }
 
 impl Store {
     /// The handle of `node`, adding it when new. Callers pass canonical nodes only.
     pub(crate) fn intern(&mut self, node: Node) -> ExprId {
-        let key = Key(node);
-        if let Some(&id) = self.index.get(&key) {
+        let hash = hash_of(&node);
+        let nodes = &self.nodes;
+        let same = |id: &ExprId| same_node(&nodes[id.0 as usize], &node);
+        if let Some(&id) = self.index.find(hash, same) {
             return id;
         }
         let id = ExprId(u32::try_from(self.nodes.len()).expect("arena exceeds u32::MAX nodes"));
-        self.nodes.push(key.0.clone());
-        self.index.insert(key, id);
+        self.nodes.push(node);
+        let nodes = &self.nodes;
+        self.index
+            .insert_unique(hash, id, |id| hash_of(&nodes[id.0 as usize]));
         id
     }
 
@@ -98,7 +113,7 @@ pub(crate) fn post_order(
     roots: &[ExprId],
     mut descend: impl FnMut(ExprId) -> bool,
 ) -> Vec<ExprId> {
-    let mut seen = HashSet::new();
+    let mut seen = FxHashSet::default();
     let mut order = Vec::new();
     // (node, children already pushed)
     let mut stack: Vec<(ExprId, bool)> = roots.iter().rev().map(|&r| (r, false)).collect();

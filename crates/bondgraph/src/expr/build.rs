@@ -6,7 +6,7 @@
 //! result is finite, so `1 / 0`, `ln(-1)` or `sqrt(-1)` stay symbolic and keep
 //! printing as written.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use super::num::{self, same};
 use super::{Arena, ExprId, Func1, Func2, Node};
@@ -64,7 +64,7 @@ impl Arena {
 
     pub(super) fn make_sum(&mut self, terms: &[ExprId]) -> ExprId {
         let mut constant = 0.0;
-        let mut coef: HashMap<ExprId, f64> = HashMap::new();
+        let mut coef: FxHashMap<ExprId, f64> = FxHashMap::default();
         // (term, scale): nested sums are flattened, and so are sums scaled by a
         // number (`a - (b + c)`), so that like terms inside them combine.
         let mut work: Vec<(ExprId, f64)> = terms.iter().rev().map(|&t| (t, 1.0)).collect();
@@ -109,7 +109,7 @@ impl Arena {
         let mut coef = 1.0;
         // base -> summed numeric exponent; a power with a symbolic exponent is its
         // own base (`x^a · x^a = (x^a)^2`).
-        let mut exps: HashMap<ExprId, f64> = HashMap::new();
+        let mut exps: FxHashMap<ExprId, f64> = FxHashMap::default();
         let mut work: Vec<ExprId> = factors.to_vec();
         while let Some(f) = work.pop() {
             let (base, e) = match self.node(f) {

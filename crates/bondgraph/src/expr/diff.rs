@@ -1,7 +1,7 @@
 //! Symbolic differentiation: one bottom-up pass over the DAG, so every shared
 //! sub-expression is differentiated once.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use super::arena::children;
 use super::{Arena, ExprId, Func1, Func2, Node};
@@ -11,7 +11,7 @@ impl Arena {
     pub(super) fn derivative(&mut self, e: ExprId, var: ExprId) -> Result<ExprId> {
         let zero = self.num(0.0);
         let one = self.num(1.0);
-        let mut d: HashMap<ExprId, ExprId> = HashMap::new();
+        let mut d: FxHashMap<ExprId, ExprId> = FxHashMap::default();
         for id in self.post_order(&[e]) {
             let r = if id == var {
                 one

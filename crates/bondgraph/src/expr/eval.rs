@@ -7,7 +7,7 @@
 //! (`n` a positive integer). Division and subtraction keep the rounding of what
 //! the user wrote (`x / y` rather than `x · (1 / y)`).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use super::num::{self, same};
 use super::{Arena, ExprId, Node};
@@ -135,7 +135,7 @@ fn sum_value(arena: &Arena, plan: &SumPlan<'_>, v: &impl Fn(ExprId) -> f64) -> f
 
 /// Evaluates `e` bottom-up (iteratively, each shared node once).
 pub(crate) fn tree(arena: &Arena, e: ExprId, value: &dyn Fn(ExprId) -> Option<f64>) -> Result<f64> {
-    let mut memo: HashMap<ExprId, f64> = HashMap::new();
+    let mut memo: FxHashMap<ExprId, f64> = FxHashMap::default();
     for id in arena.post_order(&[e]) {
         let x = {
             let v = |c: ExprId| memo[&c];

@@ -350,7 +350,11 @@ impl Arena {
     // ----- transformations ----------------------------------------------------------
     /// Replaces every occurrence of each key of `map` by its value, rebuilding
     /// (and so re-canonicalising) every node above a replacement.
-    pub fn substitute(&mut self, e: ExprId, map: &HashMap<ExprId, ExprId>) -> ExprId {
+    pub fn substitute<S: std::hash::BuildHasher>(
+        &mut self,
+        e: ExprId,
+        map: &HashMap<ExprId, ExprId, S>,
+    ) -> ExprId {
         self.replace(e, map)
     }
     /// ∂e/∂var, simplified. `var` must be a symbol or `t`.

@@ -1,6 +1,7 @@
 //! Structural passes: traversal, substitution, re-canonicalisation and queries.
 
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap, FxHashSet};
+use std::collections::HashMap;
 
 use super::arena::{children, post_order};
 use super::{Arena, ExprId, Node};
@@ -35,9 +36,14 @@ impl Arena {
         }
     }
 
-    pub(super) fn replace(&mut self, e: ExprId, map: &HashMap<ExprId, ExprId>) -> ExprId {
+    pub(super) fn replace<S: std::hash::BuildHasher>(
+        &mut self,
+        e: ExprId,
+        map: &HashMap<ExprId, ExprId, S>,
+    ) -> ExprId {
         let order = post_order(&self.store, &[e], |id| !map.contains_key(&id));
-        let mut new: HashMap<ExprId, ExprId> = HashMap::with_capacity(order.len());
+        let mut new: FxHashMap<ExprId, ExprId> =
+            FxHashMap::with_capacity_and_hasher(order.len(), Default::default());
         for id in order {
             let r = if let Some(&r) = map.get(&id) {
                 r
@@ -52,7 +58,7 @@ impl Arena {
     }
 
     pub(super) fn rebuild_all(&mut self, e: ExprId) -> ExprId {
-        let mut new: HashMap<ExprId, ExprId> = HashMap::new();
+        let mut new: FxHashMap<ExprId, ExprId> = FxHashMap::default();
         for id in self.post_order(&[e]) {
             let kids: Vec<ExprId> = children(self.node(id)).map(|c| new[&c]).collect();
             let r = self.rebuild(id, &kids);
@@ -72,7 +78,7 @@ impl Arena {
     }
 
     pub(super) fn contains(&self, e: ExprId, var: ExprId) -> bool {
-        let mut seen = HashSet::new();
+        let mut seen = FxHashSet::default();
         let mut stack = vec![e];
         while let Some(id) = stack.pop() {
             if id == var {

@@ -9,7 +9,7 @@ pub use element::Element;
 
 pub use element::{CLaw, ElementKind, End, ILaw, RLaw};
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use petgraph::Direction;
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
