@@ -62,7 +62,7 @@ fn split(pair: &str) -> Result<(&str, &str), Failure> {
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
-    if !(args.t_end > 0.0 && args.t_end.is_finite()) {
+    if args.t_end.is_nan() || args.t_end <= 0.0 || args.t_end.is_infinite() {
         return Err(Failure::input(format!(
             "--t-end must be a positive time, got {}",
             args.t_end
@@ -115,7 +115,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let sys = ModelSystem::new(&mut eq, &overrides, stiff)
         .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
     let every = args.every.unwrap_or(args.t_end / 500.0);
-    if !(every > 0.0) {
+    if every.is_nan() || every <= 0.0 {
         return Err(Failure::input("--every must be positive".into()));
     }
     let mut times: Vec<f64> = (0..)

@@ -97,7 +97,11 @@ fn mass_spring_damper_with_position_sensor() {
     g.initial("q_spring", 0.25).unwrap();
     let eq = Equations::derive(&g).unwrap();
     assert_eq!(state_names(&eq), ["p_mass", "q_spring", "q_x"]);
-    assert_eq!(eq.state("q_spring").unwrap().initial, 0.25);
+    // The value given is kept exactly, bit for bit.
+    assert_eq!(
+        eq.state("q_spring").unwrap().initial.to_bits(),
+        0.25f64.to_bits()
+    );
     let mut rng = Rng::new(2);
     for _ in 0..20 {
         let (p, q, x, f) = (

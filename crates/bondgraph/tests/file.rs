@@ -117,5 +117,8 @@ fn written_and_read_back_gives_the_same_model() {
     let a = Equations::derive(&model).unwrap();
     let b = Equations::derive(&again).unwrap();
     assert_eq!(a.to_text(), b.to_text());
-    assert_eq!(b.state("q_spring").unwrap().initial, 0.5);
+    assert_eq!(
+        b.state("q_spring").unwrap().initial.to_bits(),
+        0.5f64.to_bits()
+    );
 }

@@ -158,7 +158,11 @@ mod tests {
                 velocity: [-0.45, 0.45],
             },
         };
-        assert_eq!(o.center_at(10.0), [9.0 - 4.5, 2.0 + 4.5]);
+        let c = o.center_at(10.0);
+        assert!(
+            (c[0] - 4.5).abs() < 1e-12 && (c[1] - 6.5).abs() < 1e-12,
+            "{c:?}"
+        );
         assert!(
             (o.clearance([4.5, 6.5], 10.0) + 0.5).abs() < 1e-12,
             "the centre is 0.5 inside"

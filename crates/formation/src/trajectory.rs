@@ -226,7 +226,11 @@ mod tests {
                 }
             }
         }
-        assert_eq!(c.at(30.0).position, [9.0, 9.0]);
+        let end = c.at(30.0).position;
+        assert!(
+            (end[0] - 9.0).abs() < 1e-12 && (end[1] - 9.0).abs() < 1e-12,
+            "{end:?}"
+        );
     }
 
     #[test]

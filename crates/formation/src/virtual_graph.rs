@@ -271,7 +271,7 @@ fn spring_link(
 }
 
 /// The robots a force law acts on, by name and level.
-fn targets<'a>(f: &'a Formation, on: crate::formation::Targets) -> impl Iterator<Item = &'a str> {
+fn targets(f: &Formation, on: crate::formation::Targets) -> impl Iterator<Item = &str> {
     f.topology
         .robots
         .iter()

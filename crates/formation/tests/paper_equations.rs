@@ -357,7 +357,10 @@ fn a_unidirectional_partner_feels_nothing() {
             [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
         ];
         let u = forces(&eq, q, v);
-        assert_eq!(u[0], [0.0, 0.0], "the partner A feels no reaction");
+        assert!(
+            u[0][0].abs() + u[0][1].abs() < 1e-300,
+            "the partner A feels no reaction: {u:?}"
+        );
         // The follower feels eq. (4) along the unit vector to A.
         let l = (q[0][0] - q[1][0]).hypot(q[0][1] - q[1][1]);
         let (c, s) = ((q[0][0] - q[1][0]) / l, (q[0][1] - q[1][1]) / l);

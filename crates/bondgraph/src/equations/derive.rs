@@ -850,10 +850,10 @@ impl<'m> Deriver<'m> {
             dx.iter().enumerate().map(|(j, &d)| (d, j)).collect();
         let mut block: Vec<usize> = Vec::new();
         let mut coupling: HashMap<(usize, usize), ExprId> = HashMap::default();
-        for i in 0..n {
-            let free = self.arena.free_symbols(rhs[i]);
+        for (i, &f) in rhs.iter().enumerate() {
+            let free = self.arena.free_symbols(f);
             for j in free.iter().filter_map(|s| dx_index.get(s).copied()) {
-                let c = self.arena.diff(rhs[i], dx[j])?;
+                let c = self.arena.diff(f, dx[j])?;
                 coupling.insert((i, j), c);
                 block.extend([i, j]);
             }

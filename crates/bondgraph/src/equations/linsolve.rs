@@ -9,6 +9,9 @@ use crate::expr::{Arena, ExprId};
 /// numerically at evaluation.
 pub(crate) const MAX_SYMBOLIC: usize = 4;
 
+/// `J·z + r₀`: the coefficient rows J and the constant terms r₀.
+pub(crate) type LinearForm = (Vec<Vec<ExprId>>, Vec<ExprId>);
+
 /// Splits `residuals` (expressions in the `unknowns`, among others) into `J·z + r₀`
 /// when they are linear in the unknowns; `None` when some coefficient depends on
 /// an unknown.
@@ -16,7 +19,7 @@ pub(crate) fn linear_form(
     arena: &mut Arena,
     residuals: &[ExprId],
     unknowns: &[ExprId],
-) -> Result<Option<(Vec<Vec<ExprId>>, Vec<ExprId>)>> {
+) -> Result<Option<LinearForm>> {
     let zero = arena.num(0.0);
     let at_zero: std::collections::HashMap<ExprId, ExprId> =
         unknowns.iter().map(|&z| (z, zero)).collect();
@@ -56,8 +59,9 @@ pub(crate) fn solve(
                 continue;
             }
             let factor = arena.div(a[row][col], a[col][col]);
-            for k in col..n {
-                let t = arena.mul(factor, a[col][k]);
+            let pivot_row = a[col].clone();
+            for (k, &p) in pivot_row.iter().enumerate().skip(col) {
+                let t = arena.mul(factor, p);
                 a[row][k] = arena.sub(a[row][k], t);
             }
             let t = arena.mul(factor, b[col]);
