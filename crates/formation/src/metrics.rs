@@ -68,13 +68,8 @@ impl Metrics {
         let links: Vec<(usize, usize, f64)> = topo
             .links
             .iter()
-            .map(|l| {
-                (
-                    topo.index(&l.follower).expect("valid"),
-                    topo.index(&l.partner).expect("valid"),
-                    l.length,
-                )
-            })
+            .zip(topo.link_indices()?)
+            .map(|(l, (a, b))| (a, b, l.length))
             .collect();
         let shape_error: Vec<f64> = run
             .positions

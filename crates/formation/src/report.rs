@@ -326,6 +326,7 @@ fn draw<DB: DrawingBackend>(
                 _ => vec![0, run.times.len() - 1],
             };
             let topo = run.scenario.topology().map_err(|e| e.to_string())?;
+            let ends = topo.link_indices().map_err(|e| e.to_string())?;
             for (k, &i) in times.iter().enumerate() {
                 let shade = 0.25 + 0.75 * k as f64 / (times.len().max(2) - 1) as f64;
                 let t = run.times[i];
@@ -339,11 +340,7 @@ fn draw<DB: DrawingBackend>(
                 }
                 if matches!(figure, Figure::Snapshots) {
                     let p = &run.positions[i];
-                    for l in &topo.links {
-                        let (a, b) = (
-                            topo.index(&l.follower).expect("valid"),
-                            topo.index(&l.partner).expect("valid"),
-                        );
+                    for &(a, b) in &ends {
                         chart
                             .draw_series(LineSeries::new(
                                 [(p[a][0], p[a][1]), (p[b][0], p[b][1])],

@@ -86,8 +86,9 @@ impl Topology {
     /// damping, [`Error::NoPartner`] for a robot that is not the leader and
     /// follows nobody, [`Error::UnidirectionalCycle`].
     pub fn validate(&self) -> Result<()> {
-        for (i, r) in self.robots.iter().enumerate() {
-            if self.robots[..i].iter().any(|o| o.name == r.name) {
+        let mut seen = std::collections::HashSet::new();
+        for r in &self.robots {
+            if !seen.insert(r.name.as_str()) {
                 return Err(Error::DuplicateRobot {
                     name: r.name.clone(),
                 });
@@ -101,9 +102,8 @@ impl Topology {
                 second: second.name.clone(),
             });
         }
+        self.link_indices()?;
         for l in &self.links {
-            self.index(&l.follower)?;
-            self.index(&l.partner)?;
             if l.follower == l.partner {
                 return Err(Error::SelfLink {
                     name: l.follower.clone(),
@@ -114,11 +114,14 @@ impl Topology {
             positive(&format!("length of {name}"), l.length)?;
             non_negative(&format!("b of {name}"), l.b)?;
         }
-        for r in &self.robots {
-            let linked = self.links.iter().any(|l| {
-                l.follower == r.name
-                    || (l.coupling == Coupling::PowerCoupled && l.partner == r.name)
-            });
+        let mut linked = vec![false; self.robots.len()];
+        for (l, (f, p)) in self.links.iter().zip(self.link_indices()?) {
+            linked[f] = true;
+            if l.coupling == Coupling::PowerCoupled {
+                linked[p] = true;
+            }
+        }
+        for (r, linked) in self.robots.iter().zip(linked) {
             if r.level != 0 && !linked {
                 return Err(Error::NoPartner {
                     name: r.name.clone(),
@@ -126,6 +129,32 @@ impl Topology {
             }
         }
         self.check_acyclic()
+    }
+
+    /// The (follower, partner) robot indices of every link, in link order, found
+    /// through one name map (so large formations do not search per link).
+    ///
+    /// # Errors
+    /// [`Error::UnknownRobot`] for a link naming no robot.
+    pub fn link_indices(&self) -> Result<Vec<(usize, usize)>> {
+        let by_name: std::collections::HashMap<&str, usize> = self
+            .robots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (r.name.as_str(), i))
+            .collect();
+        let find = |name: &str| {
+            by_name
+                .get(name)
+                .copied()
+                .ok_or_else(|| Error::UnknownRobot {
+                    name: name.to_string(),
+                })
+        };
+        self.links
+            .iter()
+            .map(|l| Ok((find(&l.follower)?, find(&l.partner)?)))
+            .collect()
     }
 
     /// Index of a robot by name.
@@ -172,12 +201,10 @@ impl Topology {
     fn check_acyclic(&self) -> Result<()> {
         let n = self.robots.len();
         let mut partners: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for l in self
-            .links
-            .iter()
-            .filter(|l| l.coupling == Coupling::Unidirectional)
-        {
-            partners[self.index(&l.follower)?].push(self.index(&l.partner)?);
+        for (l, (f, p)) in self.links.iter().zip(self.link_indices()?) {
+            if l.coupling == Coupling::Unidirectional {
+                partners[f].push(p);
+            }
         }
         // Iterative depth-first search with colours: 0 new, 1 on the path, 2 done.
         let mut colour = vec![0u8; n];

@@ -89,8 +89,8 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
     for r in &topo.robots {
         add_robot(&mut g, f, &r.name, r.level, r.position, r.velocity)?;
     }
-    let position = |name: &str| topo.robots[topo.index(name).expect("validated")].position;
-    for l in &topo.links {
+    let ends = topo.link_indices()?;
+    for (l, &(fi, pi)) in topo.links.iter().zip(&ends) {
         let set = 1 + gain_sets
             .iter()
             .position(|&(k, b)| k.to_bits() == l.k.to_bits() && b.to_bits() == l.b.to_bits())
@@ -99,7 +99,7 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
             Coupling::PowerCoupled => Partner::Coupled(&l.partner),
             Coupling::Unidirectional => Partner::Watched(&l.partner),
         };
-        let (a, b) = (position(&l.follower), position(&l.partner));
+        let (a, b) = (topo.robots[fi].position, topo.robots[pi].position);
         let elongation = (b[0] - a[0]).hypot(b[1] - a[1]) - l.length;
         spring_link(
             &mut g,

@@ -136,9 +136,15 @@ impl<'m> Deriver<'m> {
                 signal_symbol.insert(id, symbol);
             }
         }
+        let state_index: HashMap<&str, usize> = states
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.name.as_str(), i))
+            .collect();
+        let mut initial = vec![0.0; states.len()];
         for (name, value) in model.initial_values() {
-            match states.iter_mut().find(|s| &s.name == name) {
-                Some(s) => s.initial = *value,
+            match state_index.get(name.as_str()) {
+                Some(&i) => initial[i] = *value,
                 None => {
                     return Err(Error::UnknownName {
                         what: "state",
@@ -146,6 +152,10 @@ impl<'m> Deriver<'m> {
                     });
                 }
             }
+        }
+        drop(state_index);
+        for (s, v) in states.iter_mut().zip(initial) {
+            s.initial = v;
         }
         // Inputs: their values may use parameters and `t` only.
         let param_names: HashMap<String, ExprId> = parameters
@@ -245,6 +255,8 @@ impl<'m> Deriver<'m> {
             node(&mut g, Node::Var(Var::Effort(b)));
             node(&mut g, Node::Var(Var::Flow(b)));
         }
+        let sensor_of: HashMap<ExprId, ElementId> =
+            self.signal_symbol.iter().map(|(&e, &s)| (s, e)).collect();
         for (id, el) in model.elements() {
             let signals_used: Vec<ElementId> = el
                 .kind
@@ -254,12 +266,7 @@ impl<'m> Deriver<'m> {
                     let e = self.parsed[&(id, *field)];
                     self.arena.free_symbols(e)
                 })
-                .filter_map(|s| {
-                    self.signal_symbol
-                        .iter()
-                        .find(|(_, sym)| **sym == s)
-                        .map(|(sensor, _)| *sensor)
-                })
+                .filter_map(|s| sensor_of.get(&s).copied())
                 .collect();
             for (out, ins) in self.causality.dependencies(model, id) {
                 let o = node(&mut g, Node::Var(out));

@@ -89,6 +89,8 @@ pub struct BondGraph {
     parameters: Vec<(String, f64)>,
     inputs: Vec<(String, Option<String>)>,
     initial: Vec<(String, f64)>,
+    /// The states given initial values, to refuse a second value quickly.
+    initial_names: rustc_hash::FxHashSet<String>,
     functions: Vec<ExternalFunction>,
 }
 
@@ -275,7 +277,7 @@ impl BondGraph {
                 name: state.to_string(),
             });
         }
-        if self.initial.iter().any(|(n, _)| n == state) {
+        if !self.initial_names.insert(state.to_string()) {
             return Err(Error::DuplicateName {
                 what: "initial value",
                 name: state.to_string(),

@@ -1,0 +1,71 @@
+//! How the whole path grows with the formation: pyramids of 10, 30 and 100 levels
+//! (55, 465 and 5 050 robots) under strategy 1 (the paper's gains, the obstacle
+//! spring on every robot, the leader tracking its minimum-jerk path), 30 s each.
+//! Dormand–Prince at rtol = atol = 1e-6 (the paper runs use 1e-9; at this size the
+//! looser tolerance keeps the run short without changing what is measured).
+//!
+//!     cargo run --release --example formation_scaling [-- LEVELS...]
+
+#![allow(clippy::print_stdout)] // an example that reports its measurements
+
+use formation::scenario::{FormationSpec, Scenario};
+
+fn main() {
+    let levels: Vec<u32> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let levels = if levels.is_empty() {
+        vec![10, 30, 100]
+    } else {
+        levels
+    };
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper/s1.ron"
+    ))
+    .unwrap();
+    let base = Scenario::from_ron(&text).unwrap();
+    println!(
+        "levels robots  links  states   build(s)  derive(s) compile(s) simulate(s) total(s)  steps"
+    );
+    let mut previous: Option<(usize, f64)> = None;
+    for l in levels {
+        let mut s = base.clone();
+        if let FormationSpec::Pyramid { levels, .. } = &mut s.formation {
+            *levels = l;
+        }
+        s.solver.rtol = 1e-6;
+        s.solver.atol = 1e-6;
+        s.output_step = 1.0;
+        let links = s.topology().unwrap().links.len();
+        let run = match formation::run::run(&s, vec![]) {
+            Ok(r) => r,
+            Err(e) => {
+                println!("{l:>6}: {e}");
+                continue;
+            }
+        };
+        let t = run.timings;
+        let total = t.build + t.derive + t.compile + t.simulate;
+        println!(
+            "{l:>6} {:>6} {links:>6} {:>7} {:>10.4} {:>10.4} {:>10.4} {:>11.4} {:>8.3} {:>6}",
+            run.robots.len(),
+            run.states,
+            t.build,
+            t.derive,
+            t.compile,
+            t.simulate,
+            total,
+            run.stats.steps
+        );
+        if let Some((links0, total0)) = previous {
+            println!(
+                "       links x{:.1} -> total time x{:.1}",
+                links as f64 / links0 as f64,
+                total / total0
+            );
+        }
+        previous = Some((links, total));
+    }
+}
