@@ -2,7 +2,7 @@
 //! continuous extension of Dormand & Prince (1986), as in Hairer's DOPRI5
 //! (Hairer, Nørsett & Wanner, Solving ODEs I, Sect. II.5 and II.6).
 
-use crate::scheme::{Scheme, Trial, combine};
+use crate::scheme::{Scheme, Trial, combine, first_stage};
 use crate::system::{all_finite, eval_rhs};
 use crate::{Error, Stats, System};
 
@@ -81,12 +81,7 @@ impl Scheme for Dopri5 {
         t: f64,
         x: &[f64],
     ) -> Result<(), Error> {
-        eval_rhs(sys, stats, t, x, &mut self.k[0]);
-        if all_finite(&self.k[0]) {
-            Ok(())
-        } else {
-            Err(Error::NonFinite { t })
-        }
+        first_stage(sys, stats, t, x, &mut self.k[0])
     }
 
     fn attempt<S: System + ?Sized>(

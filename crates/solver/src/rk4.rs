@@ -1,7 +1,7 @@
 //! Classical 4th-order Runge–Kutta on fixed steps, with cubic Hermite dense
 //! output built from the end-point derivatives.
 
-use crate::scheme::{Scheme, Trial, combine};
+use crate::scheme::{Scheme, Trial, combine, first_stage};
 use crate::system::{all_finite, eval_rhs};
 use crate::{Error, Stats, System};
 
@@ -41,12 +41,7 @@ impl Scheme for Rk4 {
         t: f64,
         x: &[f64],
     ) -> Result<(), Error> {
-        eval_rhs(sys, stats, t, x, &mut self.k[0]);
-        if all_finite(&self.k[0]) {
-            Ok(())
-        } else {
-            Err(Error::NonFinite { t })
-        }
+        first_stage(sys, stats, t, x, &mut self.k[0])
     }
 
     fn attempt<S: System + ?Sized>(

@@ -145,3 +145,19 @@ impl Scheme for AnyScheme {
         each!(self, m => m.interpolate(theta, out))
     }
 }
+
+/// The first stage of an explicit method: f(t, x) into `k0`, which must be finite.
+pub(crate) fn first_stage<S: System + ?Sized>(
+    sys: &S,
+    stats: &mut Stats,
+    t: f64,
+    x: &[f64],
+    k0: &mut [f64],
+) -> Result<(), Error> {
+    crate::system::eval_rhs(sys, stats, t, x, k0);
+    if crate::system::all_finite(k0) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { t })
+    }
+}
