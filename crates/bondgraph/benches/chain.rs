@@ -55,6 +55,45 @@ fn chain(n: usize) -> BondGraph {
     g
 }
 
+/// The same chain with the elements added masses first, so the states come as
+/// p₁ … p_N, q₁ … q_N.
+fn chain_grouped(n: usize) -> BondGraph {
+    let mut g = BondGraph::new("chain");
+    g.parameter("m", M).unwrap();
+    g.parameter("k", K).unwrap();
+    g.parameter("b", B).unwrap();
+    g.input("F", Some("1")).unwrap();
+    for i in 1..=n {
+        g.add(&format!("v{i}"), ElementKind::One).unwrap();
+        g.add(&format!("mass{i}"), ElementKind::inertance("m"))
+            .unwrap();
+        g.bond(&format!("v{i}"), &format!("mass{i}")).unwrap();
+    }
+    for i in 1..=n {
+        let v = format!("v{i}");
+        let rel = if i == 1 {
+            v.clone()
+        } else {
+            let (node, rel) = (format!("n{i}"), format!("r{i}"));
+            g.add(&node, ElementKind::Zero).unwrap();
+            g.add(&rel, ElementKind::One).unwrap();
+            g.bond(&format!("v{}", i - 1), &node).unwrap();
+            g.bond(&node, &v).unwrap();
+            g.bond(&node, &rel).unwrap();
+            rel
+        };
+        g.add(&format!("spring{i}"), ElementKind::stiffness("k"))
+            .unwrap();
+        g.add(&format!("damper{i}"), ElementKind::resistance("b"))
+            .unwrap();
+        g.bond(&rel, &format!("spring{i}")).unwrap();
+        g.bond(&rel, &format!("damper{i}")).unwrap();
+    }
+    g.add("force", ElementKind::se("F")).unwrap();
+    g.bond("force", &format!("v{n}")).unwrap();
+    g
+}
+
 /// The same chain by hand, states ordered as the derivation orders them:
 /// per mass i, p_mass_i then q_spring_i.
 fn hand_rhs(x: &[f64], dx: &mut [f64]) {
@@ -124,6 +163,12 @@ fn bench_rhs(c: &mut Criterion) {
     });
     group.bench_function("hand-written/1000", |bench| {
         bench.iter(|| hand_rhs(black_box(&x), &mut b))
+    });
+    // The same chain with its states grouped by kind, for comparison.
+    let mut grouped = Equations::derive(&chain_grouped(n)).unwrap();
+    let mut grouped = grouped.compile(&HashMap::new()).unwrap();
+    group.bench_function("compiled-grouped/1000", |bench| {
+        bench.iter(|| grouped.rhs(0.0, black_box(&x), &mut a).unwrap())
     });
     group.finish();
 }
