@@ -98,6 +98,62 @@ pub enum Error {
         /// Its value.
         value: f64,
     },
+    /// A node on the workspace border left free: Laplace's equation needs Dirichlet
+    /// data on the whole border (fix it with `Grid::fix_border`).
+    #[error("border node ({i}, {j}) of the potential grid is free; fix the border")]
+    FreeBorderNode {
+        /// Node index along x.
+        i: usize,
+        /// Node index along y.
+        j: usize,
+    },
+    /// A node index outside the grid.
+    #[error("node ({i}, {j}) is outside the {nx} × {ny} potential grid")]
+    NodeOutsideGrid {
+        /// Node index along x.
+        i: usize,
+        /// Node index along y.
+        j: usize,
+        /// Nodes along x.
+        nx: usize,
+        /// Nodes along y.
+        ny: usize,
+    },
+    /// A point outside the workspace where one inside is needed (a goal, a start).
+    #[error("point ({x}, {y}) is outside the potential field's workspace")]
+    PointOutsideWorkspace {
+        /// x coordinate.
+        x: f64,
+        /// y coordinate.
+        y: f64,
+    },
+    /// A field solve that used its iteration budget before reaching the tolerance.
+    #[error(
+        "{solver} did not reach residual {tol:e} in {iterations} iterations (residual {residual:e})"
+    )]
+    FieldNotConverged {
+        /// The solver.
+        solver: &'static str,
+        /// Iterations made.
+        iterations: usize,
+        /// Largest scaled residual at the end.
+        residual: f64,
+        /// The tolerance asked for.
+        tol: f64,
+    },
+    /// A field solve that stopped making progress (a tolerance below round-off, or a
+    /// solver that diverges).
+    #[error(
+        "{solver} stopped making progress after {iterations} iterations at residual {residual:e}"
+    )]
+    FieldStalled {
+        /// The solver.
+        solver: &'static str,
+        /// Iterations made.
+        iterations: usize,
+        /// Largest scaled residual at the end.
+        residual: f64,
+    },
 }
 
 /// Shorthand for results of this crate.

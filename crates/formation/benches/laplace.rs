@@ -1,0 +1,2 @@
+//! Laplace benchmark (being written).
+fn main() {}
