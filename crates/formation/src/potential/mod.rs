@@ -29,18 +29,21 @@
 //! paper's 10 m workspace `|∇φ|` is about 1e-4 per metre at the robots' start; on a
 //! 500² grid of the unit square, a tenth of the free nodes see less than about 1e-7
 //! per cell. An iterative solve stopped at a residual of 1e-6 has errors larger than
-//! those differences, so its descent direction there is noise: with Gauss–Seidel or SOR
-//! at that rule, −∇u is more than 10° off the exact solution's on 5–20 % of the free
-//! nodes. Judge a solve by the direction of −∇u against a tight reference, not by its
-//! residual alone; for navigation ask for 1e-10 to 1e-12 (the paper runs use 1e-12),
-//! which multigrid reaches in a few more cycles. Gains compensate the flatness in the
-//! force laws (strategy 2's `k_φ = 1e5`, capped by a saturation).
+//! those differences, so its descent direction there is noise: on that 500² grid, at
+//! that rule, −∇u is more than 10° off the exact solution's on 19 % of the free nodes
+//! after SOR and 10 % after Gauss–Seidel (whose error is still 1.4e-2), though both
+//! meet the rule. Multigrid's error at the same rule is smooth (6.7e-7) and no node is
+//! 10° off, but that is luck of the method, not a property of the rule. Judge a solve
+//! by the direction of −∇u against a tight reference, not by its residual alone; for
+//! navigation ask for 1e-10 to 1e-12 (the paper runs use 1e-12), which multigrid
+//! reaches in a few more cycles (10 instead of 5 on the bench). Gains compensate the
+//! flatness in the force laws (strategy 2's `k_φ = 1e5`, capped by a saturation).
 //!
 //! # Which solver
 //!
 //! | solver | cost on `n × n` | use |
 //! |---|---|---|
-//! | [`Solver::Multigrid`] | a handful of cycles, linear in nodes | the default, any size |
+//! | [`Solver::Multigrid`] | a handful of cycles, linear in nodes (1000² to 1e-6 in about 80 ms) | the default, any size |
 //! | [`Solver::ConjugateGradient`] | `O(n)` iterations | the reference ("direct") solve at 1e-14 |
 //! | [`Solver::Sor`] | `O(n)` sweeps per decade | small grids, comparisons |
 //! | [`Solver::GaussSeidel`] | `O(n²)` sweeps | the paper's method, for reproduction only |

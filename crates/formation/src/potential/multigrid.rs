@@ -23,10 +23,13 @@ use crate::{Error, Result};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Cycle {
     /// One coarse-grid correction per level.
-    #[default]
     V,
-    /// The coarse problem corrected by an F-cycle then a V-cycle: about 1.5× the work
-    /// of a V-cycle, more robust when coarse levels represent the obstacles poorly.
+    /// The coarse problem corrected by an F-cycle then a V-cycle: about 1.3× the work
+    /// of a V-cycle with the same smoothing, and on fields with obstacles and a small
+    /// goal a much better convergence factor (on the bench problem at 1000², the
+    /// residual shrinks by about 0.06 per F(1, 1) cycle and 0.02 per F(2, 2), against
+    /// 0.2 per V(2, 2)).
+    #[default]
     F,
 }
 
@@ -42,12 +45,13 @@ pub struct Multigrid {
 }
 
 impl Default for Multigrid {
-    /// V(2, 2).
+    /// F(1, 1): one red-black sweep before and one after each coarse-grid correction,
+    /// the cheapest to reach both the bench's 1e-6 and the 1e-12 of the paper runs.
     fn default() -> Self {
         Self {
-            cycle: Cycle::V,
-            pre_smooth: 2,
-            post_smooth: 2,
+            cycle: Cycle::F,
+            pre_smooth: 1,
+            post_smooth: 1,
         }
     }
 }
@@ -83,13 +87,15 @@ impl Multigrid {
     }
 }
 
-/// One coarse level: its operator, correction, right-hand side and residual.
+/// One coarse level: its operator, correction, right-hand side, residual, and one row
+/// of scratch for the prolongation.
 #[derive(Debug)]
 struct Level {
     op: Galerkin,
     u: Vec<f64>,
     f: Vec<f64>,
     r: Vec<f64>,
+    line: Vec<f64>,
 }
 
 /// The state of a multigrid solve on a fine operator.
@@ -134,6 +140,7 @@ fn coarsen<A: Operator>(fine: &A) -> Option<Level> {
         u: vec![0.0; len],
         f: vec![0.0; len],
         r: vec![0.0; len],
+        line: vec![0.0; ny],
     })
 }
 
@@ -212,6 +219,7 @@ fn cycle<A: Operator, R: Rhs>(
         u: cu,
         f: cf,
         r: cr,
+        line,
     } = next;
     let passes: &[Cycle] = match kind {
         Cycle::V => &[Cycle::V],
@@ -226,7 +234,7 @@ fn cycle<A: Operator, R: Rhs>(
         };
         cycle(settings, pass, coarse_level, rest, cg, false);
     }
-    prolong_add(cop.mesh(), cu, op.mesh(), u);
+    prolong_add(cop.mesh(), cu, op.mesh(), u, line);
     for _ in 1..settings.post_smooth {
         sweep_red_black::<_, _, false>(op, u, f, 1.0);
     }
@@ -257,23 +265,39 @@ fn restrict(fine: &Mesh, r: &[f64], coarse: &mut Level) {
     coarse.u.fill(0.0);
 }
 
-/// Adds the bilinear interpolation of the coarse correction `e` to the free fine nodes.
-fn prolong_add(coarse: &Mesh, e: &[f64], fine: &Mesh, u: &mut [f64]) {
+/// Adds the bilinear interpolation of the coarse correction `e` to the free fine
+/// nodes; `line` is scratch for one coarse row.
+fn prolong_add(coarse: &Mesh, e: &[f64], fine: &Mesh, u: &mut [f64], line: &mut [f64]) {
     let (ny, cny) = (fine.ny, coarse.ny);
     for i in 1..fine.nx - 1 {
         let row0 = &e[(i / 2) * cny..(i / 2 + 1) * cny];
-        // Odd rows average two coarse rows; the second exists since i + 1 < nx.
-        let row1 = &e[(i / 2 + (i & 1)) * cny..(i / 2 + (i & 1) + 1) * cny];
-        let along_x = |cj: usize| 0.5 * (row0[cj] + row1[cj]);
-        for &[a, b] in fine.row(i) {
-            for j in a..b {
-                let cj = j / 2;
-                let v = if j & 1 == 0 {
-                    along_x(cj)
-                } else {
-                    0.5 * (along_x(cj) + along_x(cj + 1))
-                };
-                u[i * ny + j] += v;
+        // Even fine rows lie on a coarse row; odd ones halfway between two (the second
+        // exists since i + 1 < nx).
+        let row: &[f64] = if i & 1 == 0 {
+            row0
+        } else {
+            let row1 = &e[(i / 2 + 1) * cny..(i / 2 + 2) * cny];
+            for ((l, a), b) in line.iter_mut().zip(row0).zip(row1) {
+                *l = 0.5 * (a + b);
+            }
+            line
+        };
+        let dst = &mut u[i * ny..(i + 1) * ny];
+        for &[j0, j1] in fine.row(i) {
+            // Even j on a coarse node, odd j halfway: handled in (even, odd) pairs.
+            let mut j = j0;
+            if j & 1 == 1 {
+                dst[j] += 0.5 * (row[j / 2] + row[j / 2 + 1]);
+                j += 1;
+            }
+            while j + 1 < j1 {
+                let c = j / 2;
+                dst[j] += row[c];
+                dst[j + 1] += 0.5 * (row[c] + row[c + 1]);
+                j += 2;
+            }
+            if j < j1 {
+                dst[j] += row[j / 2];
             }
         }
     }

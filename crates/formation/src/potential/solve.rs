@@ -10,12 +10,14 @@ use crate::{Error, Result};
 pub enum Solver {
     /// Lexicographic Gauss–Seidel, the paper's method (appendix): each free node
     /// replaced by the mean of its neighbours, rows in increasing `i`, nodes in
-    /// increasing `j`. About `0.2·n²·ln(1/tol)` sweeps on an `n × n` grid.
+    /// increasing `j`. `O(n²)` sweeps on an `n × n` grid (the bench problem at 1e-6:
+    /// 1 674 sweeps at 100², 19 891 at 500²).
     GaussSeidel,
     /// Red-black successive over-relaxation. `omega: None` takes the optimum of the
     /// model problem, `2/(1 + sin(π h))` on a square grid with `h = 1/(n − 1)` (in
     /// general `2/(1 + √(1 − ρ²))`, `ρ` the Jacobi spectral radius of the whole
-    /// rectangle). About `n` sweeps per decade of residual.
+    /// rectangle). `O(n)` sweeps (the bench problem at 1e-6: 180 at 100², 876 at 500²,
+    /// 1 786 at 1000²).
     Sor {
         /// Relaxation factor in `(0, 2)`, or `None` for the optimum.
         omega: Option<f64>,
