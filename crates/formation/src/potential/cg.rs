@@ -81,6 +81,10 @@ pub(crate) fn solve<A: Operator, R: Rhs>(
             // q = −A·p (the residual of p with no right-hand side and zero fixed values).
             residual_into(op, p, Zero, q);
             let alpha = rr / -dot(p, q);
+            if !alpha.is_finite() {
+                // p·A·p = 0 only for p = 0; never update u with a broken step.
+                break;
+            }
             let (mut rr_new, mut m) = (0.0, 0.0f64);
             for k in 0..u.len() {
                 u[k] += alpha * p[k];
@@ -88,7 +92,7 @@ pub(crate) fn solve<A: Operator, R: Rhs>(
                 rr_new += r[k] * r[k];
                 m = m.max(r[k].abs());
             }
-            if m < thr || !alpha.is_finite() {
+            if m < thr {
                 break;
             }
             let beta = rr_new / rr;

@@ -60,6 +60,9 @@ impl Field {
         &self.u
     }
     /// Whether node `(i, j)` is a Dirichlet node.
+    ///
+    /// # Panics
+    /// When the node is outside the grid.
     pub fn is_fixed(&self, i: usize, j: usize) -> bool {
         self.fixed[self.lattice.index(i, j)]
     }
@@ -68,6 +71,9 @@ impl Field {
         self.goal_value
     }
     /// The finite-difference gradient at node `(i, j)`.
+    ///
+    /// # Panics
+    /// When the node is outside the grid.
     pub fn node_gradient(&self, i: usize, j: usize) -> [f64; 2] {
         let k = self.lattice.index(i, j);
         [self.grad[0][k], self.grad[1][k]]

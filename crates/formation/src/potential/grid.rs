@@ -40,11 +40,17 @@ impl Grid {
     pub fn values(&self) -> &[f64] {
         &self.u
     }
-    /// Value of node `(i, j)` (panics outside the grid, like slice indexing).
+    /// Value of node `(i, j)`.
+    ///
+    /// # Panics
+    /// When the node is outside the grid, like slice indexing.
     pub fn value(&self, i: usize, j: usize) -> f64 {
         self.u[self.lattice.index(i, j)]
     }
     /// Whether node `(i, j)` is a Dirichlet node.
+    ///
+    /// # Panics
+    /// When the node is outside the grid.
     pub fn is_fixed(&self, i: usize, j: usize) -> bool {
         self.fixed[self.lattice.index(i, j)]
     }

@@ -110,7 +110,16 @@ impl Lattice {
         [[self.x0, self.x1], [self.y0, self.y1]]
     }
     /// Storage index of node `(i, j)`: `i·ny + j`.
+    ///
+    /// # Panics
+    /// When the node is outside the lattice.
     pub fn index(&self, i: usize, j: usize) -> usize {
+        assert!(
+            i < self.nx && j < self.ny,
+            "node ({i}, {j}) outside the {}×{} lattice",
+            self.nx,
+            self.ny
+        );
         i * self.ny + j
     }
     /// Node `(i, j)` of storage index `k`.
