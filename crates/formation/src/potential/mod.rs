@@ -45,13 +45,16 @@
 //! |---|---|---|
 //! | [`Solver::Multigrid`] | a handful of cycles, linear in nodes (1000² to 1e-6 in about 80 ms) | the default, any size |
 //! | [`Solver::ConjugateGradient`] | `O(n)` iterations | the reference ("direct") solve at 1e-14 |
-//! | [`Solver::Sor`] | `O(n)` sweeps per decade | small grids, comparisons |
+//! | [`Solver::Sor`] | `O(n)` sweeps (876 at 500² to 1e-6) | small grids, comparisons |
 //! | [`Solver::GaussSeidel`] | `O(n²)` sweeps | the paper's method, for reproduction only |
 //!
 //! All four stop on the same rule ([`Stop`]): the largest scaled residual
-//! |mean(neighbours) − u| over the free nodes below a tolerance, confirmed on the final
-//! iterate, and return a [`SolveReport`]. They share one stencil, residual and sweep
-//! implementation.
+//! |mean(neighbours) − u| over the free nodes of the current iterate below a tolerance
+//! (the sweeps compute it for each row as soon as the row is final, at no extra pass
+//! over memory), and return a [`SolveReport`]. They share one operator, residual and
+//! sweep implementation; multigrid's coarse levels are Galerkin products, which see
+//! every obstacle and goal however small (rediscretised 5-point coarse levels make
+//! V-cycles diverge on the bench problem).
 //!
 //! # Conventions
 //!
