@@ -65,8 +65,10 @@ impl Arena {
     pub(super) fn make_sum(&mut self, terms: &[ExprId]) -> ExprId {
         let mut constant = 0.0;
         let mut coef: FxHashMap<ExprId, f64> = FxHashMap::default();
-        // (term, scale): nested sums are flattened, and so are sums scaled by a
-        // number (`a - (b + c)`), so that like terms inside them combine.
+        // (term, scale): nested sums are flattened, and so are negated sums
+        // (`a - (b + c)`), so that like terms inside them combine. A sum scaled by
+        // any other number stays one term: distributing it would copy every term
+        // of a shared sum (a junction's flow, say) into each place it is used.
         let mut work: Vec<(ExprId, f64)> = terms.iter().rev().map(|&t| (t, 1.0)).collect();
         while let Some((t, s)) = work.pop() {
             match self.node(t) {
@@ -79,7 +81,10 @@ impl Arena {
                     continue;
                 }
                 Node::Mul(ops) => {
-                    if let Some((c, sum)) = self.scaled_sum(ops) {
+                    if let Some((c, sum)) = self
+                        .scaled_sum(ops)
+                        .filter(|(c, _)| c.abs().to_bits() == 1f64.to_bits())
+                    {
                         work.push((sum, s * c));
                         continue;
                     }
