@@ -148,7 +148,7 @@ fn scenario() -> Scenario {
 
 fn bench(c: &mut Criterion) {
     let s = scenario();
-    let ours = run(&s, vec![]).unwrap();
+    let ours = run(&s).unwrap();
     let theirs = run_hand();
     let last = theirs.x.last().unwrap();
     let worst = ours
@@ -170,7 +170,7 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("s1_30s");
     group.sample_size(20);
     group.bench_function("bondkit_build_derive_simulate", |b| {
-        b.iter(|| black_box(run(&s, vec![]).unwrap()))
+        b.iter(|| black_box(run(&s).unwrap()))
     });
     group.bench_function("hand_written_rhs", |b| b.iter(|| black_box(run_hand())));
     group.finish();

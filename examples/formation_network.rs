@@ -138,6 +138,7 @@ fn scenario(n: usize, (y0, links, obstacles, goal): &Network) -> Scenario {
         obstacles: vec![],
         avoidance: None,
         forces,
+        field: None,
         horizon: 20.0,
         output_step: 20.0,
         solver: SolverSpec {
@@ -188,9 +189,7 @@ fn main() {
     };
     let s = scenario(n, &net);
     let formation = s.formation().unwrap();
-    let runs: Vec<formation::run::Run> = (0..3)
-        .map(|_| formation::run::run(&s, vec![]).unwrap())
-        .collect();
+    let runs: Vec<formation::run::Run> = (0..3).map(|_| formation::run::run(&s).unwrap()).collect();
     let total = |r: &formation::run::Run| {
         r.timings.build + r.timings.derive + r.timings.compile + r.timings.simulate
     };

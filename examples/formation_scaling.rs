@@ -39,7 +39,7 @@ fn main() {
         s.solver.atol = 1e-6;
         s.output_step = 1.0;
         let links = s.topology().unwrap().links.len();
-        let run = match formation::run::run(&s, vec![]) {
+        let run = match formation::run::run(&s) {
             Ok(r) => r,
             Err(e) => {
                 println!("{l:>6}: {e}");

@@ -57,7 +57,7 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     );
     bar.set_prefix(scenario.name.clone());
     let horizon = scenario.horizon;
-    let result = formation::run::run_with_progress(&scenario, vec![], |t| {
+    let result = formation::run::run_with_progress(&scenario, |t| {
         bar.set_position((1000.0 * t / horizon) as u64);
         bar.set_message(format!("{t:.2}"));
     });

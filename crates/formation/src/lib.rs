@@ -1,6 +1,7 @@
 //! Virtual bond graphs of multi-robot formations (crate docs being written).
 
 pub mod error;
+pub mod field_spec;
 pub mod formation;
 pub mod metrics;
 pub mod obstacle;

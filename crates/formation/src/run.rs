@@ -1,6 +1,7 @@
 //! Running a scenario: build the virtual bond graph, derive it, integrate it.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use bondgraph::equations::Equations;
@@ -8,13 +9,15 @@ use bondgraph::simulation::ModelSystem;
 use solver::Integrator;
 
 use crate::error::{Error, Result};
-use crate::formation::FieldForce;
+use crate::potential::Field;
 use crate::scenario::Scenario;
 use crate::virtual_graph::bond_graph;
 
 /// Wall-clock time of each stage.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct Timings {
+    /// Solving the potential field (zero without one).
+    pub field: f64,
     /// Building the bond graph.
     pub build: f64,
     /// Causality and derivation.
@@ -44,30 +47,59 @@ pub struct Run {
     pub timings: Timings,
     /// Number of states of the derived equations.
     pub states: usize,
+    /// The potential field, when the scenario has one.
+    pub field: Option<FieldRun>,
+}
+
+/// A scenario's solved potential field.
+#[derive(Debug, Clone)]
+pub struct FieldRun {
+    /// The field.
+    pub field: Arc<Field>,
+    /// The solver used.
+    pub solver: String,
+    /// Grid nodes along x and y.
+    pub nodes: [usize; 2],
+    /// Sweeps, cycles or iterations.
+    pub iterations: usize,
+    /// Final largest scaled residual.
+    pub residual: f64,
 }
 
 fn seconds(d: Duration) -> f64 {
     d.as_secs_f64()
 }
 
-/// Runs a scenario with the given field forces.
+/// Runs a scenario: solves its field if it has one, builds and derives the
+/// virtual bond graph, integrates it.
 ///
 /// # Errors
-/// The scenario's and the formation's errors, and [`Error::Solver`] when the
-/// integration fails (with the time).
-pub fn run(scenario: &Scenario, fields: Vec<FieldForce>) -> Result<Run> {
-    run_with_progress(scenario, fields, |_| {})
+/// The scenario's and the formation's errors, the field's, and [`Error::Solver`]
+/// when the integration fails (with the time).
+pub fn run(scenario: &Scenario) -> Result<Run> {
+    run_with_progress(scenario, |_| {})
 }
 
 /// As [`run`], calling `progress` with the simulated time after every step.
-pub fn run_with_progress(
-    scenario: &Scenario,
-    fields: Vec<FieldForce>,
-    progress: impl FnMut(f64),
-) -> Result<Run> {
+pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Result<Run> {
     let clock = Instant::now();
     let mut formation = scenario.formation()?;
-    formation.fields = fields;
+    let field = match &scenario.field {
+        Some(spec) => {
+            let solved = spec.solve()?;
+            formation.fields.push(solved.force);
+            Some(FieldRun {
+                field: solved.field,
+                solver: format!("{:?}", spec.solver),
+                nodes: spec.nodes,
+                iterations: solved.report.iterations,
+                residual: solved.report.residual,
+            })
+        }
+        None => None,
+    };
+    let field_time = seconds(clock.elapsed());
+    let clock = Instant::now();
     let graph = bond_graph(&formation)?;
     let build = seconds(clock.elapsed());
     let clock = Instant::now();
@@ -125,11 +157,13 @@ pub fn run_with_progress(
         velocities,
         stats: solution.stats,
         timings: Timings {
+            field: field_time,
             build,
             derive,
             compile,
             simulate,
         },
         states: eq.states.len(),
+        field,
     })
 }

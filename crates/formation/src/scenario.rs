@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::field_spec::FieldSpec;
 use crate::formation::{ForceLaw, Formation, LeaderControl};
 use crate::obstacle::{Obstacle, SpringDamper};
 use crate::topology::{Gains, Link, Robot, Topology, positive, pyramid};
@@ -120,6 +121,9 @@ pub struct Scenario {
     /// Extra force laws.
     #[serde(default)]
     pub forces: Vec<ForceLaw>,
+    /// A harmonic potential field acting on the robots (strategies 2 and 3).
+    #[serde(default)]
+    pub field: Option<FieldSpec>,
     /// Simulated time (s).
     pub horizon: f64,
     /// Output interval of the trajectory (s).

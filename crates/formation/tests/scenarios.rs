@@ -18,7 +18,7 @@ fn load(name: &str) -> Scenario {
 #[test]
 fn s1_keeps_every_robot_out_and_ends_near_but_not_on_the_goal() {
     let s = load("s1.ron");
-    let r = run(&s, vec![]).unwrap();
+    let r = run(&s).unwrap();
     let m = Metrics::of(&r).unwrap();
     assert!(
         m.min_clearance.unwrap() > 0.0,
@@ -46,7 +46,7 @@ fn s1_keeps_every_robot_out_and_ends_near_but_not_on_the_goal() {
 
 #[test]
 fn s1_moving_keeps_every_robot_clear_of_the_moving_square() {
-    let r = run(&load("s1-moving.ron"), vec![]).unwrap();
+    let r = run(&load("s1-moving.ron")).unwrap();
     let m = Metrics::of(&r).unwrap();
     assert!(m.min_clearance.unwrap() > 0.0, "{m:?}");
     assert!(m.final_goal_error < 0.1);
@@ -56,11 +56,11 @@ fn s1_moving_keeps_every_robot_clear_of_the_moving_square() {
 fn results_do_not_depend_on_the_step_size() {
     // The paper runs use tight tolerances so that a tenfold looser one changes
     // the answer by far less than any figure reported.
-    let tight = run(&load("s1.ron"), vec![]).unwrap();
+    let tight = run(&load("s1.ron")).unwrap();
     let mut loose = load("s1.ron");
     loose.solver.rtol = 1e-7;
     loose.solver.atol = 1e-7;
-    let loose = run(&loose, vec![]).unwrap();
+    let loose = run(&loose).unwrap();
     let (a, b) = (
         tight.positions.last().unwrap(),
         loose.positions.last().unwrap(),
@@ -75,7 +75,7 @@ fn results_do_not_depend_on_the_step_size() {
 
 #[test]
 fn written_files_have_the_documented_shape() {
-    let r = run(&load("s1.ron"), vec![]).unwrap();
+    let r = run(&load("s1.ron")).unwrap();
     let m = Metrics::of(&r).unwrap();
     let dir = std::env::temp_dir().join(format!("formation-report-{}", std::process::id()));
     let files = formation::report::write(&r, &m, &dir).unwrap();
@@ -124,18 +124,16 @@ fn bad_scenarios_are_rejected_with_reasons() {
     .unwrap();
     // A robot starting inside the obstacle.
     let s = Scenario::from_ron(&text.replace("center: (3.5, 3.5)", "center: (1.0, 1.0)")).unwrap();
-    assert!(
-        matches!(run(&s, vec![]), Err(Error::StartsInsideObstacle { robot, .. }) if robot == "R0")
-    );
+    assert!(matches!(run(&s), Err(Error::StartsInsideObstacle { robot, .. }) if robot == "R0"));
     // Non-positive mass, gain and horizon.
     let s = Scenario::from_ron(&text.replace("mass: 1.5", "mass: 0.0")).unwrap();
-    assert!(matches!(run(&s, vec![]), Err(Error::BadValue { what, .. }) if what == "mass"));
+    assert!(matches!(run(&s), Err(Error::BadValue { what, .. }) if what == "mass"));
     let s = Scenario::from_ron(&text.replace("kp: 61.0", "kp: -61.0")).unwrap();
-    assert!(matches!(run(&s, vec![]), Err(Error::BadValue { what, .. }) if what == "K_P"));
+    assert!(matches!(run(&s), Err(Error::BadValue { what, .. }) if what == "K_P"));
     let s = Scenario::from_ron(&text.replace("horizon: 30.0", "horizon: 0.0")).unwrap();
-    assert!(matches!(run(&s, vec![]), Err(Error::BadValue { what, .. }) if what == "horizon"));
+    assert!(matches!(run(&s), Err(Error::BadValue { what, .. }) if what == "horizon"));
     let s = Scenario::from_ron(&text.replace("k: 20.0", "k: 0.0")).unwrap();
-    assert!(matches!(run(&s, vec![]), Err(Error::BadValue { .. })));
+    assert!(matches!(run(&s), Err(Error::BadValue { .. })));
     // Malformed RON gives line and column.
     match Scenario::from_ron(&text.replace("mass: 1.5,", "mass: 1.5")) {
         Err(Error::Ron { line, .. }) => assert!(line > 10),
@@ -146,4 +144,62 @@ fn bad_scenarios_are_rejected_with_reasons() {
         Scenario::from_ron(&text.replace("mass: 1.5,", "mass: 1.5, masss: 2.0,")),
         Err(Error::Ron { .. })
     ));
+}
+
+#[test]
+fn s2_leader_reaches_the_goal_within_a_grid_spacing_and_nobody_enters_the_square() {
+    let r = run(&load("s2.ron")).unwrap();
+    let m = Metrics::of(&r).unwrap();
+    let spacing = 10.0 / 99.0;
+    assert!(m.final_goal_error < spacing, "{}", m.final_goal_error);
+    assert!(m.min_clearance.unwrap() > 0.0, "{m:?}");
+    let field = r.field.as_ref().expect("a potential run reports its field");
+    assert!(field.residual < 1e-12 && field.iterations > 0);
+}
+
+#[test]
+fn s2_saddle_stalls_in_front_of_the_obstacle_corner() {
+    let r = run(&load("s2-saddle.ron")).unwrap();
+    // Somewhere between the start and the corner (3, 3), on the diagonal, the
+    // leader comes to rest: the saddle of the field. Only rounding breaks the
+    // symmetry later and lets it slide off.
+    let stall = r
+        .times
+        .iter()
+        .zip(&r.positions)
+        .zip(&r.velocities)
+        .find(|((t, p), v)| {
+            **t > 1.0
+                && v[0][0].hypot(v[0][1]) < 1e-3
+                && p[0][0] < 3.0
+                && (p[0][0] - p[0][1]).abs() < 1e-6
+        });
+    let ((t, p), _) = stall.expect("the leader stalls at the saddle");
+    assert!(p[0][0] > 1.5, "at t = {t} the leader is at {:?}", p[0]);
+}
+
+#[test]
+fn s3_ends_on_the_goal_in_shape_and_out_of_the_square() {
+    let r = run(&load("s3.ron")).unwrap();
+    let m = Metrics::of(&r).unwrap();
+    assert!(m.min_clearance.unwrap() > 0.0, "{m:?}");
+    assert!(m.final_goal_error < 0.01, "{}", m.final_goal_error);
+    assert!(m.final_shape_error < 0.05, "{}", m.final_shape_error);
+    assert!(m.min_pair_distance > 1.0, "{}", m.min_pair_distance);
+}
+
+#[test]
+fn the_fold_puts_two_robots_on_one_point_with_every_link_at_rest() {
+    let r = run(&load("fold.ron")).unwrap();
+    let m = Metrics::of(&r).unwrap();
+    assert!(
+        m.final_min_pair_distance < 0.1,
+        "{}",
+        m.final_min_pair_distance
+    );
+    assert!(
+        m.final_shape_error < 0.05,
+        "the shape error does not see it: {}",
+        m.final_shape_error
+    );
 }

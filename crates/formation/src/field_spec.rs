@@ -1,0 +1,182 @@
+//! The potential field of a scenario (strategies 2 and 3) as written in its file,
+//! and its construction: the grid, its Dirichlet data, the solve, and the force
+//! law handed to the bond graph as a [`FieldForce`].
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Result;
+use crate::formation::{FieldForce, Targets};
+use crate::potential::{
+    EnergyGradient, Field, ForceLaw, Grid, Multigrid, SaturatedGradient, Shape, SolveReport,
+    Solver, Stop,
+};
+
+/// Fixed (Dirichlet) values on part of the grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Dirichlet {
+    /// Every node of the workspace border.
+    Border {
+        /// The value.
+        value: f64,
+    },
+    /// Every node inside or on an axis-aligned rectangle.
+    Rect {
+        /// `(x_min, x_max)`.
+        x: [f64; 2],
+        /// `(y_min, y_max)`.
+        y: [f64; 2],
+        /// The value.
+        value: f64,
+    },
+    /// Every node inside or on a disc.
+    Disc {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius.
+        radius: f64,
+        /// The value.
+        value: f64,
+    },
+    /// Every node outside a rectangle (an area of influence).
+    OutsideRect {
+        /// `(x_min, x_max)`.
+        x: [f64; 2],
+        /// `(y_min, y_max)`.
+        y: [f64; 2],
+        /// The value.
+        value: f64,
+    },
+    /// The node nearest to a point (a goal).
+    Nearest {
+        /// The point.
+        point: [f64; 2],
+        /// The value.
+        value: f64,
+    },
+}
+
+/// The Laplace solver of a field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FieldSolver {
+    /// The paper's Gauss–Seidel sweeps.
+    GaussSeidel,
+    /// Red-black SOR with the optimal factor.
+    Sor,
+    /// Geometric multigrid (F-cycles).
+    Multigrid,
+    /// Conjugate gradients.
+    ConjugateGradient,
+}
+
+/// How the field acts on a robot.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum FieldLaw {
+    /// Strategy 2: F = −sat(k_φ·∇φ, F_max).
+    Saturated {
+        /// k_φ (N·m).
+        gain: f64,
+        /// F_max (N).
+        max_force: f64,
+    },
+    /// Strategy 3: F = −k_φ·φ·∇φ, the gradient of ½k_φφ².
+    Energy {
+        /// k_φ (N).
+        gain: f64,
+    },
+}
+
+/// A harmonic potential field and the force it exerts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FieldSpec {
+    /// `((x_min, x_max), (y_min, y_max))`.
+    pub workspace: [[f64; 2]; 2],
+    /// Nodes along x and y.
+    pub nodes: [usize; 2],
+    /// Fixed values, applied in order (a later one overrides an earlier one).
+    pub dirichlet: Vec<Dirichlet>,
+    /// The value free nodes start from.
+    #[serde(default)]
+    pub initial_guess: f64,
+    /// The Laplace solver.
+    pub solver: FieldSolver,
+    /// Stop when the largest scaled residual is below this.
+    pub tolerance: f64,
+    /// The force law.
+    pub law: FieldLaw,
+    /// The robots it acts on.
+    pub on: Targets,
+}
+
+/// A solved field with what it took to solve it.
+#[derive(Debug, Clone)]
+pub struct SolvedField {
+    /// The field.
+    pub field: Arc<Field>,
+    /// Iterations and final residual.
+    pub report: SolveReport,
+    /// The force on the robots.
+    pub force: FieldForce,
+}
+
+impl FieldSpec {
+    /// Builds the grid, solves Laplace's equation, wraps the force law.
+    ///
+    /// # Errors
+    /// The potential module's errors: bad settings, no convergence.
+    pub fn solve(&self) -> Result<SolvedField> {
+        let [x, y] = self.workspace;
+        let mut grid = Grid::new(x, y, self.nodes[0], self.nodes[1])?;
+        for d in &self.dirichlet {
+            match d {
+                Dirichlet::Border { value } => {
+                    grid.fix_border(*value)?;
+                }
+                Dirichlet::Rect { x, y, value } => {
+                    grid.fix_shape(&Shape::rect(*x, *y), *value)?;
+                }
+                Dirichlet::Disc {
+                    center,
+                    radius,
+                    value,
+                } => {
+                    grid.fix_shape(&Shape::disc(*center, *radius), *value)?;
+                }
+                Dirichlet::OutsideRect { x, y, value } => {
+                    grid.fix_outside(&Shape::rect(*x, *y), *value)?;
+                }
+                Dirichlet::Nearest { point, value } => {
+                    grid.fix_nearest(*point, *value)?;
+                }
+            }
+        }
+        grid.fill_free(self.initial_guess)?;
+        let solver = match self.solver {
+            FieldSolver::GaussSeidel => Solver::GaussSeidel,
+            FieldSolver::Sor => Solver::Sor { omega: None },
+            FieldSolver::Multigrid => Solver::Multigrid(Multigrid::default()),
+            FieldSolver::ConjugateGradient => Solver::ConjugateGradient,
+        };
+        let report = grid.solve(solver, Stop::residual(self.tolerance))?;
+        let field = Arc::new(Field::new(&grid));
+        let law: Arc<dyn ForceLaw> = match self.law {
+            FieldLaw::Saturated { gain, max_force } => {
+                Arc::new(SaturatedGradient::new(field.clone(), gain, max_force)?)
+            }
+            FieldLaw::Energy { gain } => Arc::new(EnergyGradient::new(field.clone(), gain)?),
+        };
+        let (f, j) = (law.clone(), law);
+        let force = FieldForce {
+            name: "phi".into(),
+            on: self.on,
+            force: Arc::new(move |p| f.eval(p).force),
+            jacobian: Arc::new(move |p| j.eval(p).jacobian),
+        };
+        Ok(SolvedField {
+            field,
+            report,
+            force,
+        })
+    }
+}
