@@ -105,6 +105,13 @@ pub fn write(run: &Run, metrics: &Metrics, dir: &Path) -> Result<Vec<PathBuf>> {
         ("tracking_error", Figure::TrackingError),
         ("paths", Figure::Paths),
     ];
+    if let Some(field) = &run.field {
+        for ext in ["svg", "png"] {
+            let path = dir.join(format!("potential.{ext}"));
+            render_field(&field.field, run, &path)?;
+            written.push(path);
+        }
+    }
     for (name, figure) in figures {
         // Without a desired trajectory there is no tracking error to show.
         if matches!(figure, Figure::TrackingError) && metrics.tracking_error.is_empty() {
@@ -387,5 +394,126 @@ fn draw<DB: DrawingBackend>(
                 .map_err(err)?;
         }
     }
+    root.present().map_err(err)
+}
+
+/// The potential as a shaded map (dark = high) with field lines of −∇φ started on
+/// a ring of points, the obstacles and the goal (the paper's figures 15 and 18).
+fn render_field(field: &crate::potential::Field, run: &Run, path: &Path) -> Result<()> {
+    let size = (820, 800);
+    let result = if path.extension().is_some_and(|e| e == "svg") {
+        draw_field(field, run, SVGBackend::new(path, size).into_drawing_area())
+    } else {
+        draw_field(
+            field,
+            run,
+            BitMapBackend::new(path, size).into_drawing_area(),
+        )
+    };
+    result.map_err(|message| Error::Write {
+        path: path.display().to_string(),
+        message,
+    })
+}
+
+fn draw_field<DB: DrawingBackend>(
+    field: &crate::potential::Field,
+    run: &Run,
+    root: DrawingArea<DB, Shift>,
+) -> std::result::Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let l = field.lattice();
+    let [[x0, x1], [y0, y1]] = l.bounds();
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("{}: potential and field lines", run.scenario.name),
+            ("sans-serif", 22),
+        )
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(err)?;
+    let values = field.values();
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // A harmonic field is almost flat far from its low values, so shade by
+    // log(φ_max − φ): dark where φ is high, and the far field's shape shows.
+    let depth: Vec<f64> = values.iter().map(|&v| (hi - v).max(1e-12).ln()).collect();
+    let (lo, top) = depth
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let span = (top - lo).max(f64::MIN_POSITIVE);
+    let [hx, hy] = l.spacing();
+    chart
+        .draw_series(
+            (0..l.nx())
+                .flat_map(|i| (0..l.ny()).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let [x, y] = l.node(i, j);
+                    let v = ((depth[l.index(i, j)] - lo) / span).clamp(0.0, 1.0);
+                    let grey = (255.0 * (0.2 + 0.8 * v)) as u8;
+                    Rectangle::new(
+                        [(x - hx / 2.0, y - hy / 2.0), (x + hx / 2.0, y + hy / 2.0)],
+                        RGBColor(grey, grey, 255).filled(),
+                    )
+                }),
+        )
+        .map_err(err)?;
+    // A goal-seeking field (strategy 2) is best seen from a ring across the
+    // workspace; an obstacle-only field (strategy 3) from just outside the obstacle.
+    let around_obstacle = matches!(
+        run.scenario.field.as_ref().map(|f| f.law),
+        Some(crate::field_spec::FieldLaw::Energy { .. })
+    );
+    let (cx, cy, r) = match (around_obstacle, run.scenario.obstacles.first()) {
+        (true, Some(o)) => (o.center[0], o.center[1], 0.8),
+        _ => (
+            (x0 + x1) / 2.0,
+            (y0 + y1) / 2.0,
+            0.45 * (x1 - x0).min(y1 - y0),
+        ),
+    };
+    let ring: Vec<[f64; 2]> = (0..24)
+        .map(|k| {
+            let a = k as f64 / 24.0 * std::f64::consts::TAU;
+            [cx + r * a.cos(), cy + r * a.sin()]
+        })
+        .collect();
+    let step = 0.5 * hx.min(hy);
+    for start in ring {
+        if let Ok(line) = field.field_line(start, step, 4.0 * (x1 - x0 + y1 - y0)) {
+            chart
+                .draw_series(LineSeries::new(
+                    line.points.iter().map(|p| (p[0], p[1])),
+                    RED.mix(0.8),
+                ))
+                .map_err(err)?;
+        }
+    }
+    for o in &run.scenario.obstacles {
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                obstacle_outline(o, 0.0),
+                BLACK.mix(0.7),
+            )))
+            .map_err(err)?;
+    }
+    let g = run.scenario.goal;
+    chart
+        .draw_series(std::iter::once(Cross::new(
+            (g[0], g[1]),
+            8,
+            BLACK.stroke_width(2),
+        )))
+        .map_err(err)?;
     root.present().map_err(err)
 }
