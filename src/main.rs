@@ -33,6 +33,8 @@ enum Command {
     Dot(commands::dot::Args),
     /// Simulate a model: CSV of states and outputs over time, optional SVG plot.
     Simulate(commands::simulate::Args),
+    /// Reproduce the paper: every scenario of scenarios/paper and a report.
+    Paper(commands::paper::Args),
     /// Formation scenarios: virtual bond graphs of multi-robot formations.
     #[command(subcommand)]
     Formation(commands::formation::Command),
@@ -46,6 +48,7 @@ fn main() -> ExitCode {
         Command::Dot(args) => commands::dot::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
         Command::Formation(command) => commands::formation::run(&command),
+        Command::Paper(args) => commands::paper::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

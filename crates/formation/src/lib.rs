@@ -5,6 +5,7 @@ pub mod field_spec;
 pub mod formation;
 pub mod metrics;
 pub mod obstacle;
+pub mod paper;
 pub mod potential;
 pub mod report;
 pub mod run;

@@ -49,6 +49,8 @@ pub struct Run {
     pub states: usize,
     /// The potential field, when the scenario has one.
     pub field: Option<FieldRun>,
+    /// Every state of the derived equations at the end (for linearisation).
+    pub final_state: Vec<f64>,
 }
 
 /// A scenario's solved potential field.
@@ -165,5 +167,6 @@ pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Resu
         },
         states: eq.states.len(),
         field,
+        final_state: solution.x.last().cloned().unwrap_or_default(),
     })
 }

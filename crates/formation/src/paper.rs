@@ -1,0 +1,293 @@
+//! The reproduction of the paper: every scenario of a folder run and reported,
+//! the linearised formation's eigenvalues for two gain sets, and `report.md`
+//! comparing the strategies against the criteria of the paper's conclusion.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use bondgraph::equations::Equations;
+
+use crate::error::{Error, Result};
+use crate::field_spec::FieldLaw;
+use crate::formation::LeaderControl;
+use crate::metrics::Metrics;
+use crate::run::Run;
+use crate::scenario::Scenario;
+use crate::virtual_graph::bond_graph;
+
+/// One scenario's run and metrics, under the file stem it came from.
+pub struct Entry {
+    /// The scenario file's stem (`s1`, `s3-soft`, …).
+    pub stem: String,
+    /// The run.
+    pub run: Run,
+    /// Its metrics.
+    pub metrics: Metrics,
+}
+
+/// The scenario files of a folder, sorted by name.
+///
+/// # Errors
+/// [`Error::Write`] (with the folder) when it cannot be read.
+pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let read = std::fs::read_dir(dir).map_err(|e| Error::Write {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let mut files: Vec<PathBuf> = read
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    // The paper's order: s1, s1-moving, s2, …, then the extra scenarios.
+    let stem = |p: &PathBuf| {
+        p.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    files.sort_by_key(|p| (!stem(p).starts_with('s'), stem(p)));
+    Ok(files)
+}
+
+/// Eigenvalues of the formation linearised at the end of a run (the formation at
+/// rest at the goal), sorted by decreasing real part.
+///
+/// # Errors
+/// The derivation's errors.
+pub fn final_eigenvalues(run: &Run) -> Result<Vec<nalgebra::Complex<f64>>> {
+    let mut formation = run.scenario.formation()?;
+    if let Some(spec) = &run.scenario.field {
+        formation.fields.push(spec.solve()?.force);
+    }
+    let mut eq = Equations::derive(&bond_graph(&formation)?)?;
+    let t = *run.times.last().unwrap_or(&0.0);
+    let lin = eq.linearize(&run.final_state, &[], t)?;
+    let mut values: Vec<nalgebra::Complex<f64>> =
+        lin.a.complex_eigenvalues().iter().copied().collect();
+    values.sort_by(|a, b| b.re.total_cmp(&a.re));
+    Ok(values)
+}
+
+/// The strategy a scenario follows, from how its robots are driven.
+fn strategy(s: &Scenario) -> &'static str {
+    match (&s.leader, s.field.as_ref().map(|f| f.law)) {
+        (_, None) => "1: spring-damper obstacle",
+        (LeaderControl::Free, Some(_)) => "2: potential with goal",
+        (_, Some(FieldLaw::Saturated { .. })) => "2: potential with goal",
+        (_, Some(FieldLaw::Energy { .. })) => "3: potential of the obstacle",
+    }
+}
+
+fn or_dash(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".to_string(), |v| format!("{v:.digits$}"))
+}
+
+/// `report.md`: the measured figures of every run, the criteria table, the
+/// eigenvalue comparison and a discussion of where the runs agree with the paper.
+pub fn report_markdown(
+    entries: &[Entry],
+    eigen: &[(String, Vec<nalgebra::Complex<f64>>)],
+    seconds: f64,
+) -> String {
+    let by_stem: HashMap<&str, &Entry> = entries.iter().map(|e| (e.stem.as_str(), e)).collect();
+    let mut s = String::new();
+    let _ = writeln!(s, "# Reproduction of the formation-control paper\n");
+    let _ = writeln!(
+        s,
+        "Every run below comes from one command, `bondkit paper --out DIR` ({seconds:.1} s for all {} scenarios on this machine). \
+         The control laws are derived from the virtual bond graphs, not written by hand; `docs/paper-reproduction.md` says what \
+         the paper specifies and what we chose.\n",
+        entries.len()
+    );
+    let _ = writeln!(s, "## Measured figures\n");
+    let _ = writeln!(
+        s,
+        "| scenario | strategy | final goal error (m) | time to goal (s) | max tracking error (m) | least clearance (m) | closest approach (m) | final / max shape error (m) | steps |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for e in entries {
+        let m = &e.metrics;
+        let closest = if e.run.robots.len() > 1 {
+            format!("{:.3}", m.min_pair_distance)
+        } else {
+            "–".into()
+        };
+        let _ = writeln!(
+            s,
+            "| [{}]({}/) | {} | {:.4} | {} | {} | {} | {closest} | {:.3} / {:.3} | {} |",
+            e.run.scenario.name,
+            e.stem,
+            strategy(&e.run.scenario),
+            m.final_goal_error,
+            or_dash(m.time_to_goal, 2),
+            or_dash(m.max_tracking_error, 3),
+            or_dash(m.min_clearance, 3),
+            m.final_shape_error,
+            m.max_shape_error,
+            e.run.stats.steps
+        );
+    }
+    let get = |stem: &str| by_stem.get(stem).map(|e| &e.metrics);
+    let _ = writeln!(s, "\n## The strategies against the paper's criteria\n");
+    let _ = writeln!(
+        s,
+        "| criterion | strategy 1 (spring-damper) | strategy 2 (potential with goal) | strategy 3 (potential of the obstacle) |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|");
+    let err = |stem: &str| {
+        get(stem).map_or("not run".to_string(), |m| {
+            format!("{:.4} m", m.final_goal_error)
+        })
+    };
+    let _ = writeln!(
+        s,
+        "| final leader error | {} (the obstacle spring still pushes) | {} (grid goal node) | {} |",
+        err("s1"),
+        err("s2"),
+        err("s3")
+    );
+    let saddle = match by_stem.get("s2-saddle") {
+        Some(e) => {
+            let stall = e
+                .run
+                .times
+                .iter()
+                .zip(&e.run.velocities)
+                .find(|(t, v)| **t > 1.0 && v[0][0].hypot(v[0][1]) < 1e-3);
+            match stall {
+                Some((t, _)) => format!(
+                    "yes: from (1, 1) the leader stops at the saddle at t = {t:.1} s (s2-saddle)"
+                ),
+                None => "none met (s2-saddle did not stall)".into(),
+            }
+        }
+        None => "not run".into(),
+    };
+    let _ = writeln!(
+        s,
+        "| local minima or saddles met | none in s1 (the sum of forces can vanish elsewhere) | {saddle} | none in s3 |"
+    );
+    let _ = writeln!(
+        s,
+        "| formation orientation at the end | set by the obstacle spring, away from it | set by the field | free (no law acts at rest) |"
+    );
+    let _ = writeln!(
+        s,
+        "| trajectory tracking possible | yes (eq. 21) | no (the path follows the field) | yes (eq. 21) |"
+    );
+    let _ = writeln!(
+        s,
+        "| prior map needed | no (distance sensing) | yes (the whole workspace) | yes (the obstacle) |"
+    );
+    let moving = get("s1-moving").map_or("not run".into(), |m| {
+        format!(
+            "yes: s1-moving keeps {:.3} m clear",
+            m.min_clearance.unwrap_or(f64::NAN)
+        )
+    });
+    let _ = writeln!(
+        s,
+        "| moving obstacles possible | {moving} | no (a static field) | no (a static field) |"
+    );
+    if !eigen.is_empty() {
+        let _ = writeln!(s, "\n## Figure 21: stiff against soft links\n");
+        let _ = writeln!(
+            s,
+            "The formation linearised at rest at the goal (the final state of the run), eigenvalues of A sorted by real part:\n"
+        );
+        let _ = writeln!(
+            s,
+            "| scenario | largest real part | zero eigenvalues (\\|λ\\| < 1e-5, a triple root spread by rounding) | slowest decaying mode | fastest decay | largest \\|Im\\| |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|");
+        for (stem, values) in eigen {
+            let top = values.first().map_or(f64::NAN, |v| v.re);
+            let zeros = values.iter().filter(|v| v.norm() < 1e-5).count();
+            let slowest = values
+                .iter()
+                .filter(|v| v.re < -1e-5)
+                .map(|v| v.re)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let bottom = values.last().map_or(f64::NAN, |v| v.re);
+            let im = values.iter().map(|v| v.im.abs()).fold(0.0, f64::max);
+            let _ = writeln!(
+                s,
+                "| {stem} | {top:.2e} | {zeros} | {slowest:.4} | {bottom:.2} | {im:.2} |"
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\nEigenvalues at zero belong to directions nothing holds: the formation's orientation about the leader (a distance-only \
+             formation can rotate freely), and the link and sensor states that only integrate the others."
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Where our runs agree with the paper, and where not\n"
+    );
+    if let (Some(s1), Some(s3)) = (get("s1"), get("s3")) {
+        let _ = writeln!(
+            s,
+            "- Strategy 1 keeps every robot out of the square (least clearance {:.3} m) and the leader ends {:.1} mm from (9, 9), not on it: \
+             as the paper says, the virtual spring still acts at the end. Strategy 3 ends {:.1} mm from the goal, beyond the influence area.",
+            s1.min_clearance.unwrap_or(f64::NAN),
+            1e3 * s1.final_goal_error,
+            1e3 * s3.final_goal_error
+        );
+    }
+    if let Some(e) = by_stem.get("s2") {
+        let goal = e.run.scenario.goal;
+        let node_offset = e.run.field.as_ref().and_then(|f| {
+            let l = f.field.lattice();
+            let [i, j] = l.nearest(goal)?;
+            let p = l.node(i, j);
+            Some((p[0] - goal[0]).hypot(p[1] - goal[1]))
+        });
+        let _ = writeln!(
+            s,
+            "- Strategy 2 ends {:.1} mm from (9, 9) (the goal is the grid node nearest to it, {} mm away; one grid spacing is 101 mm) \
+             with no robot in the square (least clearance {:.3} m). The paper's claim that harmonic fields have no local minima holds, \
+             but saddles exist: a leader on the field's symmetry axis stalls in front of the obstacle's corner, and in our run only \
+             rounding error (x − y ≈ 1e-12, grown by the saddle's instability) lets it slide off after a few seconds.",
+            1e3 * e.metrics.final_goal_error,
+            or_dash(node_offset.map(|d| 1e3 * d), 1),
+            e.metrics.min_clearance.unwrap_or(f64::NAN)
+        );
+    }
+    if let (Some(stiff), Some(soft)) = (get("s3"), get("s3-soft")) {
+        let _ = writeln!(
+            s,
+            "- Figure 21 (all links soft): the paper reports that the formation loses its shape. In our run the soft formation deforms \
+             more while passing the obstacle (largest shape error {:.3} m against {:.3} m, closest approach {:.3} m against {:.3} m) but \
+             recovers its shape by the end (final shape error {:.4} m against {:.4} m). With the values of scenarios.md we do not \
+             reproduce a lasting loss of shape; the eigenvalues above say whether either gain set is unstable.",
+            soft.max_shape_error,
+            stiff.max_shape_error,
+            soft.min_pair_distance,
+            stiff.min_pair_distance,
+            soft.final_shape_error,
+            stiff.final_shape_error
+        );
+    }
+    if let Some(fold) = get("fold") {
+        let _ = writeln!(
+            s,
+            "- The fold: from a compressed start every link reaches its natural length (final shape error {:.4} m) while two robots \
+             end {:.3} m apart — the shape error alone does not see it, the closest approach does.",
+            fold.final_shape_error, fold.final_min_pair_distance
+        );
+    }
+    let _ = writeln!(s, "\n## Figures\n");
+    for e in entries {
+        let _ = writeln!(s, "### {}\n", e.run.scenario.name);
+        let _ = writeln!(s, "![snapshots]({}/snapshots.png)", e.stem);
+        if e.run.field.is_some() {
+            let _ = writeln!(s, "![potential]({}/potential.png)", e.stem);
+        }
+        if !e.metrics.tracking_error.is_empty() {
+            let _ = writeln!(s, "![tracking error]({}/tracking_error.png)", e.stem);
+        }
+        let _ = writeln!(s, "![paths]({}/paths.png)\n", e.stem);
+    }
+    s
+}

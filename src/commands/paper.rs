@@ -1,0 +1,119 @@
+//! `bondkit paper --out DIR`: the whole reproduction — every scenario of
+//! `scenarios/paper/` into `DIR/NAME/`, and `DIR/report.md`.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use formation::metrics::Metrics;
+use formation::paper::{Entry, final_eigenvalues, report_markdown, scenario_files};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::failure::Failure;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Output folder (created if needed).
+    #[arg(long, default_value = "paper")]
+    out: PathBuf,
+    /// Folder of scenario files to run.
+    #[arg(long, default_value = "scenarios/paper")]
+    scenarios: PathBuf,
+}
+
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let clock = Instant::now();
+    let files = scenario_files(&args.scenarios).map_err(|e| Failure::input(e.to_string()))?;
+    if files.is_empty() {
+        return Err(Failure::input(format!(
+            "{}: no .ron scenario files",
+            args.scenarios.display()
+        )));
+    }
+    let scenarios = files
+        .iter()
+        .map(|f| {
+            super::formation::load(f).map(|s| {
+                (
+                    f.file_stem()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .into_owned(),
+                    s,
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let bar = ProgressBar::new(scenarios.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} scenarios {msg}")
+            .expect("a valid template"),
+    );
+    // Scenarios are independent: run them on every core, one at a time each.
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<(usize, Result<Entry, String>)>> = Mutex::new(Vec::new());
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(scenarios.len());
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((stem, scenario)) = scenarios.get(i) else {
+                        break;
+                    };
+                    let entry = formation::run::run(scenario)
+                        .and_then(|run| Ok((Metrics::of(&run)?, run)))
+                        .and_then(|(metrics, run)| {
+                            formation::report::write(&run, &metrics, &args.out.join(stem))?;
+                            Ok(Entry {
+                                stem: stem.clone(),
+                                run,
+                                metrics,
+                            })
+                        })
+                        .map_err(|e| format!("{stem}: {e}"));
+                    bar.inc(1);
+                    bar.set_message(stem.clone());
+                    results.lock().expect("no worker panics").push((i, entry));
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let mut results = results.into_inner().expect("no worker panics");
+    results.sort_by_key(|(i, _)| *i);
+    let mut entries = Vec::new();
+    for (_, r) in results {
+        entries.push(r.map_err(Failure::input)?);
+    }
+    let eigen = entries
+        .iter()
+        .filter(|e| e.stem == "s3" || e.stem == "s3-soft")
+        .map(|e| final_eigenvalues(&e.run).map(|v| (e.stem.clone(), v)))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| Failure::input(e.to_string()))?;
+    let seconds = clock.elapsed().as_secs_f64();
+    let report = report_markdown(&entries, &eigen, seconds);
+    let path = args.out.join("report.md");
+    std::fs::write(&path, report)
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+    #[allow(clippy::print_stdout)] // the command's report
+    {
+        for e in &entries {
+            let m = &e.metrics;
+            println!(
+                "{:<10} goal error {:.4} m, least clearance {}, closest approach {:.3} m, final shape error {:.3} m",
+                e.run.scenario.name,
+                m.final_goal_error,
+                m.min_clearance.map_or("–".into(), |c| format!("{c:.3} m")),
+                m.min_pair_distance,
+                m.final_shape_error
+            );
+        }
+        println!("wrote {} in {seconds:.1} s", path.display());
+    }
+    Ok(())
+}
