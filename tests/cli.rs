@@ -304,3 +304,52 @@ fn simulate_blow_up_exits_3_with_the_time() {
         .unwrap_or_else(|| panic!("{err}"));
     assert!((t - 1.0).abs() < 1e-2, "{err}");
 }
+
+#[test]
+fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
+    let out = std::env::temp_dir().join(format!("bondkit-paper-{}", std::process::id()));
+    let o = bondkit(&["paper", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for stem in [
+        "s1",
+        "s1-moving",
+        "s2",
+        "s2-saddle",
+        "s3",
+        "s3-soft",
+        "fold",
+    ] {
+        for file in [
+            "trajectory.csv",
+            "summary.json",
+            "snapshots.png",
+            "snapshots.svg",
+            "paths.png",
+        ] {
+            assert!(out.join(stem).join(file).exists(), "{stem}/{file}");
+        }
+    }
+    for stem in ["s2", "s3"] {
+        assert!(
+            out.join(stem).join("potential.png").exists(),
+            "{stem} field figure"
+        );
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for needle in [
+        "| criterion |",
+        "moving obstacles possible",
+        "Figure 21",
+        "| s3-soft |",
+        "![snapshots](s1/snapshots.png)",
+    ] {
+        assert!(report.contains(needle), "report.md lacks {needle}");
+    }
+    // The summaries behind the table agree with the expected outcomes.
+    let summary = |stem: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(stem).join("summary.json")).unwrap())
+            .unwrap()
+    };
+    assert!(summary("s3")["final_goal_error"].as_f64().unwrap() < 0.01);
+    assert!(summary("fold")["final_min_pair_distance"].as_f64().unwrap() < 0.1);
+}
