@@ -23,9 +23,18 @@ struct Summary<'a> {
     #[serde(flatten)]
     metrics: &'a Metrics,
     solver: SolverSummary,
+    field: Option<FieldSummary<'a>>,
     timings: Timings,
     states: usize,
     parameters: &'a Scenario,
+}
+
+#[derive(Serialize)]
+struct FieldSummary<'a> {
+    solver: &'a str,
+    nodes: [usize; 2],
+    iterations: usize,
+    residual: f64,
 }
 
 #[derive(Serialize)]
@@ -74,6 +83,12 @@ pub fn summary_json(run: &Run, metrics: &Metrics) -> String {
             jacobian_evaluations: s.jacobian_evals,
             lu_decompositions: s.lu_decompositions,
         },
+        field: run.field.as_ref().map(|f| FieldSummary {
+            solver: &f.solver,
+            nodes: f.nodes,
+            iterations: f.iterations,
+            residual: f.residual,
+        }),
         timings: run.timings,
         states: run.states,
         parameters: &run.scenario,
@@ -105,6 +120,12 @@ pub fn write(run: &Run, metrics: &Metrics, dir: &Path) -> Result<Vec<PathBuf>> {
         ("tracking_error", Figure::TrackingError),
         ("paths", Figure::Paths),
     ];
+    let gif = dir.join("animation.gif");
+    animate(run, &gif).map_err(|message| Error::Write {
+        path: gif.display().to_string(),
+        message,
+    })?;
+    written.push(gif);
     if let Some(field) = &run.field {
         for ext in ["svg", "png"] {
             let path = dir.join(format!("potential.{ext}"));
@@ -468,6 +489,17 @@ fn draw_field<DB: DrawingBackend>(
                 }),
         )
         .map_err(err)?;
+    for k in 1..10 {
+        let level = lo + span * k as f64 / 10.0;
+        let segments = contour(l, &depth, level);
+        chart
+            .draw_series(
+                segments
+                    .into_iter()
+                    .map(|(a, b)| PathElement::new(vec![a, b], BLACK.mix(0.5))),
+            )
+            .map_err(err)?;
+    }
     // A goal-seeking field (strategy 2) is best seen from a ring across the
     // workspace; an obstacle-only field (strategy 3) from just outside the obstacle.
     let around_obstacle = matches!(
@@ -516,4 +548,99 @@ fn draw_field<DB: DrawingBackend>(
         )))
         .map_err(err)?;
     root.present().map_err(err)
+}
+
+/// An animated GIF of the run: the formation with its links, the obstacles where
+/// they are at that time, the leader's path so far, one frame per half second.
+fn animate(run: &Run, path: &Path) -> std::result::Result<(), String> {
+    let root = BitMapBackend::gif(path, (480, 480), 100)
+        .map_err(|e| e.to_string())?
+        .into_drawing_area();
+    let ((x0, x1), (y0, y1)) = bounds(run);
+    let topo = run.scenario.topology().map_err(|e| e.to_string())?;
+    let ends = topo.link_indices().map_err(|e| e.to_string())?;
+    let leader = topo.leader_index();
+    let dt = run
+        .times
+        .get(1)
+        .map_or(1.0, |t1| t1 - run.times[0])
+        .max(1e-9);
+    let stride = ((0.5 / dt).round() as usize).max(1);
+    let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+    for i in (0..run.times.len())
+        .step_by(stride)
+        .chain(std::iter::once(run.times.len() - 1))
+    {
+        root.fill(&WHITE).map_err(err)?;
+        let t = run.times[i];
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{}  t = {t:.1} s", run.scenario.name),
+                ("sans-serif", 18),
+            )
+            .margin(10)
+            .x_label_area_size(24)
+            .y_label_area_size(32)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart.configure_mesh().disable_mesh().draw().map_err(err)?;
+        for o in &run.scenario.obstacles {
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    obstacle_outline(o, t),
+                    BLACK.mix(0.6),
+                )))
+                .map_err(err)?;
+        }
+        let trail = run.positions[..=i]
+            .iter()
+            .map(|p| (p[leader][0], p[leader][1]));
+        chart
+            .draw_series(LineSeries::new(trail, RED.mix(0.5)))
+            .map_err(err)?;
+        let p = &run.positions[i];
+        for &(a, b) in &ends {
+            chart
+                .draw_series(LineSeries::new(
+                    [(p[a][0], p[a][1]), (p[b][0], p[b][1])],
+                    BLACK,
+                ))
+                .map_err(err)?;
+        }
+        chart
+            .draw_series(p.iter().enumerate().map(|(r, q)| {
+                let colour = if r == leader { RED } else { GREEN };
+                Circle::new((q[0], q[1]), 4, colour.filled())
+            }))
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Marching squares: the segments where the node values `v` cross `level`, cell by
+/// cell, each crossing placed by linear interpolation along the cell's edge.
+fn contour(l: &crate::potential::Lattice, v: &[f64], level: f64) -> Vec<((f64, f64), (f64, f64))> {
+    let mut segments = Vec::new();
+    for i in 0..l.nx().saturating_sub(1) {
+        for j in 0..l.ny().saturating_sub(1) {
+            // Corners counter-clockwise from (i, j).
+            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let mut crossings = Vec::with_capacity(4);
+            for k in 0..4 {
+                let (a, b) = (corners[k], corners[(k + 1) % 4]);
+                let (va, vb) = (v[l.index(a.0, a.1)], v[l.index(b.0, b.1)]);
+                if (va < level) != (vb < level) {
+                    let w = (level - va) / (vb - va);
+                    let (pa, pb) = (l.node(a.0, a.1), l.node(b.0, b.1));
+                    crossings.push((pa[0] + w * (pb[0] - pa[0]), pa[1] + w * (pb[1] - pa[1])));
+                }
+            }
+            // Two crossings make one segment; four (a saddle cell) make two.
+            for pair in crossings.chunks_exact(2) {
+                segments.push((pair[0], pair[1]));
+            }
+        }
+    }
+    segments
 }
