@@ -288,6 +288,11 @@ pub fn report_markdown(
             let _ = writeln!(s, "![tracking error]({}/tracking_error.png)", e.stem);
         }
         let _ = writeln!(s, "![paths]({}/paths.png)\n", e.stem);
+        let _ = writeln!(
+            s,
+            "Animation: [{0}/animation.gif]({0}/animation.gif)\n",
+            e.stem
+        );
     }
     s
 }
