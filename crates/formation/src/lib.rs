@@ -1,4 +1,50 @@
-//! Virtual bond graphs of multi-robot formations (crate docs being written).
+//! Multi-robot formations as virtual bond graphs.
+//!
+//! A formation is a set of point robots (m·q̈ = u) held together by virtual springs
+//! and dampers: a follower feels a spring-damper towards each partner, either alone
+//! (unidirectional: the partner feels nothing) or shared with it (power-coupled:
+//! one force, equal and opposite). A leader tracks a desired path; obstacles push
+//! the robots away, through a virtual spring-damper or a harmonic potential field.
+//! This crate builds one bond graph for all of it and lets the `bondgraph` core
+//! derive the equations, so the control laws are *derived*, not written — and the
+//! tests check them against the paper's equations.
+//!
+//! ```
+//! use formation::metrics::Metrics;
+//! use formation::scenario::Scenario;
+//!
+//! // The paper's strategy 1, shortened to 2 s.
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper/s1.ron");
+//! let mut scenario = Scenario::from_ron(&std::fs::read_to_string(path).unwrap())?;
+//! scenario.horizon = 2.0;
+//! let run = formation::run::run(&scenario)?;
+//! let metrics = Metrics::of(&run)?;
+//! assert!(metrics.min_clearance.unwrap() > 0.0); // nobody in the square
+//! assert_eq!(run.robots.len(), 6);
+//! # Ok::<(), formation::Error>(())
+//! ```
+//!
+//! # Modules
+//!
+//! - [`topology`]: robots, levels, links; the paper's pyramid (scheme A on the
+//!   periphery and B inside, found from the links), lines, V, diamond.
+//! - [`formation`]: a topology with masses, friction, the leader's control,
+//!   obstacles, expression force laws and field forces.
+//! - [`virtual_graph`]: the bond graph of a formation (the heart of the crate).
+//! - [`trajectory`], [`obstacle`]: desired paths; obstacle shapes, motion and the
+//!   spring-damper of the paper's section 4.1.
+//! - [`potential`], [`field_spec`]: harmonic potential fields on grids (Gauss–Seidel,
+//!   SOR, multigrid), gradients, field lines, the force laws of strategies 2 and 3.
+//! - [`scenario`], [`run`], [`metrics`], [`report`]: scenario files, runs, what a run
+//!   is judged by, and its CSV, JSON and figures; [`paper`]: the whole reproduction.
+//!
+//! # Conventions
+//!
+//! SI units; positions in the plane as `[x, y]`; a link is written follower ←
+//! partner, its direction (cos α, sin α) points from the follower to the partner; an
+//! obstacle's direction β points from the obstacle to the robot. Robot `R` has
+//! states `q_R_x`, `q_R_y` (positions, from displacement sensors) and `p_R_mx`,
+//! `p_R_my` (momenta); a link's spring state `q_L_F_P_k` is its elongation l − l₀.
 
 pub mod error;
 pub mod field_spec;
