@@ -351,6 +351,9 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
             .unwrap()
     };
     assert!(summary("s3")["final_goal_error"].as_f64().unwrap() < 0.01);
-    assert!(summary("s2")["field"]["residual"].as_f64().unwrap() < 1e-12, "potential runs report their field solve");
+    assert!(
+        summary("s2")["field"]["residual"].as_f64().unwrap() < 1e-12,
+        "potential runs report their field solve"
+    );
     assert!(summary("fold")["final_min_pair_distance"].as_f64().unwrap() < 0.1);
 }
