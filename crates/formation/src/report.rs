@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use serde::Serialize;
 
@@ -202,6 +203,32 @@ fn snapshot_indices(run: &Run, leader: usize) -> Vec<usize> {
     picks
 }
 
+/// A chart of the plane in metres, with a caption and labelled axes.
+type PlaneChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+fn plane_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    caption: String,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+) -> std::result::Result<PlaneChart<'a, DB>, String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x, y)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
 /// The workspace shown: every position, obstacle and the goal, with a margin.
 fn bounds(run: &Run) -> ((f64, f64), (f64, f64)) {
     let mut xs: Vec<f64> = run.positions.iter().flatten().map(|p| p[0]).collect();
@@ -317,19 +344,7 @@ fn draw<DB: DrawingBackend>(
                 Figure::Paths => format!("{title}: desired and travelled paths of the leader"),
                 _ => format!("{title}: formation snapshots"),
             };
-            let mut chart = ChartBuilder::on(&root)
-                .caption(caption, ("sans-serif", 22))
-                .margin(16)
-                .x_label_area_size(40)
-                .y_label_area_size(50)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("x (m)")
-                .y_desc("y (m)")
-                .draw()
-                .map_err(err)?;
+            let mut chart = plane_chart(&root, caption, x0..x1, y0..y1)?;
             let travelled: Vec<(f64, f64)> = run
                 .positions
                 .iter()
@@ -446,22 +461,8 @@ fn draw_field<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(err)?;
     let l = field.lattice();
     let [[x0, x1], [y0, y1]] = l.bounds();
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("{}: potential and field lines", run.scenario.name),
-            ("sans-serif", 22),
-        )
-        .margin(16)
-        .x_label_area_size(40)
-        .y_label_area_size(50)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .draw()
-        .map_err(err)?;
+    let caption = format!("{}: potential and field lines", run.scenario.name);
+    let mut chart = plane_chart(&root, caption, x0..x1, y0..y1)?;
     let values = field.values();
     let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     // A harmonic field is almost flat far from its low values, so shade by
