@@ -20,56 +20,30 @@ const B: f64 = 0.5;
 const F: f64 = 1.0;
 
 fn chain(n: usize) -> BondGraph {
-    let mut g = BondGraph::new("chain");
-    g.parameter("m", M).unwrap();
-    g.parameter("k", K).unwrap();
-    g.parameter("b", B).unwrap();
-    g.input("F", Some("1")).unwrap();
-    for i in 1..=n {
-        let v = format!("v{i}");
-        g.add(&v, ElementKind::One).unwrap();
-        g.add(&format!("mass{i}"), ElementKind::inertance("m"))
-            .unwrap();
-        g.bond(&v, &format!("mass{i}")).unwrap();
-        // The spring and damper share the relative velocity of their two ends.
-        let rel = if i == 1 {
-            v.clone()
-        } else {
-            let (node, rel) = (format!("n{i}"), format!("r{i}"));
-            g.add(&node, ElementKind::Zero).unwrap();
-            g.add(&rel, ElementKind::One).unwrap();
-            g.bond(&format!("v{}", i - 1), &node).unwrap();
-            g.bond(&node, &v).unwrap();
-            g.bond(&node, &rel).unwrap();
-            rel
-        };
-        g.add(&format!("spring{i}"), ElementKind::stiffness("k"))
-            .unwrap();
-        g.add(&format!("damper{i}"), ElementKind::resistance("b"))
-            .unwrap();
-        g.bond(&rel, &format!("spring{i}")).unwrap();
-        g.bond(&rel, &format!("damper{i}")).unwrap();
-    }
-    g.add("force", ElementKind::se("F")).unwrap();
-    g.bond("force", &format!("v{n}")).unwrap();
-    g
+    build_chain(n, false)
 }
 
 /// The same chain with the elements added masses first, so the states come as
 /// p₁ … p_N, q₁ … q_N.
 fn chain_grouped(n: usize) -> BondGraph {
+    build_chain(n, true)
+}
+
+fn build_chain(n: usize, masses_first: bool) -> BondGraph {
     let mut g = BondGraph::new("chain");
     g.parameter("m", M).unwrap();
     g.parameter("k", K).unwrap();
     g.parameter("b", B).unwrap();
     g.input("F", Some("1")).unwrap();
-    for i in 1..=n {
-        g.add(&format!("v{i}"), ElementKind::One).unwrap();
+    let mass = |g: &mut BondGraph, i: usize| {
+        let v = format!("v{i}");
+        g.add(&v, ElementKind::One).unwrap();
         g.add(&format!("mass{i}"), ElementKind::inertance("m"))
             .unwrap();
-        g.bond(&format!("v{i}"), &format!("mass{i}")).unwrap();
-    }
-    for i in 1..=n {
+        g.bond(&v, &format!("mass{i}")).unwrap();
+    };
+    // The spring and damper share the relative velocity of their two ends.
+    let link = |g: &mut BondGraph, i: usize| {
         let v = format!("v{i}");
         let rel = if i == 1 {
             v.clone()
@@ -88,6 +62,15 @@ fn chain_grouped(n: usize) -> BondGraph {
             .unwrap();
         g.bond(&rel, &format!("spring{i}")).unwrap();
         g.bond(&rel, &format!("damper{i}")).unwrap();
+    };
+    if masses_first {
+        (1..=n).for_each(|i| mass(&mut g, i));
+        (1..=n).for_each(|i| link(&mut g, i));
+    } else {
+        for i in 1..=n {
+            mass(&mut g, i);
+            link(&mut g, i);
+        }
     }
     g.add("force", ElementKind::se("F")).unwrap();
     g.bond("force", &format!("v{n}")).unwrap();

@@ -319,19 +319,25 @@ fn forces(eq: &Equations, q: [[f64; 2]; 2], v: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
     out
 }
 
+/// Random positions (B to the right of A, so they never meet) and velocities.
+fn pair_state(rng: &mut Rng) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
+    let q = [
+        [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)],
+        [rng.uniform(3.0, 5.0), rng.uniform(-2.0, 2.0)],
+    ];
+    let v = [
+        [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
+        [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
+    ];
+    (q, v)
+}
+
 #[test]
 fn power_coupled_links_push_both_robots_equally_and_oppositely() {
     let (eq, _) = pair(Coupling::PowerCoupled);
     let mut rng = Rng(7);
     for _ in 0..100 {
-        let q = [
-            [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)],
-            [rng.uniform(3.0, 5.0), rng.uniform(-2.0, 2.0)],
-        ];
-        let v = [
-            [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
-            [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
-        ];
+        let (q, v) = pair_state(&mut rng);
         let u = forces(&eq, q, v);
         for k in 0..2 {
             assert!(
@@ -348,14 +354,7 @@ fn a_unidirectional_partner_feels_nothing() {
     let (eq, _) = pair(Coupling::Unidirectional);
     let mut rng = Rng(8);
     for _ in 0..100 {
-        let q = [
-            [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)],
-            [rng.uniform(3.0, 5.0), rng.uniform(-2.0, 2.0)],
-        ];
-        let v = [
-            [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
-            [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
-        ];
+        let (q, v) = pair_state(&mut rng);
         let u = forces(&eq, q, v);
         assert!(
             u[0][0].abs() + u[0][1].abs() < 1e-300,
