@@ -24,7 +24,11 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<(), Failure> {
     let clock = Instant::now();
-    let files = scenario_files(&args.scenarios).map_err(|e| Failure::input(e.to_string()))?;
+    let files = scenario_files(&args.scenarios).map_err(|e| {
+        Failure::input(format!(
+            "{e} (run from the repository's top folder, or give --scenarios DIR)"
+        ))
+    })?;
     if files.is_empty() {
         return Err(Failure::input(format!(
             "{}: no .ron scenario files",

@@ -29,9 +29,9 @@ pub struct Entry {
 /// The scenario files of a folder, sorted by name.
 ///
 /// # Errors
-/// [`Error::Write`] (with the folder) when it cannot be read.
+/// [`Error::Read`] (with the folder) when it cannot be read.
 pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>> {
-    let read = std::fs::read_dir(dir).map_err(|e| Error::Write {
+    let read = std::fs::read_dir(dir).map_err(|e| Error::Read {
         path: dir.display().to_string(),
         message: e.to_string(),
     })?;
