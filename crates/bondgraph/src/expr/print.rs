@@ -254,6 +254,27 @@ fn expand_numer(
     );
 }
 
+/// A product written inline as `-c * a * b / d / e` (text and Rust): `one` stands
+/// for an empty numerator, each divisor is printed at precedence `divisor`.
+fn expand_quotient(
+    out: &mut Vec<Piece>,
+    neg: bool,
+    coef: Option<f64>,
+    numer: Vec<Item>,
+    denom: Vec<Item>,
+    one: &'static str,
+    divisor: u8,
+) {
+    if neg {
+        out.push(Piece::Lit("-"));
+    }
+    expand_numer(out, coef, numer, " * ", one);
+    for d in denom {
+        out.push(Piece::Lit(" / "));
+        out.push(Piece::Item(d, divisor));
+    }
+}
+
 fn expand_args(out: &mut Vec<Piece>, args: impl IntoIterator<Item = ExprId>) {
     join(out, args.into_iter().map(Item::Node), ", ", 0);
 }
@@ -292,16 +313,7 @@ impl Style for Text {
                 coef,
                 numer,
                 denom,
-            } => {
-                if neg {
-                    out.push(Piece::Lit("-"));
-                }
-                expand_numer(out, coef, numer, " * ", "1");
-                for d in denom {
-                    out.push(Piece::Lit(" / "));
-                    out.push(Piece::Item(d, POWER));
-                }
-            }
+            } => expand_quotient(out, neg, coef, numer, denom, "1", POWER),
             View::Pow(b, e) => {
                 out.push(Piece::Item(b, ATOM));
                 out.push(Piece::Lit("^"));
@@ -594,16 +606,7 @@ impl Style for Rust {
                 coef,
                 numer,
                 denom,
-            } => {
-                if neg {
-                    out.push(Piece::Lit("-"));
-                }
-                expand_numer(out, coef, numer, " * ", "1.0");
-                for d in denom {
-                    out.push(Piece::Lit(" / "));
-                    out.push(Piece::Item(d, ATOM));
-                }
-            }
+            } => expand_quotient(out, neg, coef, numer, denom, "1.0", ATOM),
             View::Pow(b, e) => {
                 receiver(arena, b, out);
                 let exponent = match e {
