@@ -465,7 +465,7 @@ fn find_loops(graph: &BondGraph, causality: &Causality) -> Vec<AlgebraicLoop> {
     };
     let var_of = |i: usize| {
         let b = BondId::new(i / 2);
-        if i % 2 == 0 {
+        if i.is_multiple_of(2) {
             Var::Effort(b)
         } else {
             Var::Flow(b)

@@ -23,6 +23,14 @@ pub enum Error {
         /// Name of the symbol.
         name: String,
     },
+    /// Native code was asked for ([`crate::expr::Backend::Native`]) but cannot be
+    /// generated here.
+    #[error("native code generation is unavailable: {reason}")]
+    NativeUnavailable {
+        /// What stopped it (built without the `native` feature, unsupported host,
+        /// a code generator error).
+        reason: String,
+    },
     /// A function has no derivative with respect to one of its arguments.
     #[error("`{function}` has no derivative with respect to argument {argument}")]
     NotDifferentiable {

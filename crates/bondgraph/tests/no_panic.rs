@@ -74,12 +74,11 @@ proptest! {
         for e in &edits {
             text = apply(&text, e);
         }
-        if let Ok(model) = BondGraph::from_ron(&text) {
-            if let Ok(mut eq) = Equations::derive(&model) {
+        if let Ok(model) = BondGraph::from_ron(&text)
+            && let Ok(mut eq) = Equations::derive(&model) {
                 let _ = eq.to_text();
                 let _ = eq.linear_model();
             }
-        }
     }
 
     #[test]

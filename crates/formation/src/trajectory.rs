@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bondgraph::expr::{Arena, ExprId, Tape};
+use bondgraph::expr::{Arena, Backend, ExprId, Tape};
 
 use crate::error::{Error, Result};
 use crate::topology::positive;
@@ -143,7 +143,8 @@ impl Trajectory {
             }
         }
         let t = arena.time();
-        let tape = Tape::compile(&arena, &roots, &[t])?;
+        // Evaluated at output times only: not worth generating code for.
+        let tape = Tape::compile_with(&arena, &roots, &[t], Backend::Interpreter)?;
         let work = tape.new_work();
         Ok(CompiledTrajectory { tape, work })
     }

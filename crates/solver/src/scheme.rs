@@ -54,6 +54,9 @@ pub(crate) trait Scheme {
     fn interpolate(&self, theta: f64, out: &mut [f64]);
 }
 
+/// Elements per block of [`combine`]: its vectors stay in L1 across the stages.
+const BLOCK: usize = 256;
+
 /// `out = base + scale · Σ_j coefs[j] · ks[j]` (no `base`: zero): the one
 /// vector operation every stage needs. `coefs` may be shorter than `ks`.
 pub(crate) fn combine(
@@ -63,15 +66,27 @@ pub(crate) fn combine(
     coefs: &[f64],
     ks: &[Vec<f64>],
 ) {
-    match base {
-        Some(b) => out.copy_from_slice(b),
-        None => out.fill(0.0),
+    // The methods have at most eight stages; kept on the stack.
+    let mut terms: [(f64, &[f64]); 8] = [(0.0, &[]); 8];
+    let mut len = 0;
+    for (c, k) in coefs.iter().zip(ks).filter(|(c, _)| **c != 0.0) {
+        terms[len] = (scale * c, k);
+        len += 1;
     }
-    // One axpy per stage: contiguous, vectorisable passes.
-    for (c, k) in coefs.iter().zip(ks) {
-        if *c != 0.0 {
-            let a = scale * c;
-            out.iter_mut().zip(k).for_each(|(o, k)| *o += a * k);
+    let terms = &terms[..len];
+    // One axpy per stage over a block at a time: contiguous, vectorisable
+    // passes that read each vector from memory once. The sum is formed in the
+    // same order as whole-vector passes would.
+    for (b, o) in out.chunks_mut(BLOCK).enumerate() {
+        let range = b * BLOCK..b * BLOCK + o.len();
+        match base {
+            Some(base) => o.copy_from_slice(&base[range.clone()]),
+            None => o.fill(0.0),
+        }
+        for &(a, k) in terms {
+            o.iter_mut()
+                .zip(&k[range.clone()])
+                .for_each(|(o, k)| *o += a * k);
         }
     }
 }

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use super::Equations;
 use crate::error::{Error, Result};
-use crate::expr::{ExprId, Tape};
+use crate::expr::{Backend, ExprId, Tape};
 
 /// Newton iterations allowed for the algebraic unknowns at one evaluation.
 const NEWTON_ITERATIONS: usize = 50;
@@ -161,7 +161,9 @@ impl Equations {
             .into_iter()
             .map(|o| numeric(self, o.value))
             .collect();
-        let outputs = Tape::compile(&self.arena, &outputs, &leaves)?;
+        // Sensor outputs are read at output times, not at every step: the
+        // interpreter's cheaper compile wins.
+        let outputs = Tape::compile_with(&self.arena, &outputs, &leaves, Backend::Interpreter)?;
         let jacobian = match jacobian {
             true => Some(Tape::compile(&self.arena, &jacobian_entries, &leaves)?),
             false => None,

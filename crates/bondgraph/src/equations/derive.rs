@@ -111,24 +111,24 @@ impl<'m> Deriver<'m> {
         let mut state_of = HashMap::default();
         let mut signal_symbol = HashMap::default();
         for (id, el) in model.elements() {
-            if let Some(prefix) = el.kind.state_prefix() {
-                if !causality.derivative.contains(&id) {
-                    let name = format!("{prefix}_{}", el.name);
-                    let symbol = arena.symbol(SymbolKind::State, &name);
-                    declare(&mut globals, &name, symbol)?;
-                    state_of.insert(id, states.len());
-                    states.push(State {
-                        name,
-                        element: id,
-                        kind: if prefix == "q" {
-                            StateKind::Q
-                        } else {
-                            StateKind::P
-                        },
-                        symbol,
-                        initial: 0.0,
-                    });
-                }
+            if let Some(prefix) = el.kind.state_prefix()
+                && !causality.derivative.contains(&id)
+            {
+                let name = format!("{prefix}_{}", el.name);
+                let symbol = arena.symbol(SymbolKind::State, &name);
+                declare(&mut globals, &name, symbol)?;
+                state_of.insert(id, states.len());
+                states.push(State {
+                    name,
+                    element: id,
+                    kind: if prefix == "q" {
+                        StateKind::Q
+                    } else {
+                        StateKind::P
+                    },
+                    symbol,
+                    initial: 0.0,
+                });
             }
             if el.kind.is_sensor() {
                 let symbol = arena.symbol(SymbolKind::Signal, &el.name);

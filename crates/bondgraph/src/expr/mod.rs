@@ -420,52 +420,90 @@ impl Arena {
 /// sub-expressions are computed once, and evaluation allocates nothing.
 #[derive(Clone)]
 pub struct Tape {
-    prog: tape::Program,
+    code: tape::Code,
 }
 
 impl fmt::Debug for Tape {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Tape").finish_non_exhaustive()
+        f.debug_struct("Tape")
+            .field("backend", &self.backend())
+            .finish_non_exhaustive()
     }
 }
 
+/// How a [`Tape`] runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Backend {
+    /// Native code when this build and host can generate it, else the
+    /// interpreter.
+    #[default]
+    Auto,
+    /// The register interpreter: no code generation, cheapest to compile.
+    Interpreter,
+    /// Machine code generated with Cranelift (feature `native`, on by default);
+    /// several times faster to evaluate for large models.
+    Native,
+}
+
 impl Tape {
-    /// Compiles `roots`; `inputs` lists the leaves (symbols or `t`) whose values are
-    /// passed to [`Tape::eval`], in that order. (An input may also be any other
-    /// node, which is then taken as given rather than computed.)
+    /// Compiles `roots` with [`Backend::Auto`]; `inputs` lists the leaves
+    /// (symbols or `t`) whose values are passed to [`Tape::eval`], in that order.
+    /// (An input may also be any other node, which is then taken as given rather
+    /// than computed.)
     ///
     /// # Errors
     /// [`Error::UnboundSymbol`] when a root depends on a leaf not in `inputs`.
     pub fn compile(arena: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> Result<Tape> {
+        Tape::compile_with(arena, roots, inputs, Backend::Auto)
+    }
+
+    /// As [`Tape::compile`], on the given backend. Both backends compute
+    /// bit-identical results.
+    ///
+    /// # Errors
+    /// As [`Tape::compile`]; [`Error::NativeUnavailable`] when
+    /// [`Backend::Native`] is asked for and code cannot be generated.
+    pub fn compile_with(
+        arena: &Arena,
+        roots: &[ExprId],
+        inputs: &[ExprId],
+        backend: Backend,
+    ) -> Result<Tape> {
         Ok(Tape {
-            prog: tape::Program::compile(arena, roots, inputs)?,
+            code: tape::Code::compile(arena, roots, inputs, backend)?,
         })
+    }
+    /// The backend this tape runs on ([`Backend::Interpreter`] or
+    /// [`Backend::Native`]).
+    pub fn backend(&self) -> Backend {
+        self.code.backend()
     }
     /// Number of input slots.
     pub fn n_inputs(&self) -> usize {
-        self.prog.n_inputs()
+        self.code.n_inputs()
     }
     /// Number of outputs (roots).
     pub fn n_outputs(&self) -> usize {
-        self.prog.n_outputs()
+        self.code.n_outputs()
     }
     /// Length of the work buffer [`Tape::eval`] needs.
     pub fn work_len(&self) -> usize {
-        self.prog.work_len()
+        self.code.work_len()
     }
     /// A work buffer of the right length.
     pub fn new_work(&self) -> Vec<f64> {
         vec![0.0; self.work_len()]
     }
     /// Evaluates every root. Panics only on slice lengths that differ from
-    /// `n_inputs`, `n_outputs` and `work_len` (a caller bug, not a data error).
+    /// `n_inputs`, `n_outputs` and `work_len` (a caller bug, not a data error),
+    /// and when an external function panics.
     pub fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
-        self.prog.eval(inputs, outputs, work);
+        self.code.eval(inputs, outputs, work);
     }
     /// Number of arithmetic operations and calls one evaluation performs (a
     /// measure of its cost; a shared sub-expression counts once, and each operation
     /// of a batched instruction counts on its own).
     pub fn instruction_count(&self) -> usize {
-        self.prog.instruction_count()
+        self.code.instruction_count()
     }
 }

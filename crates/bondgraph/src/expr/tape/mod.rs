@@ -14,11 +14,110 @@
 mod alloc;
 mod kernel;
 mod lower;
+#[cfg(feature = "native")]
+mod native;
 mod order;
 
+#[cfg(feature = "native")]
+use std::sync::Arc;
+
 use super::num;
-use super::{Arena, ExprId, ExternalEval, Func1, Func2};
-use crate::error::Result;
+use super::{Arena, Backend, ExprId, ExternalEval, Func1, Func2};
+use crate::error::{Error, Result};
+
+/// A compiled tape on one of the backends.
+#[derive(Clone)]
+pub(crate) enum Code {
+    Interpreted(Box<Program>),
+    #[cfg(feature = "native")]
+    Native(Arc<native::Native>),
+}
+
+impl Code {
+    pub(crate) fn compile(
+        arena: &Arena,
+        roots: &[ExprId],
+        inputs: &[ExprId],
+        backend: Backend,
+    ) -> Result<Code> {
+        let lowered = lower::lower(arena, roots, inputs)?;
+        let funcs: Vec<ExternalEval> = lowered
+            .funcs
+            .iter()
+            .map(|&f| arena.store.external(f).eval.clone())
+            .collect();
+        #[cfg(feature = "native")]
+        if backend != Backend::Interpreter {
+            match native::Native::compile(&lowered, inputs.len(), funcs.clone()) {
+                Ok(code) => return Ok(Code::Native(Arc::new(code))),
+                Err(native::Unavailable(reason)) if backend == Backend::Native => {
+                    return Err(Error::NativeUnavailable { reason });
+                }
+                // Auto: the interpreter computes the same values.
+                Err(_) => {}
+            }
+        }
+        #[cfg(not(feature = "native"))]
+        if backend == Backend::Native {
+            return Err(Error::NativeUnavailable {
+                reason: "bondgraph was built without its `native` feature".into(),
+            });
+        }
+        Ok(Code::Interpreted(Box::new(alloc::allocate(
+            &lowered,
+            inputs.len(),
+            funcs,
+        ))))
+    }
+
+    pub(crate) fn backend(&self) -> Backend {
+        match self {
+            Code::Interpreted(_) => Backend::Interpreter,
+            #[cfg(feature = "native")]
+            Code::Native(_) => Backend::Native,
+        }
+    }
+
+    pub(crate) fn n_inputs(&self) -> usize {
+        match self {
+            Code::Interpreted(p) => p.n_inputs,
+            #[cfg(feature = "native")]
+            Code::Native(n) => n.n_inputs(),
+        }
+    }
+
+    pub(crate) fn n_outputs(&self) -> usize {
+        match self {
+            Code::Interpreted(p) => p.n_outputs,
+            #[cfg(feature = "native")]
+            Code::Native(n) => n.n_outputs(),
+        }
+    }
+
+    pub(crate) fn work_len(&self) -> usize {
+        match self {
+            Code::Interpreted(p) => p.work_len,
+            #[cfg(feature = "native")]
+            Code::Native(n) => n.work_len(),
+        }
+    }
+
+    pub(crate) fn instruction_count(&self) -> usize {
+        match self {
+            Code::Interpreted(p) => p.instruction_count(),
+            #[cfg(feature = "native")]
+            Code::Native(n) => n.operations(),
+        }
+    }
+
+    pub(crate) fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
+        match self {
+            Code::Interpreted(p) => p.eval(inputs, outputs, work),
+            #[cfg(feature = "native")]
+            Code::Native(n) => n.eval(inputs, outputs, work),
+        }
+    }
+}
 
 /// The operation of a batch. `C` forms take an immediate constant as operand `b`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -153,28 +252,6 @@ pub(crate) struct Program {
 }
 
 impl Program {
-    pub(crate) fn compile(arena: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> Result<Self> {
-        let lowered = lower::lower(arena, roots, inputs)?;
-        let funcs = lowered
-            .funcs
-            .iter()
-            .map(|&f| arena.store.external(f).eval.clone())
-            .collect();
-        Ok(alloc::allocate(&lowered, inputs.len(), funcs))
-    }
-
-    pub(crate) fn n_inputs(&self) -> usize {
-        self.n_inputs
-    }
-
-    pub(crate) fn n_outputs(&self) -> usize {
-        self.n_outputs
-    }
-
-    pub(crate) fn work_len(&self) -> usize {
-        self.work_len
-    }
-
     /// Operations executed per evaluation (a batch counts each of its operations).
     pub(crate) fn instruction_count(&self) -> usize {
         let batched: usize = self
@@ -283,6 +360,22 @@ mod tests {
         .expect(src)
     }
 
+    /// Both backends (the native one only when built).
+    const BACKENDS: &[Backend] = &[
+        Backend::Interpreter,
+        #[cfg(feature = "native")]
+        Backend::Native,
+    ];
+
+    fn interpreted(a: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> (Tape, Program) {
+        let tape = Tape::compile_with(a, roots, inputs, Backend::Interpreter).expect("bound");
+        let Code::Interpreted(prog) = &tape.code else {
+            panic!("asked for the interpreter");
+        };
+        let prog = (**prog).clone();
+        (tape, prog)
+    }
+
     fn run(tape: &Tape, inputs: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; tape.n_outputs()];
         let mut work = tape.new_work();
@@ -306,6 +399,7 @@ mod tests {
             "3 / x",
             "1 / x^2 + 1 / y^3",
             "x^-3",
+            "x^5 * y^-7 - k^13 + t^-64 + x^65 + y^-2 + k^3",
             "x^2 + y^2 + k^2 + t^2",
             "x^0.3 * y^x",
             "(x + y)^2 - (x - y)^2 * k",
@@ -322,25 +416,28 @@ mod tests {
             "1 / 0 + x",
         ];
         let roots: Vec<ExprId> = srcs.iter().map(|s| parse(&mut a, &leaves, s)).collect();
-        let tape = Tape::compile(&a, &roots, &leaves).expect("all bound");
-        assert_eq!((tape.n_inputs(), tape.n_outputs()), (4, srcs.len()));
-        for point in [
-            [1.3, 0.7, 2.1, 0.25],
-            [-0.4, 1.9, 0.6, 3.5],
-            [2.0, 2.0, 2.0, 2.0],
-        ] {
-            let out = run(&tape, &point);
-            for (i, &r) in roots.iter().enumerate() {
-                let tree = a.eval(r, &|id| {
-                    leaves.iter().position(|&l| l == id).map(|k| point[k])
-                });
-                let tree = tree.expect("bound");
-                assert!(
-                    tree.to_bits() == out[i].to_bits() || (tree.is_nan() && out[i].is_nan()),
-                    "{}: tape {} vs tree {tree}",
-                    srcs[i],
-                    out[i]
-                );
+        for &backend in BACKENDS {
+            let tape = Tape::compile_with(&a, &roots, &leaves, backend).expect("all bound");
+            assert_eq!(tape.backend(), backend);
+            assert_eq!((tape.n_inputs(), tape.n_outputs()), (4, srcs.len()));
+            for point in [
+                [1.3, 0.7, 2.1, 0.25],
+                [-0.4, 1.9, 0.6, 3.5],
+                [2.0, 2.0, 2.0, 2.0],
+            ] {
+                let out = run(&tape, &point);
+                for (i, &r) in roots.iter().enumerate() {
+                    let tree = a.eval(r, &|id| {
+                        leaves.iter().position(|&l| l == id).map(|k| point[k])
+                    });
+                    let tree = tree.expect("bound");
+                    assert!(
+                        tree.to_bits() == out[i].to_bits() || (tree.is_nan() && out[i].is_nan()),
+                        "{backend:?} {}: tape {} vs tree {tree}",
+                        srcs[i],
+                        out[i]
+                    );
+                }
             }
         }
     }
@@ -379,7 +476,7 @@ mod tests {
             e = a.call1(if i % 2 == 0 { Func1::Sin } else { Func1::Cos }, e);
             e = a.add(e, leaves[1]);
         }
-        let tape = Tape::compile(&a, &[e], &leaves).expect("bound");
+        let (tape, _) = interpreted(&a, &[e], &leaves);
         assert_eq!(tape.instruction_count(), 2000);
         // 4 inputs, the output, and one temporary reused all the way.
         assert_eq!(tape.work_len(), 6);
@@ -456,8 +553,8 @@ mod tests {
             for interleave in [false, true] {
                 let mut a = Arena::new();
                 let (roots, inputs) = chain(&mut a, 40, numeric, interleave);
-                let tape = Tape::compile(&a, &roots, &inputs).expect("bound");
-                assert!(tape.prog.runs.len() >= 4, "runs formed");
+                let (tape, prog) = interpreted(&a, &roots, &inputs);
+                assert!(prog.runs.len() >= 4, "runs formed");
                 let point: Vec<f64> = (0..inputs.len())
                     .map(|i| 1.0 + (i as f64 * 0.37).sin())
                     .collect();
@@ -495,8 +592,8 @@ mod tests {
             roots.push(a.add(t, y[i]));
         }
         let inputs: Vec<ExprId> = x.iter().chain(&y).copied().collect();
-        let tape = Tape::compile(&a, &roots, &inputs).expect("bound");
-        assert_eq!(tape.prog.runs.len(), 2);
+        let (tape, prog) = interpreted(&a, &roots, &inputs);
+        assert_eq!(prog.runs.len(), 2);
         let point: Vec<f64> = (0..40).map(|i| i as f64 * 0.25 - 3.0).collect();
         let out = run(&tape, &point);
         for i in 0..20 {
@@ -504,6 +601,80 @@ mod tests {
             let want = point[i] * 3.0 + point[20 + i];
             assert_eq!(out[2 * i + 1].to_bits(), want.to_bits());
         }
+    }
+
+    #[test]
+    fn long_tapes_agree_across_chunks() {
+        // Far more operations than one generated function holds, with values
+        // read thousands of operations after they are made.
+        let (mut a, leaves) = arena();
+        let mut partial = vec![leaves[0]];
+        let mut e = leaves[1];
+        for i in 0..6000 {
+            let early = partial[i / 7];
+            e = a.mul(e, leaves[2]);
+            e = a.add(e, early);
+            e = a.call1(Func1::Sin, e);
+            partial.push(e);
+        }
+        let roots = [e, partial[3000], partial[10]];
+        let point = [0.3, -0.8, 0.9, 0.0];
+        let value = |id| leaves.iter().position(|&l| l == id).map(|k| point[k]);
+        for &backend in BACKENDS {
+            let tape = Tape::compile_with(&a, &roots, &leaves, backend).expect("bound");
+            assert_eq!(tape.instruction_count(), 18000);
+            let out = run(&tape, &point);
+            for (j, &r) in roots.iter().enumerate() {
+                let tree = a.eval(r, &value).expect("bound");
+                assert_eq!(out[j].to_bits(), tree.to_bits(), "{backend:?} root {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_panicking_external_panics_the_evaluation() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let f = a
+            .register_external(
+                "fragile",
+                1,
+                Arc::new(|v: &[f64]| {
+                    assert!(v[0] < 1.0, "fragile: argument too large");
+                    v[0]
+                }),
+            )
+            .expect("new");
+        let call = a.external(f, &[x]).expect("one argument");
+        let root = a.add(call, x);
+        for &backend in BACKENDS {
+            let tape = Tape::compile_with(&a, &[root], &[x], backend).expect("bound");
+            assert_eq!(run(&tape, &[0.25]), vec![0.5]);
+            let caught =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&tape, &[2.0])));
+            let payload = caught.expect_err("the external panicked");
+            let message = payload
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| payload.downcast_ref::<&str>().copied());
+            assert_eq!(message, Some("fragile: argument too large"), "{backend:?}");
+            // The tape stays usable.
+            assert_eq!(run(&tape, &[0.5]), vec![1.0]);
+        }
+    }
+
+    #[test]
+    fn asking_for_native_code_reports_whether_it_is_there() {
+        let (mut a, leaves) = arena();
+        let e = parse(&mut a, &leaves, "x * y + k");
+        let native = Tape::compile_with(&a, &[e], &leaves, Backend::Native);
+        #[cfg(feature = "native")]
+        assert_eq!(
+            native.expect("this host is supported").backend(),
+            Backend::Native
+        );
+        #[cfg(not(feature = "native"))]
+        assert!(matches!(native, Err(Error::NativeUnavailable { .. })));
     }
 
     #[test]

@@ -1,0 +1,567 @@
+//! Native machine code for a tape, generated with Cranelift.
+//!
+//! The interpreter pays a dispatch and a memory round trip per operation; here
+//! every IR value becomes an SSA value and Cranelift's register allocator keeps
+//! it in a machine register. The IR is cut into chunks of at most [`CHUNK`]
+//! operations, each compiled to its own function, so that compile time stays
+//! linear for models with hundreds of thousands of operations; a value computed
+//! in one chunk and used in a later one passes through a slot of the work
+//! buffer.
+//!
+//! The generated code performs exactly the interpreter's floating-point
+//! operations in the same order (Cranelift does not reassociate or fuse), and
+//! calls the same Rust functions for everything but `+ − × ÷`, negation,
+//! `sqrt`, `abs`, `min`, `max`, `sign` and `step`, so both backends agree bit
+//! for bit with tree evaluation.
+
+// The one place in bondkit that needs `unsafe`: calling generated code and the
+// callbacks it makes. The invariants are stated at each block.
+#![allow(unsafe_code)]
+
+use std::any::Any;
+use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
+
+use cranelift_codegen::ir::condcodes::FloatCC;
+use cranelift_codegen::ir::{AbiParam, InstBuilder, MemFlagsData, Type, Value, types};
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
+
+use super::super::num;
+use super::super::{ExternalEval, Func1, Func2};
+use super::lower::{Bin, Ir, Lowered, Op, Un};
+
+/// Operations per generated function.
+const CHUNK: usize = 4096;
+
+/// A generated function: `(inputs, outputs, work, externals context)`.
+type ChunkFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut ExtContext);
+
+/// What the code of external calls needs at evaluation.
+struct ExtContext<'a> {
+    funcs: &'a [ExternalEval],
+    /// A panic raised by an external function, re-raised after the call.
+    panic: Option<Box<dyn Any + Send>>,
+}
+
+/// The finalised code; owns the executable memory.
+struct CodeMemory(Option<JITModule>);
+
+// SAFETY: after `finalize_definitions` the module is never used again except to
+// free its memory on drop, and the code it holds is immutable and re-entrant, so
+// sharing or moving it between threads cannot race.
+unsafe impl Send for CodeMemory {}
+unsafe impl Sync for CodeMemory {}
+
+impl Drop for CodeMemory {
+    fn drop(&mut self) {
+        if let Some(module) = self.0.take() {
+            // SAFETY: the chunk pointers live in the same `Native` as this memory
+            // and are dropped with it; no evaluation can be running, since one
+            // borrows the `Native`.
+            unsafe { module.free_memory() };
+        }
+    }
+}
+
+/// A tape compiled to machine code.
+pub(crate) struct Native {
+    chunks: Vec<ChunkFn>,
+    funcs: Vec<ExternalEval>,
+    n_inputs: usize,
+    n_outputs: usize,
+    work_len: usize,
+    operations: usize,
+    // Declared last: dropped after the pointers above.
+    _memory: CodeMemory,
+}
+
+/// Why native compilation did not happen; the caller falls back to the
+/// interpreter.
+#[derive(Debug)]
+pub(crate) struct Unavailable(pub(crate) String);
+
+impl<E: std::fmt::Display> From<E> for Unavailable {
+    fn from(e: E) -> Self {
+        Unavailable(e.to_string())
+    }
+}
+
+extern "C" fn call_f1(code: u32, x: f64) -> f64 {
+    num::apply1(Func1::ALL[code as usize], x)
+}
+
+extern "C" fn call_atan2(y: f64, x: f64) -> f64 {
+    y.atan2(x)
+}
+
+extern "C" fn call_powi(a: f64, n: i32) -> f64 {
+    num::powi(a, n)
+}
+
+extern "C" fn call_powf(a: f64, b: f64) -> f64 {
+    a.powf(b)
+}
+
+extern "C" fn call_pow(a: f64, b: f64) -> f64 {
+    num::pow(a, b)
+}
+
+/// Calls external function `index` on `len` arguments at `args`.
+extern "C" fn call_external(ctx: *mut ExtContext, index: u32, args: *const f64, len: u32) -> f64 {
+    // SAFETY: `ctx` is the context `Native::eval` passes down, alive and not
+    // otherwise borrowed during the call; `args` points at `len` initialised
+    // values inside the work buffer, written just before the call.
+    let (ctx, args) = unsafe { (&mut *ctx, std::slice::from_raw_parts(args, len as usize)) };
+    if ctx.panic.is_some() {
+        return f64::NAN;
+    }
+    let f = &ctx.funcs[index as usize];
+    match catch_unwind(AssertUnwindSafe(|| f(args))) {
+        Ok(v) => v,
+        Err(payload) => {
+            ctx.panic = Some(payload);
+            f64::NAN
+        }
+    }
+}
+
+/// The helpers generated code calls, with their symbol names.
+const HELPERS: [(&str, *const u8); 6] = [
+    ("bk_f1", call_f1 as *const u8),
+    ("bk_atan2", call_atan2 as *const u8),
+    ("bk_powi", call_powi as *const u8),
+    ("bk_powf", call_powf as *const u8),
+    ("bk_pow", call_pow as *const u8),
+    ("bk_external", call_external as *const u8),
+];
+
+/// Imported helpers, declared once per module.
+struct Helpers {
+    f1: FuncId,
+    atan2: FuncId,
+    powi: FuncId,
+    powf: FuncId,
+    pow: FuncId,
+    external: FuncId,
+}
+
+fn declare_helpers(module: &mut JITModule) -> Result<Helpers, Unavailable> {
+    let ptr = module.target_config().pointer_type();
+    let mut declare = |name: &str, params: &[Type]| -> Result<FuncId, Unavailable> {
+        let mut sig = module.make_signature();
+        sig.params.extend(params.iter().map(|&t| AbiParam::new(t)));
+        sig.returns.push(AbiParam::new(types::F64));
+        Ok(module.declare_function(name, Linkage::Import, &sig)?)
+    };
+    Ok(Helpers {
+        f1: declare("bk_f1", &[types::I32, types::F64])?,
+        atan2: declare("bk_atan2", &[types::F64, types::F64])?,
+        powi: declare("bk_powi", &[types::F64, types::I32])?,
+        powf: declare("bk_powf", &[types::F64, types::F64])?,
+        pow: declare("bk_pow", &[types::F64, types::F64])?,
+        external: declare("bk_external", &[ptr, types::I32, ptr, types::I32])?,
+    })
+}
+
+fn new_module() -> Result<JITModule, Unavailable> {
+    let mut flags = settings::builder();
+    // `speed` with the backtracking allocator: the single-pass allocator
+    // compiles twice as fast but its spills make the code 2–3× slower.
+    flags.set("opt_level", "speed")?;
+    flags.set("use_colocated_libcalls", "false")?;
+    flags.set("is_pic", "false")?;
+    flags.set(
+        "enable_verifier",
+        if cfg!(debug_assertions) {
+            "true"
+        } else {
+            "false"
+        },
+    )?;
+    let isa = cranelift_native::builder()
+        .map_err(Unavailable::from)?
+        .finish(settings::Flags::new(flags))?;
+    let mut builder = JITBuilder::with_isa(isa, default_libcall_names());
+    for (name, ptr) in HELPERS {
+        builder.symbol(name, ptr);
+    }
+    Ok(JITModule::new(builder))
+}
+
+/// Largest |n| whose `x^n` is expanded into multiplications.
+const INLINE_POWI: u32 = 64;
+
+/// `x^n` by binary powering, multiplying in exactly the order of compiler-rt's
+/// `__powidf2` (which `f64::powi` calls), so the result is bit-identical; the
+/// leading `1 · x` is exact and skipped.
+fn powi_inline(b: &mut FunctionBuilder, x: Value, n: i32) -> Value {
+    let mut bits = n.unsigned_abs();
+    let mut square = x;
+    let mut acc: Option<Value> = None;
+    loop {
+        if bits & 1 == 1 {
+            acc = Some(match acc {
+                None => square,
+                Some(r) => b.ins().fmul(r, square),
+            });
+        }
+        bits >>= 1;
+        if bits == 0 {
+            break;
+        }
+        square = b.ins().fmul(square, square);
+    }
+    let r = acc.unwrap_or_else(|| b.ins().f64const(1.0));
+    if n < 0 {
+        let one = b.ins().f64const(1.0);
+        b.ins().fdiv(one, r)
+    } else {
+        r
+    }
+}
+
+/// Byte offset of slot `i` of an `f64` buffer.
+fn offset(i: usize) -> Result<i32, Unavailable> {
+    i32::try_from(i * 8).map_err(|_| Unavailable("buffer too large".into()))
+}
+
+/// Where each computed value lives between chunks, and the work buffer layout:
+/// `[cross-chunk slots | external arguments]`.
+struct Layout {
+    /// Per IR value: whether a root depends on it (lowering leaves some
+    /// intermediate values unused).
+    needed: Vec<bool>,
+    /// Per IR value: its slot when a later chunk reads it.
+    slot: Vec<Option<usize>>,
+    /// Per IR value: the outputs it is stored to.
+    outputs: Vec<Vec<usize>>,
+    ext_base: usize,
+    work_len: usize,
+}
+
+fn chunk_of(i: usize) -> usize {
+    i / CHUNK
+}
+
+fn layout(lowered: &Lowered) -> Layout {
+    let ops = &lowered.ops;
+    let mut needed = vec![false; ops.len()];
+    for &r in &lowered.roots {
+        needed[r as usize] = true;
+    }
+    for i in (0..ops.len()).rev() {
+        if needed[i] {
+            for &a in ops[i].operands() {
+                needed[a as usize] = true;
+            }
+        }
+    }
+    let mut slot = vec![None; ops.len()];
+    let mut slots = 0;
+    let mut ext_args = 0;
+    for (i, op) in ops.iter().enumerate().filter(|&(i, _)| needed[i]) {
+        if let Op::Ext(_, args) = op {
+            ext_args = ext_args.max(args.len());
+        }
+        for &a in op.operands() {
+            let a = a as usize;
+            let computed = !matches!(ops[a], Op::Input(_) | Op::Const(_));
+            if computed && chunk_of(a) != chunk_of(i) && slot[a].is_none() {
+                slot[a] = Some(slots);
+                slots += 1;
+            }
+        }
+    }
+    let mut outputs = vec![Vec::new(); ops.len()];
+    for (o, &r) in lowered.roots.iter().enumerate() {
+        outputs[r as usize].push(o);
+    }
+    Layout {
+        needed,
+        slot,
+        outputs,
+        ext_base: slots,
+        work_len: slots + ext_args,
+    }
+}
+
+/// The pointers a generated function receives.
+struct Params {
+    inputs: Value,
+    outputs: Value,
+    work: Value,
+    ctx: Value,
+}
+
+/// Emits the function for IR operations `range`.
+fn emit_chunk(
+    b: &mut FunctionBuilder,
+    module: &mut JITModule,
+    helpers: &Helpers,
+    lowered: &Lowered,
+    layout: &Layout,
+    range: std::ops::Range<usize>,
+) -> Result<(), Unavailable> {
+    let block = b.create_block();
+    b.append_block_params_for_function_params(block);
+    b.switch_to_block(block);
+    b.seal_block(block);
+    let p = b.block_params(block);
+    let p = Params {
+        inputs: p[0],
+        outputs: p[1],
+        work: p[2],
+        ctx: p[3],
+    };
+    let mem = MemFlagsData::trusted();
+    let ops = &lowered.ops;
+    let mut value: Vec<Option<Value>> = vec![None; ops.len()];
+    let f1 = module.declare_func_in_func(helpers.f1, b.func);
+    let atan2 = module.declare_func_in_func(helpers.atan2, b.func);
+    let powi = module.declare_func_in_func(helpers.powi, b.func);
+    let powf = module.declare_func_in_func(helpers.powf, b.func);
+    let pow = module.declare_func_in_func(helpers.pow, b.func);
+    let external = module.declare_func_in_func(helpers.external, b.func);
+
+    // A value of this chunk, or else a leaf or an earlier chunk's value loaded
+    // afresh at each use: a reload from L1 is cheaper than the spills a long
+    // live range costs.
+    let fetch =
+        |b: &mut FunctionBuilder, value: &[Option<Value>], ir: Ir| -> Result<Value, Unavailable> {
+            let i = ir as usize;
+            if let Some(v) = value[i] {
+                return Ok(v);
+            }
+            let v = match ops[i] {
+                Op::Input(s) => b.ins().load(types::F64, mem, p.inputs, offset(s as usize)?),
+                Op::Const(bits) => b.ins().f64const(f64::from_bits(bits)),
+                _ => {
+                    let s = layout.slot[i].expect("a value read by a later chunk has a slot");
+                    b.ins().load(types::F64, mem, p.work, offset(s)?)
+                }
+            };
+            Ok(v)
+        };
+    let call = |b: &mut FunctionBuilder, f, args: &[Value]| -> Value {
+        let inst = b.ins().call(f, args);
+        b.inst_results(inst)[0]
+    };
+
+    for i in range.filter(|&i| layout.needed[i]) {
+        let v = match &ops[i] {
+            Op::Input(_) | Op::Const(_) => fetch(b, &value, i as Ir)?,
+            Op::Un(u, [a]) => {
+                let x = fetch(b, &value, *a)?;
+                match u {
+                    Un::Neg => b.ins().fneg(x),
+                    Un::Square => b.ins().fmul(x, x),
+                    Un::Recip => {
+                        let one = b.ins().f64const(1.0);
+                        b.ins().fdiv(one, x)
+                    }
+                    Un::Powi(n) if n.unsigned_abs() <= INLINE_POWI => powi_inline(b, x, *n),
+                    Un::Powi(n) => {
+                        let n = b.ins().iconst(types::I32, i64::from(*n));
+                        call(b, powi, &[x, n])
+                    }
+                    Un::F1(Func1::Sqrt) => b.ins().sqrt(x),
+                    Un::F1(Func1::Abs) => b.ins().fabs(x),
+                    Un::F1(Func1::Sign) => {
+                        // x > 0 → 1, x < 0 → -1, else x (keeps 0, -0 and NaN).
+                        let zero = b.ins().f64const(0.0);
+                        let one = b.ins().f64const(1.0);
+                        let minus = b.ins().f64const(-1.0);
+                        let pos = b.ins().fcmp(FloatCC::GreaterThan, x, zero);
+                        let neg = b.ins().fcmp(FloatCC::LessThan, x, zero);
+                        let low = b.ins().select(neg, minus, x);
+                        b.ins().select(pos, one, low)
+                    }
+                    Un::F1(Func1::Step) => {
+                        let zero = b.ins().f64const(0.0);
+                        let one = b.ins().f64const(1.0);
+                        let ge = b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, zero);
+                        b.ins().select(ge, one, zero)
+                    }
+                    Un::F1(f) => {
+                        let code = Func1::ALL.iter().position(|g| g == f).expect("listed");
+                        let code = b.ins().iconst(types::I32, code as i64);
+                        call(b, f1, &[code, x])
+                    }
+                }
+            }
+            Op::Bin(op, [l, r]) => {
+                let x = fetch(b, &value, *l)?;
+                let y = fetch(b, &value, *r)?;
+                match op {
+                    Bin::Add => b.ins().fadd(x, y),
+                    Bin::Sub => b.ins().fsub(x, y),
+                    Bin::Mul => b.ins().fmul(x, y),
+                    Bin::Div => b.ins().fdiv(x, y),
+                    Bin::Powf => call(b, powf, &[x, y]),
+                    Bin::Pow => call(b, pow, &[x, y]),
+                    Bin::F2(Func2::Atan2) => call(b, atan2, &[x, y]),
+                    Bin::F2(Func2::Min) => {
+                        let le = b.ins().fcmp(FloatCC::LessThanOrEqual, x, y);
+                        b.ins().select(le, x, y)
+                    }
+                    Bin::F2(Func2::Max) => {
+                        let ge = b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, y);
+                        b.ins().select(ge, x, y)
+                    }
+                }
+            }
+            Op::Sum(args) | Op::Prod(args) => {
+                let sum = matches!(ops[i], Op::Sum(_));
+                let mut acc = fetch(b, &value, args[0])?;
+                for &a in &args[1..] {
+                    let y = fetch(b, &value, a)?;
+                    acc = if sum {
+                        b.ins().fadd(acc, y)
+                    } else {
+                        b.ins().fmul(acc, y)
+                    };
+                }
+                acc
+            }
+            Op::Ext(func, args) => {
+                for (k, &a) in args.iter().enumerate() {
+                    let y = fetch(b, &value, a)?;
+                    b.ins().store(mem, y, p.work, offset(layout.ext_base + k)?);
+                }
+                let at = b
+                    .ins()
+                    .iadd_imm_s(p.work, i64::from(offset(layout.ext_base)?));
+                let func = b.ins().iconst(types::I32, i64::from(*func));
+                let len = b.ins().iconst(types::I32, args.len() as i64);
+                call(b, external, &[p.ctx, func, at, len])
+            }
+        };
+        value[i] = Some(v);
+        if let Some(s) = layout.slot[i] {
+            b.ins().store(mem, v, p.work, offset(s)?);
+        }
+        for &o in &layout.outputs[i] {
+            b.ins().store(mem, v, p.outputs, offset(o)?);
+        }
+    }
+    b.ins().return_(&[]);
+    Ok(())
+}
+
+impl Native {
+    pub(super) fn compile(
+        lowered: &Lowered,
+        n_inputs: usize,
+        funcs: Vec<ExternalEval>,
+    ) -> Result<Native, Unavailable> {
+        let mut module = new_module()?;
+        let helpers = declare_helpers(&mut module)?;
+        let layout = layout(lowered);
+        let ptr = module.target_config().pointer_type();
+        let mut ctx = module.make_context();
+        for _ in 0..4 {
+            ctx.func.signature.params.push(AbiParam::new(ptr));
+        }
+        let signature = ctx.func.signature.clone();
+        let mut fctx = FunctionBuilderContext::new();
+        let n_ops = lowered.ops.len();
+        let mut ids = Vec::new();
+        for start in (0..n_ops.max(1)).step_by(CHUNK) {
+            ctx.func.signature = signature.clone();
+            let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+            let range = start..(start + CHUNK).min(n_ops);
+            emit_chunk(&mut b, &mut module, &helpers, lowered, &layout, range)?;
+            b.finalize(module.target_config());
+            let id = module.declare_anonymous_function(&signature)?;
+            module.define_function(id, &mut ctx)?;
+            module.clear_context(&mut ctx);
+            ids.push(id);
+        }
+        module.finalize_definitions()?;
+        let chunks = ids
+            .iter()
+            .map(|&id| {
+                let code = module.get_finalized_function(id);
+                // SAFETY: `code` is a finalised function of exactly this
+                // signature (four pointer arguments, no result), made above.
+                unsafe { std::mem::transmute::<*const u8, ChunkFn>(code) }
+            })
+            .collect();
+        let operations = lowered
+            .ops
+            .iter()
+            .zip(&layout.needed)
+            .filter(|&(_, &needed)| needed)
+            .map(|(op, _)| match op {
+                Op::Input(_) | Op::Const(_) => 0,
+                Op::Sum(a) | Op::Prod(a) => a.len() - 1,
+                _ => 1,
+            })
+            .sum();
+        Ok(Native {
+            chunks,
+            funcs,
+            n_inputs,
+            n_outputs: lowered.roots.len(),
+            work_len: layout.work_len,
+            operations,
+            _memory: CodeMemory(Some(module)),
+        })
+    }
+
+    pub(crate) fn n_inputs(&self) -> usize {
+        self.n_inputs
+    }
+
+    pub(crate) fn n_outputs(&self) -> usize {
+        self.n_outputs
+    }
+
+    pub(crate) fn work_len(&self) -> usize {
+        self.work_len
+    }
+
+    pub(crate) fn operations(&self) -> usize {
+        self.operations
+    }
+
+    pub(crate) fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
+        assert_eq!(
+            inputs.len(),
+            self.n_inputs,
+            "Tape::eval: wrong number of inputs"
+        );
+        assert_eq!(
+            outputs.len(),
+            self.n_outputs,
+            "Tape::eval: wrong number of outputs"
+        );
+        assert_eq!(
+            work.len(),
+            self.work_len,
+            "Tape::eval: work buffer of wrong length"
+        );
+        let mut ctx = ExtContext {
+            funcs: &self.funcs,
+            panic: None,
+        };
+        for chunk in &self.chunks {
+            // SAFETY: the code reads inputs, and reads and writes outputs and
+            // work, only at offsets below the lengths just checked (the layout
+            // fixed them at compile time); `ctx` outlives the call.
+            unsafe {
+                chunk(
+                    inputs.as_ptr(),
+                    outputs.as_mut_ptr(),
+                    work.as_mut_ptr(),
+                    &mut ctx,
+                );
+            }
+        }
+        if let Some(payload) = ctx.panic {
+            resume_unwind(payload);
+        }
+    }
+}
