@@ -1,5 +1,7 @@
 //! `bondkit formation run SCENARIO --out DIR`: run a formation scenario and write
-//! its trajectory, summary and figures.
+//! its trajectory, summary and figures. `bondkit formation model SCENARIO`: write
+//! the scenario's virtual bond graph as a model file, for `derive`, `check`,
+//! `dot` and `simulate`.
 
 use std::path::{Path, PathBuf};
 
@@ -19,11 +21,47 @@ pub enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Write the scenario's virtual bond graph as a model file (RON).
+    Model {
+        /// The scenario file (RON).
+        scenario: PathBuf,
+        /// The model file to write; standard output when absent.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 pub fn run(command: &Command) -> Result<(), Failure> {
     match command {
         Command::Run { scenario, out } => run_one(scenario, out),
+        Command::Model { scenario, out } => write_model(scenario, out.as_deref()),
+    }
+}
+
+fn write_model(path: &Path, out: Option<&Path>) -> Result<(), Failure> {
+    let scenario = load(path)?;
+    let input = |e: formation::Error| Failure::input(format!("{}: {e}", path.display()));
+    let formation = scenario.formation().map_err(input)?;
+    if scenario.field.is_some() {
+        // The field's force is a function registered in code, which a model
+        // file has no way to carry.
+        return Err(Failure::input(format!(
+            "{}: the potential field's force is computed in code and cannot be written to a model file; remove `field` to write the rest",
+            path.display()
+        )));
+    }
+    let graph = formation::virtual_graph::bond_graph(&formation).map_err(input)?;
+    let text = graph.to_ron();
+    match out {
+        Some(file) => std::fs::write(file, text)
+            .map_err(|e| Failure::input(format!("{}: cannot write: {e}", file.display()))),
+        None => {
+            #[allow(clippy::print_stdout)] // the command's output
+            {
+                print!("{text}");
+            }
+            Ok(())
+        }
     }
 }
 

@@ -35,6 +35,10 @@ use super::lower::{Bin, Ir, Lowered, Op, Un};
 /// Operations per generated function.
 const CHUNK: usize = 4096;
 
+/// Fewest chunks per compiling thread (below this a thread costs more than it
+/// saves).
+const PARALLEL_MIN_CHUNKS: usize = 4;
+
 /// A generated function: `(inputs, outputs, work, externals context)`.
 type ChunkFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut ExtContext);
 
@@ -74,7 +78,7 @@ pub(crate) struct Native {
     work_len: usize,
     operations: usize,
     // Declared last: dropped after the pointers above.
-    _memory: CodeMemory,
+    _memory: Vec<CodeMemory>,
 }
 
 /// Why native compilation did not happen; the caller falls back to the
@@ -450,45 +454,83 @@ fn emit_chunk(
     Ok(())
 }
 
+/// Compiles the chunks starting at `starts` into one module of their own.
+fn compile_chunks(
+    lowered: &Lowered,
+    layout: &Layout,
+    starts: &[usize],
+) -> Result<(CodeMemory, Vec<ChunkFn>), Unavailable> {
+    let mut module = new_module()?;
+    let helpers = declare_helpers(&mut module)?;
+    let ptr = module.target_config().pointer_type();
+    let mut ctx = module.make_context();
+    for _ in 0..4 {
+        ctx.func.signature.params.push(AbiParam::new(ptr));
+    }
+    let signature = ctx.func.signature.clone();
+    let mut fctx = FunctionBuilderContext::new();
+    let n_ops = lowered.ops.len();
+    let mut ids = Vec::new();
+    for &start in starts {
+        ctx.func.signature = signature.clone();
+        let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+        let range = start..(start + CHUNK).min(n_ops);
+        emit_chunk(&mut b, &mut module, &helpers, lowered, layout, range)?;
+        b.finalize(module.target_config());
+        let id = module.declare_anonymous_function(&signature)?;
+        module.define_function(id, &mut ctx)?;
+        module.clear_context(&mut ctx);
+        ids.push(id);
+    }
+    module.finalize_definitions()?;
+    let chunks = ids
+        .iter()
+        .map(|&id| {
+            let code = module.get_finalized_function(id);
+            // SAFETY: `code` is a finalised function of exactly this
+            // signature (four pointer arguments, no result), made above.
+            unsafe { std::mem::transmute::<*const u8, ChunkFn>(code) }
+        })
+        .collect();
+    Ok((CodeMemory(Some(module)), chunks))
+}
+
 impl Native {
     pub(super) fn compile(
         lowered: &Lowered,
         n_inputs: usize,
         funcs: Vec<ExternalEval>,
     ) -> Result<Native, Unavailable> {
-        let mut module = new_module()?;
-        let helpers = declare_helpers(&mut module)?;
         let layout = layout(lowered);
-        let ptr = module.target_config().pointer_type();
-        let mut ctx = module.make_context();
-        for _ in 0..4 {
-            ctx.func.signature.params.push(AbiParam::new(ptr));
+        let starts: Vec<usize> = (0..lowered.ops.len().max(1)).step_by(CHUNK).collect();
+        // Chunks are independent functions: large tapes compile on several
+        // threads, each into a module of its own.
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(starts.len().div_ceil(PARALLEL_MIN_CHUNKS))
+            .max(1);
+        let per_thread = starts.len().div_ceil(threads);
+        let parts: Vec<Result<(CodeMemory, Vec<ChunkFn>), Unavailable>> =
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = starts
+                    .chunks(per_thread)
+                    .map(|group| scope.spawn(|| compile_chunks(lowered, &layout, group)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| {
+                        h.join()
+                            .unwrap_or_else(|_| Err(Unavailable("code generator panicked".into())))
+                    })
+                    .collect()
+            });
+        let mut memory = Vec::with_capacity(parts.len());
+        let mut chunks = Vec::with_capacity(starts.len());
+        for part in parts {
+            let (m, c) = part?;
+            memory.push(m);
+            chunks.extend(c);
         }
-        let signature = ctx.func.signature.clone();
-        let mut fctx = FunctionBuilderContext::new();
-        let n_ops = lowered.ops.len();
-        let mut ids = Vec::new();
-        for start in (0..n_ops.max(1)).step_by(CHUNK) {
-            ctx.func.signature = signature.clone();
-            let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
-            let range = start..(start + CHUNK).min(n_ops);
-            emit_chunk(&mut b, &mut module, &helpers, lowered, &layout, range)?;
-            b.finalize(module.target_config());
-            let id = module.declare_anonymous_function(&signature)?;
-            module.define_function(id, &mut ctx)?;
-            module.clear_context(&mut ctx);
-            ids.push(id);
-        }
-        module.finalize_definitions()?;
-        let chunks = ids
-            .iter()
-            .map(|&id| {
-                let code = module.get_finalized_function(id);
-                // SAFETY: `code` is a finalised function of exactly this
-                // signature (four pointer arguments, no result), made above.
-                unsafe { std::mem::transmute::<*const u8, ChunkFn>(code) }
-            })
-            .collect();
         let operations = lowered
             .ops
             .iter()
@@ -507,7 +549,7 @@ impl Native {
             n_outputs: lowered.roots.len(),
             work_len: layout.work_len,
             operations,
-            _memory: CodeMemory(Some(module)),
+            _memory: memory,
         })
     }
 
