@@ -357,3 +357,60 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
     );
     assert!(summary("fold")["final_min_pair_distance"].as_f64().unwrap() < 0.1);
 }
+
+#[test]
+fn formation_model_writes_the_virtual_bond_graph_for_the_other_commands() {
+    use bondgraph::{equations::Equations, model::BondGraph};
+    use formation::{scenario::Scenario, virtual_graph::bond_graph};
+    use std::collections::HashMap;
+
+    let path = temp_file("s1-model.ron", "");
+    let file = path.to_str().unwrap();
+    let o = bondkit(&[
+        "formation",
+        "model",
+        "scenarios/paper/s1.ron",
+        "--out",
+        file,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = bondkit(&["check", file]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The file derives the same equations as the formation built in memory.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut from_file = Equations::derive(&BondGraph::from_ron(&text).unwrap()).unwrap();
+    let scenario = Scenario::from_ron(
+        &std::fs::read_to_string(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper/s1.ron"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let mut direct =
+        Equations::derive(&bond_graph(&scenario.formation().unwrap()).unwrap()).unwrap();
+    let names = |e: &Equations| e.states.iter().map(|s| s.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&from_file), names(&direct));
+    assert_eq!(from_file.initial_state(), direct.initial_state());
+    let mut a = from_file.compile_with(&HashMap::new(), false).unwrap();
+    let mut b = direct.compile_with(&HashMap::new(), false).unwrap();
+    let n = direct.states.len();
+    let (mut da, mut db) = (vec![0.0; n], vec![0.0; n]);
+    for k in 0..20 {
+        let x: Vec<f64> = (0..n)
+            .map(|i| 1.0 + ((i * 31 + k * 7) as f64 * 0.61).sin())
+            .collect();
+        let t = 0.9 * k as f64;
+        a.rhs(t, &x, &mut da).unwrap();
+        b.rhs(t, &x, &mut db).unwrap();
+        for i in 0..n {
+            assert!(
+                (da[i] - db[i]).abs() <= 1e-12 * db[i].abs().max(1.0),
+                "state {i} at {k}"
+            );
+        }
+    }
+    // A potential field lives in code, not in a model file: refused, clearly.
+    let o = bondkit(&["formation", "model", "scenarios/paper/s2.ron"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("potential field"), "{}", stderr(&o));
+}
