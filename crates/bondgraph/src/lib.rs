@@ -56,7 +56,10 @@
 //!   reported as data.
 //! - [`equations`]: derivation, printing (text, LaTeX), linear models, energy,
 //!   and compilation to tapes for fast evaluation.
-//! - [`expr`]: the symbolic expressions everything is written in.
+//! - [`expr`]: the symbolic expressions everything is written in, and the tapes
+//!   that evaluate them: native machine code generated with Cranelift (feature
+//!   `native`, on by default) or a register interpreter, bit-identical to each
+//!   other and to tree evaluation.
 //! - [`dot`]: Graphviz output with causal strokes.
 //! - `simulation` (feature `solver`): the derived equations as a system for the
 //!   `solver` crate's integrators.

@@ -416,8 +416,24 @@ impl Arena {
     }
 }
 
-/// Many expressions compiled together into one flat instruction list: shared
-/// sub-expressions are computed once, and evaluation allocates nothing.
+/// Many expressions compiled together: shared sub-expressions are computed
+/// once, and evaluation allocates nothing. With [`Backend::Auto`] (the default)
+/// the tape is native machine code where the host supports it; otherwise a flat
+/// instruction list for the interpreter. Both give the same bits as
+/// [`Arena::eval`].
+///
+/// ```
+/// use bondgraph::expr::{Arena, SymbolKind, Tape};
+///
+/// let mut a = Arena::new();
+/// let x = a.symbol(SymbolKind::State, "x");
+/// let e = a.parse("3 * x^2 + sin(x)", &mut |_, n| (n == "x").then_some(x))?;
+/// let tape = Tape::compile(&a, &[e], &[x])?;
+/// let (mut out, mut work) = ([0.0], tape.new_work());
+/// tape.eval(&[2.0], &mut out, &mut work);
+/// assert_eq!(out[0], 12.0 + 2f64.sin());
+/// # Ok::<(), bondgraph::Error>(())
+/// ```
 #[derive(Clone)]
 pub struct Tape {
     code: tape::Code,
