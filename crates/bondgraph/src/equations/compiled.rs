@@ -2,7 +2,8 @@
 //!
 //! Parameters are replaced by their values (so constants fold), inputs by their
 //! expressions of `t`, and every right-hand side, residual and Jacobian entry is
-//! compiled into one [`Tape`] each. Implicit algebraic unknowns are solved by
+//! compiled into one [`Tape`] each (right-hand sides and Jacobians with common
+//! factors pulled out of their sums first). Implicit algebraic unknowns are solved by
 //! Newton's method at every evaluation, warm-started from the previous solution.
 
 use std::collections::HashMap;
@@ -154,6 +155,9 @@ impl Equations {
                 j: vec![0.0; m * m],
             })
         };
+        // What runs at every step is factored (fewer operations; the printed
+        // equations keep their canonical form).
+        let rhs = self.arena.factor_sums(&rhs);
         let rhs_tape = Tape::compile(&self.arena, &rhs, &leaves)?;
         let outputs: Vec<ExprId> = self
             .outputs
@@ -165,7 +169,10 @@ impl Equations {
         // interpreter's cheaper compile wins.
         let outputs = Tape::compile_with(&self.arena, &outputs, &leaves, Backend::Interpreter)?;
         let jacobian = match jacobian {
-            true => Some(Tape::compile(&self.arena, &jacobian_entries, &leaves)?),
+            true => {
+                let entries = self.arena.factor_sums(&jacobian_entries);
+                Some(Tape::compile(&self.arena, &entries, &leaves)?)
+            }
             false => None,
         };
         let work_len = [

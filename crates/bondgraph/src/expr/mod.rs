@@ -4,13 +4,15 @@
 //! Layout: `arena` stores and interns nodes, `build` holds the canonicalising
 //! constructors, `num` the numeric semantics shared by folding and evaluation,
 //! `eval` tree evaluation, `transform` substitution and queries, `diff`
-//! differentiation, `print` the three printers, `parse` the parser and `tape` the
+//! differentiation, `factor` common factors out of sums for evaluation, `print`
+//! the three printers, `parse` the parser and `tape` the
 //! compiled evaluator.
 
 mod arena;
 mod build;
 mod diff;
 mod eval;
+mod factor;
 mod num;
 mod parse;
 mod print;

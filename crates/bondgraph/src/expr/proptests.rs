@@ -246,6 +246,27 @@ proptest! {
     }
 
     #[test]
+    fn factoring_keeps_the_value(r in raw(), vals in point()) {
+        let mut c = case(&r);
+        // The derivative has many sums of products to factor.
+        let d = c.arena.diff(c.e, c.vars[1]).expect("built-ins are differentiable");
+        let mut raw_eval = RawEval { vals: &vals, margin: 1e-6, largest: 0.0, near_kink: false };
+        let want = raw_eval.eval(&r);
+        prop_assume!(want.is_finite() && raw_eval.largest < 1e6 && !raw_eval.near_kink);
+        let factored = c.arena.factor_sums(&[c.e, d]);
+        for (root, f) in [c.e, d].into_iter().zip(factored) {
+            let (before, after) = (c.eval(root, &vals), c.eval(f, &vals));
+            prop_assume!(before.is_finite());
+            let tol = 1e-9 * (1.0 + raw_eval.largest) * (1.0 + before.abs());
+            prop_assert!(
+                (before - after).abs() <= tol,
+                "{} = {before}, factored {} = {after}",
+                c.arena.to_text(root), c.arena.to_text(f)
+            );
+        }
+    }
+
+    #[test]
     fn derivative_matches_finite_differences(r in raw(), vals in point(), var in 0..3usize) {
         let mut c = case(&r);
         let d = c.arena.diff(c.e, c.vars[var]).expect("built-ins are differentiable");
