@@ -91,13 +91,8 @@ impl Equations {
         let zs: Vec<ExprId> = self.algebraic.iter().map(|a| a.unknown).collect();
         let t = self.arena.time();
         let leaves: Vec<ExprId> = xs.iter().chain(&zs).copied().chain([t]).collect();
-        let numeric = |eq: &mut Equations, e: ExprId| eq.arena.substitute(e, &map);
-        let rhs: Vec<ExprId> = self
-            .rhs
-            .clone()
-            .into_iter()
-            .map(|e| numeric(self, e))
-            .collect();
+        let numeric = |eq: &mut Equations, es: &[ExprId]| eq.arena.substitute_all(es, &map);
+        let rhs = numeric(self, &self.rhs.clone());
         let mut jacobian_pattern = Vec::new();
         let mut jacobian_entries = Vec::new();
         // Only the states an equation mentions can have a non-zero entry: look
@@ -122,8 +117,8 @@ impl Equations {
             Some(entries) => {
                 let pattern: Vec<(usize, usize)> =
                     entries.iter().map(|&(i, j, _)| (i, j)).collect();
-                let values: Vec<ExprId> =
-                    entries.iter().map(|&(_, _, e)| numeric(self, e)).collect();
+                let values: Vec<ExprId> = entries.iter().map(|&(_, _, e)| e).collect();
+                let values = numeric(self, &values);
                 mass_constant = values
                     .iter()
                     .all(|&v| self.arena.free_symbols(v).is_empty());
@@ -134,12 +129,8 @@ impl Equations {
         let algebraic = if zs.is_empty() {
             None
         } else {
-            let residuals: Vec<ExprId> = self
-                .algebraic
-                .clone()
-                .into_iter()
-                .map(|a| numeric(self, a.residual))
-                .collect();
+            let residuals: Vec<ExprId> = self.algebraic.iter().map(|a| a.residual).collect();
+            let residuals = numeric(self, &residuals);
             let mut entries = Vec::with_capacity(zs.len() * zs.len());
             for &r in &residuals {
                 for &z in &zs {
@@ -159,12 +150,8 @@ impl Equations {
         // equations keep their canonical form).
         let rhs = self.arena.factor_sums(&rhs);
         let rhs_tape = Tape::compile(&self.arena, &rhs, &leaves)?;
-        let outputs: Vec<ExprId> = self
-            .outputs
-            .clone()
-            .into_iter()
-            .map(|o| numeric(self, o.value))
-            .collect();
+        let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
+        let outputs = numeric(self, &outputs);
         // Sensor outputs are read at output times, not at every step: the
         // interpreter's cheaper compile wins.
         let outputs = Tape::compile_with(&self.arena, &outputs, &leaves, Backend::Interpreter)?;

@@ -357,7 +357,16 @@ impl Arena {
         e: ExprId,
         map: &HashMap<ExprId, ExprId, S>,
     ) -> ExprId {
-        self.replace(e, map)
+        self.replace(&[e], map)[0]
+    }
+    /// [`Arena::substitute`] on many roots at once: what they share is rebuilt
+    /// once.
+    pub fn substitute_all<S: std::hash::BuildHasher>(
+        &mut self,
+        roots: &[ExprId],
+        map: &HashMap<ExprId, ExprId, S>,
+    ) -> Vec<ExprId> {
+        self.replace(roots, map)
     }
     /// ∂e/∂var, simplified. `var` must be a symbol or `t`.
     ///

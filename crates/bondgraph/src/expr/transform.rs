@@ -38,10 +38,11 @@ impl Arena {
 
     pub(super) fn replace<S: std::hash::BuildHasher>(
         &mut self,
-        e: ExprId,
+        roots: &[ExprId],
         map: &HashMap<ExprId, ExprId, S>,
-    ) -> ExprId {
-        let order = post_order(&self.store, &[e], |id| !map.contains_key(&id));
+    ) -> Vec<ExprId> {
+        // One pass for all roots, so what they share is rebuilt once.
+        let order = post_order(&self.store, roots, |id| !map.contains_key(&id));
         let mut new: FxHashMap<ExprId, ExprId> =
             FxHashMap::with_capacity_and_hasher(order.len(), Default::default());
         for id in order {
@@ -54,7 +55,7 @@ impl Arena {
             };
             new.insert(id, r);
         }
-        new[&e]
+        roots.iter().map(|r| new[r]).collect()
     }
 
     pub(super) fn rebuild_all(&mut self, e: ExprId) -> ExprId {
