@@ -25,6 +25,16 @@ use super::num;
 use super::{Arena, Backend, ExprId, ExternalEval, Func1, Func2};
 use crate::error::{Error, Result};
 
+/// Panics unless the buffers passed to an evaluation (inputs, outputs, work)
+/// have the lengths the tape was compiled for: a caller bug, and for native
+/// code what keeps its memory accesses in bounds.
+fn check_lengths(got: [usize; 3], want: [usize; 3]) {
+    let what = ["inputs", "outputs", "work buffer entries"];
+    for ((g, w), what) in got.into_iter().zip(want).zip(what) {
+        assert_eq!(g, w, "Tape::eval: wrong number of {what}");
+    }
+}
+
 /// A compiled tape on one of the backends.
 #[derive(Clone)]
 pub(crate) enum Code {
@@ -267,20 +277,9 @@ impl Program {
     }
 
     pub(crate) fn eval(&self, inputs: &[f64], outputs: &mut [f64], w: &mut [f64]) {
-        assert_eq!(
-            inputs.len(),
-            self.n_inputs,
-            "Tape::eval: wrong number of inputs"
-        );
-        assert_eq!(
-            outputs.len(),
-            self.n_outputs,
-            "Tape::eval: wrong number of outputs"
-        );
-        assert_eq!(
-            w.len(),
-            self.work_len,
-            "Tape::eval: work buffer of wrong length"
+        check_lengths(
+            [inputs.len(), outputs.len(), w.len()],
+            [self.n_inputs, self.n_outputs, self.work_len],
         );
         let n = self.n_inputs;
         w[..n].copy_from_slice(inputs);

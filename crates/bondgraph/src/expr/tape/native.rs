@@ -570,20 +570,9 @@ impl Native {
     }
 
     pub(crate) fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
-        assert_eq!(
-            inputs.len(),
-            self.n_inputs,
-            "Tape::eval: wrong number of inputs"
-        );
-        assert_eq!(
-            outputs.len(),
-            self.n_outputs,
-            "Tape::eval: wrong number of outputs"
-        );
-        assert_eq!(
-            work.len(),
-            self.work_len,
-            "Tape::eval: work buffer of wrong length"
+        super::check_lengths(
+            [inputs.len(), outputs.len(), work.len()],
+            [self.n_inputs, self.n_outputs, self.work_len],
         );
         let mut ctx = ExtContext {
             funcs: &self.funcs,
