@@ -6,7 +6,10 @@
 //! operations, each compiled to its own function, so that compile time stays
 //! linear for models with hundreds of thousands of operations; a value computed
 //! in one chunk and used in a later one passes through a slot of the work
-//! buffer.
+//! buffer. Tapes of [`LOOPS_MIN`] operations and more run instead as loops over
+//! families of alike trees ([`loops`]): straight-line code for them would be
+//! megabytes long, and fetching it at every evaluation would cost more than the
+//! arithmetic.
 //!
 //! The generated code performs exactly the interpreter's floating-point
 //! operations in the same order (Cranelift does not reassociate or fuse), and
@@ -22,7 +25,7 @@ use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{AbiParam, InstBuilder, MemFlagsData, Type, Value, types};
+use cranelift_codegen::ir::{AbiParam, FuncRef, InstBuilder, MemFlagsData, Type, Value, types};
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
@@ -32,8 +35,14 @@ use super::super::num;
 use super::super::{ExternalEval, Func1, Func2};
 use super::lower::{Bin, Ir, Lowered, Op, Un};
 
+mod loops;
+
 /// Operations per generated function.
 const CHUNK: usize = 4096;
+
+/// Operations from which a tape runs as loops over families of alike trees
+/// ([`loops`]) rather than straight-line code.
+const LOOPS_MIN: usize = 100_000;
 
 /// Fewest chunks per compiling thread (below this a thread costs more than it
 /// saves).
@@ -77,8 +86,18 @@ pub(crate) struct Native {
     n_outputs: usize,
     work_len: usize,
     operations: usize,
+    mode: Mode,
     // Declared last: dropped after the pointers above.
     _memory: Vec<CodeMemory>,
+}
+
+/// How the generated functions use the buffers.
+enum Mode {
+    /// Reading inputs, writing outputs, passing values through the work buffer.
+    Straight,
+    /// Inputs copied to the front of the work buffer, every value kept there,
+    /// outputs gathered at the end. The plan holds the tables the loops read.
+    Looped(loops::Plan),
 }
 
 /// Why native compilation did not happen; the caller falls back to the
@@ -299,6 +318,154 @@ struct Params {
     ctx: Value,
 }
 
+/// The helpers as callable from one function being built.
+struct Refs {
+    f1: FuncRef,
+    atan2: FuncRef,
+    powi: FuncRef,
+    powf: FuncRef,
+    pow: FuncRef,
+    external: FuncRef,
+}
+
+impl Refs {
+    fn new(b: &mut FunctionBuilder, module: &mut JITModule, h: &Helpers) -> Refs {
+        let mut r = |f| module.declare_func_in_func(f, b.func);
+        Refs {
+            f1: r(h.f1),
+            atan2: r(h.atan2),
+            powi: r(h.powi),
+            powf: r(h.powf),
+            pow: r(h.pow),
+            external: r(h.external),
+        }
+    }
+}
+
+/// Where an external call finds its argument area and context.
+struct ExtSite {
+    work: Value,
+    ctx: Value,
+    /// First slot of the argument area in the work buffer.
+    base: usize,
+}
+
+/// Starts a function of the [`ChunkFn`] signature: its entry block, and the
+/// parameters.
+fn begin(b: &mut FunctionBuilder) -> Params {
+    let block = b.create_block();
+    b.append_block_params_for_function_params(block);
+    b.switch_to_block(block);
+    b.seal_block(block);
+    let p = b.block_params(block);
+    Params {
+        inputs: p[0],
+        outputs: p[1],
+        work: p[2],
+        ctx: p[3],
+    }
+}
+
+fn call(b: &mut FunctionBuilder, f: FuncRef, args: &[Value]) -> Value {
+    let inst = b.ins().call(f, args);
+    b.inst_results(inst)[0]
+}
+
+/// Emits one IR operation on operand values `args` (in the order of
+/// [`Op::operands`]). Leaves are the caller's business.
+fn emit_op(
+    b: &mut FunctionBuilder,
+    refs: &Refs,
+    op: &Op,
+    args: &[Value],
+    ext: &ExtSite,
+) -> Result<Value, Unavailable> {
+    let mem = MemFlagsData::trusted();
+    Ok(match op {
+        Op::Input(_) | Op::Const(_) => unreachable!("leaves are loaded by the caller"),
+        Op::Un(u, _) => {
+            let x = args[0];
+            match u {
+                Un::Neg => b.ins().fneg(x),
+                Un::Square => b.ins().fmul(x, x),
+                Un::Recip => {
+                    let one = b.ins().f64const(1.0);
+                    b.ins().fdiv(one, x)
+                }
+                Un::Powi(n) if n.unsigned_abs() <= INLINE_POWI => powi_inline(b, x, *n),
+                Un::Powi(n) => {
+                    let n = b.ins().iconst(types::I32, i64::from(*n));
+                    call(b, refs.powi, &[x, n])
+                }
+                Un::F1(Func1::Sqrt) => b.ins().sqrt(x),
+                Un::F1(Func1::Abs) => b.ins().fabs(x),
+                Un::F1(Func1::Sign) => {
+                    // x > 0 → 1, x < 0 → -1, else x (keeps 0, -0 and NaN).
+                    let zero = b.ins().f64const(0.0);
+                    let one = b.ins().f64const(1.0);
+                    let minus = b.ins().f64const(-1.0);
+                    let pos = b.ins().fcmp(FloatCC::GreaterThan, x, zero);
+                    let neg = b.ins().fcmp(FloatCC::LessThan, x, zero);
+                    let low = b.ins().select(neg, minus, x);
+                    b.ins().select(pos, one, low)
+                }
+                Un::F1(Func1::Step) => {
+                    let zero = b.ins().f64const(0.0);
+                    let one = b.ins().f64const(1.0);
+                    let ge = b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, zero);
+                    b.ins().select(ge, one, zero)
+                }
+                Un::F1(f) => {
+                    let code = Func1::ALL.iter().position(|g| g == f).expect("listed");
+                    let code = b.ins().iconst(types::I32, code as i64);
+                    call(b, refs.f1, &[code, x])
+                }
+            }
+        }
+        Op::Bin(op, _) => {
+            let (x, y) = (args[0], args[1]);
+            match op {
+                Bin::Add => b.ins().fadd(x, y),
+                Bin::Sub => b.ins().fsub(x, y),
+                Bin::Mul => b.ins().fmul(x, y),
+                Bin::Div => b.ins().fdiv(x, y),
+                Bin::Powf => call(b, refs.powf, &[x, y]),
+                Bin::Pow => call(b, refs.pow, &[x, y]),
+                Bin::F2(Func2::Atan2) => call(b, refs.atan2, &[x, y]),
+                Bin::F2(Func2::Min) => {
+                    let le = b.ins().fcmp(FloatCC::LessThanOrEqual, x, y);
+                    b.ins().select(le, x, y)
+                }
+                Bin::F2(Func2::Max) => {
+                    let ge = b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, y);
+                    b.ins().select(ge, x, y)
+                }
+            }
+        }
+        Op::Sum(_) | Op::Prod(_) => {
+            let sum = matches!(op, Op::Sum(_));
+            let mut acc = args[0];
+            for &y in &args[1..] {
+                acc = if sum {
+                    b.ins().fadd(acc, y)
+                } else {
+                    b.ins().fmul(acc, y)
+                };
+            }
+            acc
+        }
+        Op::Ext(func, _) => {
+            for (k, &y) in args.iter().enumerate() {
+                b.ins().store(mem, y, ext.work, offset(ext.base + k)?);
+            }
+            let at = b.ins().iadd_imm_s(ext.work, i64::from(offset(ext.base)?));
+            let func = b.ins().iconst(types::I32, i64::from(*func));
+            let len = b.ins().iconst(types::I32, args.len() as i64);
+            call(b, refs.external, &[ext.ctx, func, at, len])
+        }
+    })
+}
+
 /// Emits the function for IR operations `range`.
 fn emit_chunk(
     b: &mut FunctionBuilder,
@@ -308,27 +475,16 @@ fn emit_chunk(
     layout: &Layout,
     range: std::ops::Range<usize>,
 ) -> Result<(), Unavailable> {
-    let block = b.create_block();
-    b.append_block_params_for_function_params(block);
-    b.switch_to_block(block);
-    b.seal_block(block);
-    let p = b.block_params(block);
-    let p = Params {
-        inputs: p[0],
-        outputs: p[1],
-        work: p[2],
-        ctx: p[3],
+    let p = begin(b);
+    let refs = Refs::new(b, module, helpers);
+    let ext = ExtSite {
+        work: p.work,
+        ctx: p.ctx,
+        base: layout.ext_base,
     };
     let mem = MemFlagsData::trusted();
     let ops = &lowered.ops;
     let mut value: Vec<Option<Value>> = vec![None; ops.len()];
-    let f1 = module.declare_func_in_func(helpers.f1, b.func);
-    let atan2 = module.declare_func_in_func(helpers.atan2, b.func);
-    let powi = module.declare_func_in_func(helpers.powi, b.func);
-    let powf = module.declare_func_in_func(helpers.powf, b.func);
-    let pow = module.declare_func_in_func(helpers.pow, b.func);
-    let external = module.declare_func_in_func(helpers.external, b.func);
-
     // A value of this chunk, or else a leaf or an earlier chunk's value loaded
     // afresh at each use: a reload from L1 is cheaper than the spills a long
     // live range costs.
@@ -338,108 +494,25 @@ fn emit_chunk(
             if let Some(v) = value[i] {
                 return Ok(v);
             }
-            let v = match ops[i] {
+            Ok(match ops[i] {
                 Op::Input(s) => b.ins().load(types::F64, mem, p.inputs, offset(s as usize)?),
                 Op::Const(bits) => b.ins().f64const(f64::from_bits(bits)),
                 _ => {
                     let s = layout.slot[i].expect("a value read by a later chunk has a slot");
                     b.ins().load(types::F64, mem, p.work, offset(s)?)
                 }
-            };
-            Ok(v)
+            })
         };
-    let call = |b: &mut FunctionBuilder, f, args: &[Value]| -> Value {
-        let inst = b.ins().call(f, args);
-        b.inst_results(inst)[0]
-    };
-
+    let mut args = Vec::new();
     for i in range.filter(|&i| layout.needed[i]) {
         let v = match &ops[i] {
             Op::Input(_) | Op::Const(_) => fetch(b, &value, i as Ir)?,
-            Op::Un(u, [a]) => {
-                let x = fetch(b, &value, *a)?;
-                match u {
-                    Un::Neg => b.ins().fneg(x),
-                    Un::Square => b.ins().fmul(x, x),
-                    Un::Recip => {
-                        let one = b.ins().f64const(1.0);
-                        b.ins().fdiv(one, x)
-                    }
-                    Un::Powi(n) if n.unsigned_abs() <= INLINE_POWI => powi_inline(b, x, *n),
-                    Un::Powi(n) => {
-                        let n = b.ins().iconst(types::I32, i64::from(*n));
-                        call(b, powi, &[x, n])
-                    }
-                    Un::F1(Func1::Sqrt) => b.ins().sqrt(x),
-                    Un::F1(Func1::Abs) => b.ins().fabs(x),
-                    Un::F1(Func1::Sign) => {
-                        // x > 0 → 1, x < 0 → -1, else x (keeps 0, -0 and NaN).
-                        let zero = b.ins().f64const(0.0);
-                        let one = b.ins().f64const(1.0);
-                        let minus = b.ins().f64const(-1.0);
-                        let pos = b.ins().fcmp(FloatCC::GreaterThan, x, zero);
-                        let neg = b.ins().fcmp(FloatCC::LessThan, x, zero);
-                        let low = b.ins().select(neg, minus, x);
-                        b.ins().select(pos, one, low)
-                    }
-                    Un::F1(Func1::Step) => {
-                        let zero = b.ins().f64const(0.0);
-                        let one = b.ins().f64const(1.0);
-                        let ge = b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, zero);
-                        b.ins().select(ge, one, zero)
-                    }
-                    Un::F1(f) => {
-                        let code = Func1::ALL.iter().position(|g| g == f).expect("listed");
-                        let code = b.ins().iconst(types::I32, code as i64);
-                        call(b, f1, &[code, x])
-                    }
+            op => {
+                args.clear();
+                for &a in op.operands() {
+                    args.push(fetch(b, &value, a)?);
                 }
-            }
-            Op::Bin(op, [l, r]) => {
-                let x = fetch(b, &value, *l)?;
-                let y = fetch(b, &value, *r)?;
-                match op {
-                    Bin::Add => b.ins().fadd(x, y),
-                    Bin::Sub => b.ins().fsub(x, y),
-                    Bin::Mul => b.ins().fmul(x, y),
-                    Bin::Div => b.ins().fdiv(x, y),
-                    Bin::Powf => call(b, powf, &[x, y]),
-                    Bin::Pow => call(b, pow, &[x, y]),
-                    Bin::F2(Func2::Atan2) => call(b, atan2, &[x, y]),
-                    Bin::F2(Func2::Min) => {
-                        let le = b.ins().fcmp(FloatCC::LessThanOrEqual, x, y);
-                        b.ins().select(le, x, y)
-                    }
-                    Bin::F2(Func2::Max) => {
-                        let ge = b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, y);
-                        b.ins().select(ge, x, y)
-                    }
-                }
-            }
-            Op::Sum(args) | Op::Prod(args) => {
-                let sum = matches!(ops[i], Op::Sum(_));
-                let mut acc = fetch(b, &value, args[0])?;
-                for &a in &args[1..] {
-                    let y = fetch(b, &value, a)?;
-                    acc = if sum {
-                        b.ins().fadd(acc, y)
-                    } else {
-                        b.ins().fmul(acc, y)
-                    };
-                }
-                acc
-            }
-            Op::Ext(func, args) => {
-                for (k, &a) in args.iter().enumerate() {
-                    let y = fetch(b, &value, a)?;
-                    b.ins().store(mem, y, p.work, offset(layout.ext_base + k)?);
-                }
-                let at = b
-                    .ins()
-                    .iadd_imm_s(p.work, i64::from(offset(layout.ext_base)?));
-                let func = b.ins().iconst(types::I32, i64::from(*func));
-                let len = b.ins().iconst(types::I32, args.len() as i64);
-                call(b, external, &[p.ctx, func, at, len])
+                emit_op(b, &refs, op, &args, &ext)?
             }
         };
         value[i] = Some(v);
@@ -454,11 +527,15 @@ fn emit_chunk(
     Ok(())
 }
 
-/// Compiles the chunks starting at `starts` into one module of their own.
-fn compile_chunks(
-    lowered: &Lowered,
-    layout: &Layout,
-    starts: &[usize],
+/// Emits the function of one job into the module being built.
+type EmitJob<'a, J> = dyn Fn(&mut FunctionBuilder, &mut JITModule, &Helpers, &J) -> Result<(), Unavailable>
+    + Sync
+    + 'a;
+
+/// Compiles `jobs`, one function each, into one module of their own.
+fn compile_group<J>(
+    jobs: &[J],
+    emit: &EmitJob<J>,
 ) -> Result<(CodeMemory, Vec<ChunkFn>), Unavailable> {
     let mut module = new_module()?;
     let helpers = declare_helpers(&mut module)?;
@@ -469,13 +546,11 @@ fn compile_chunks(
     }
     let signature = ctx.func.signature.clone();
     let mut fctx = FunctionBuilderContext::new();
-    let n_ops = lowered.ops.len();
     let mut ids = Vec::new();
-    for &start in starts {
+    for job in jobs {
         ctx.func.signature = signature.clone();
         let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
-        let range = start..(start + CHUNK).min(n_ops);
-        emit_chunk(&mut b, &mut module, &helpers, lowered, layout, range)?;
+        emit(&mut b, &mut module, &helpers, job)?;
         b.finalize(module.target_config());
         let id = module.declare_anonymous_function(&signature)?;
         module.define_function(id, &mut ctx)?;
@@ -495,43 +570,59 @@ fn compile_chunks(
     Ok((CodeMemory(Some(module)), chunks))
 }
 
+/// Compiles `jobs` in order. The functions are independent, so large tapes
+/// compile on several threads, each into a module of its own.
+fn compile_jobs<J: Sync>(
+    jobs: &[J],
+    emit: &EmitJob<J>,
+) -> Result<(Vec<CodeMemory>, Vec<ChunkFn>), Unavailable> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(jobs.len().div_ceil(PARALLEL_MIN_CHUNKS))
+        .max(1);
+    let per_thread = jobs.len().div_ceil(threads).max(1);
+    let parts: Vec<Result<(CodeMemory, Vec<ChunkFn>), Unavailable>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs
+            .chunks(per_thread)
+            .map(|group| scope.spawn(|| compile_group(group, emit)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Unavailable("code generator panicked".into())))
+            })
+            .collect()
+    });
+    let mut memory = Vec::with_capacity(parts.len());
+    let mut chunks = Vec::new();
+    for part in parts {
+        let (m, c) = part?;
+        memory.push(m);
+        chunks.extend(c);
+    }
+    Ok((memory, chunks))
+}
+
 impl Native {
     pub(super) fn compile(
         lowered: &Lowered,
         n_inputs: usize,
         funcs: Vec<ExternalEval>,
     ) -> Result<Native, Unavailable> {
+        Native::compile_as(lowered, n_inputs, funcs, None)
+    }
+
+    /// As [`Native::compile`], straight-line or looped as `looped` says, or
+    /// by size when it says nothing.
+    fn compile_as(
+        lowered: &Lowered,
+        n_inputs: usize,
+        funcs: Vec<ExternalEval>,
+        looped: Option<bool>,
+    ) -> Result<Native, Unavailable> {
         let layout = layout(lowered);
-        let starts: Vec<usize> = (0..lowered.ops.len().max(1)).step_by(CHUNK).collect();
-        // Chunks are independent functions: large tapes compile on several
-        // threads, each into a module of its own.
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .min(starts.len().div_ceil(PARALLEL_MIN_CHUNKS))
-            .max(1);
-        let per_thread = starts.len().div_ceil(threads);
-        let parts: Vec<Result<(CodeMemory, Vec<ChunkFn>), Unavailable>> =
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = starts
-                    .chunks(per_thread)
-                    .map(|group| scope.spawn(|| compile_chunks(lowered, &layout, group)))
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| {
-                        h.join()
-                            .unwrap_or_else(|_| Err(Unavailable("code generator panicked".into())))
-                    })
-                    .collect()
-            });
-        let mut memory = Vec::with_capacity(parts.len());
-        let mut chunks = Vec::with_capacity(starts.len());
-        for part in parts {
-            let (m, c) = part?;
-            memory.push(m);
-            chunks.extend(c);
-        }
-        let operations = lowered
+        let operations: usize = lowered
             .ops
             .iter()
             .zip(&layout.needed)
@@ -542,15 +633,32 @@ impl Native {
                 _ => 1,
             })
             .sum();
-        Ok(Native {
+        let native = |chunks, memory, work_len, mode| Native {
             chunks,
             funcs,
             n_inputs,
             n_outputs: lowered.roots.len(),
-            work_len: layout.work_len,
+            work_len,
             operations,
+            mode,
             _memory: memory,
-        })
+        };
+        if !looped.unwrap_or(operations >= LOOPS_MIN) {
+            let starts: Vec<usize> = (0..lowered.ops.len().max(1)).step_by(CHUNK).collect();
+            let emit = |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, &start: &usize| {
+                let range = start..(start + CHUNK).min(lowered.ops.len());
+                emit_chunk(b, m, h, lowered, &layout, range)
+            };
+            let (memory, chunks) = compile_jobs(&starts, &emit)?;
+            return Ok(native(chunks, memory, layout.work_len, Mode::Straight));
+        }
+        let plan = loops::Plan::new(lowered, &layout.needed, n_inputs)?;
+        let emit = |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, job: &loops::Job| {
+            loops::emit_job(b, m, h, lowered, &plan, job)
+        };
+        let (memory, chunks) = compile_jobs(&plan.jobs, &emit)?;
+        let work_len = plan.work_len;
+        Ok(native(chunks, memory, work_len, Mode::Looped(plan)))
     }
 
     pub(crate) fn n_inputs(&self) -> usize {
@@ -578,10 +686,14 @@ impl Native {
             funcs: &self.funcs,
             panic: None,
         };
+        if let Mode::Looped(_) = self.mode {
+            work[..self.n_inputs].copy_from_slice(inputs);
+        }
         for chunk in &self.chunks {
             // SAFETY: the code reads inputs, and reads and writes outputs and
             // work, only at offsets below the lengths just checked (the layout
-            // fixed them at compile time); `ctx` outlives the call.
+            // and the loop tables fixed them at compile time, and the tables
+            // live as long as the code); `ctx` outlives the call.
             unsafe {
                 chunk(
                     inputs.as_ptr(),
@@ -594,5 +706,114 @@ impl Native {
         if let Some(payload) = ctx.panic {
             resume_unwind(payload);
         }
+        if let Mode::Looped(plan) = &self.mode {
+            for &(o, s) in &plan.out_slots {
+                outputs[o] = work[s];
+            }
+            for &(o, v) in &plan.out_consts {
+                outputs[o] = v;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::super::super::{Arena, ExprId, Func1, SymbolKind};
+    use super::super::lower::lower;
+    use super::*;
+
+    /// Compiles `roots` both ways and checks every output, bit for bit, against
+    /// tree evaluation at `point`.
+    /// Returns the number of loops the looped code has.
+    fn check_both_modes(a: &Arena, roots: &[ExprId], inputs: &[ExprId], point: &[f64]) -> usize {
+        let mut loops = 0;
+        let lowered = lower(a, roots, inputs).expect("bound");
+        let funcs: Vec<ExternalEval> = lowered
+            .funcs
+            .iter()
+            .map(|&f| a.store.external(f).eval.clone())
+            .collect();
+        for looped in [false, true] {
+            let code = Native::compile_as(&lowered, inputs.len(), funcs.clone(), Some(looped))
+                .expect("compiles");
+            assert_eq!(matches!(code.mode, Mode::Looped(_)), looped);
+            if let Mode::Looped(plan) = &code.mode {
+                loops = plan
+                    .jobs
+                    .iter()
+                    .filter(|j| matches!(j, loops::Job::Family { .. }))
+                    .count();
+            }
+            let mut out = vec![0.0; roots.len()];
+            let mut work = vec![0.0; code.work_len()];
+            code.eval(point, &mut out, &mut work);
+            for (j, &r) in roots.iter().enumerate() {
+                let value = |id| inputs.iter().position(|&l| l == id).map(|k| point[k]);
+                let tree = a.eval(r, &value).expect("bound");
+                assert!(
+                    out[j].to_bits() == tree.to_bits() || (out[j].is_nan() && tree.is_nan()),
+                    "looped {looped}, root {j}: {} vs {tree}",
+                    out[j]
+                );
+            }
+        }
+        loops
+    }
+
+    #[test]
+    fn families_of_alike_trees_agree_with_tree_eval() {
+        // Many copies of one law (a family), a few odd ones out (singles),
+        // leaves used twice in a tree, shared values, constant and input roots.
+        let mut a = Arena::new();
+        let n = 40;
+        let x: Vec<ExprId> = (0..n)
+            .map(|i| a.symbol(SymbolKind::State, &format!("x{i}")))
+            .collect();
+        let y: Vec<ExprId> = (0..n)
+            .map(|i| a.symbol(SymbolKind::State, &format!("y{i}")))
+            .collect();
+        let f = a
+            .register_external("f", 2, Arc::new(|v: &[f64]| v[0] * 2.0 - v[1]))
+            .expect("new");
+        let mut roots = Vec::new();
+        for (i, &xi) in x.iter().enumerate() {
+            let j = (i + 1) % n;
+            let src = format!(
+                "sqrt((x{i} - x{j})^2 + (y{i} - y{j})^2) * 3 + x{i} / (1 + y{i}^2) - 0.5 * x{i}"
+            );
+            let e = a
+                .parse(&src, &mut |a, name| Some(a.symbol(SymbolKind::State, name)))
+                .expect("parses");
+            roots.push(e);
+            if i % 7 == 0 {
+                let g = a.external(f, &[e, xi]).expect("two arguments");
+                roots.push(a.call1(Func1::Sin, g));
+            }
+        }
+        let shared = a.add(roots[0], roots[1]);
+        let twice = a.mul(shared, shared);
+        roots.extend([twice, x[3], a.num(2.5), roots[2]]);
+        let inputs: Vec<ExprId> = x.iter().chain(&y).copied().collect();
+        let point: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.7).sin() * 3.0).collect();
+        assert!(check_both_modes(&a, &roots, &inputs, &point) >= 1);
+    }
+
+    #[test]
+    fn deep_trees_and_long_tapes_agree_in_both_modes() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let y = a.symbol(SymbolKind::State, "y");
+        let mut e = x;
+        let mut partial = vec![x];
+        for i in 0..5000 {
+            e = a.call1(if i % 2 == 0 { Func1::Sin } else { Func1::Cos }, e);
+            e = a.add(e, y);
+            partial.push(e);
+        }
+        let early = a.mul(partial[100], partial[4000]);
+        check_both_modes(&a, &[e, early], &[x, y], &[0.4, 0.2]);
     }
 }
