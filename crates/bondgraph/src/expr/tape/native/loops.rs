@@ -22,7 +22,7 @@ use cranelift_jit::JITModule;
 use cranelift_module::Module;
 
 use super::super::lower::{Lowered, Op};
-use super::{ExtSite, Helpers, Refs, Unavailable, begin, emit_op, offset};
+use super::{ChunkFn, ExtContext, ExtSite, Helpers, Refs, Unavailable, begin, emit_op, offset};
 
 /// Fewest trees of one shape that make a loop.
 const FAMILY_MIN: usize = 8;
@@ -78,8 +78,14 @@ pub(super) struct Plan {
 /// A unit of generated code.
 pub(super) enum Job {
     /// One loop: the representative tree and, per tree, the byte offsets of its
-    /// leaves and of its result in the work buffer.
-    Family { tree: usize, table: Vec<u32> },
+    /// leaves and of its result in the work buffer (`row` entries a tree). The
+    /// function runs the table rows between the pointers it gets as its first
+    /// two arguments.
+    Family {
+        tree: usize,
+        table: Vec<u32>,
+        row: usize,
+    },
     /// Trees run one after the other.
     Singles(Vec<usize>),
 }
@@ -197,6 +203,7 @@ impl Plan {
             }
             families.push(Job::Family {
                 tree: members[0],
+                row: table.len() / members.len(),
                 table,
             });
         }
@@ -307,22 +314,18 @@ pub(super) fn emit_job(
             }
             b.ins().return_(&[]);
         }
-        Job::Family { tree, table } => {
+        Job::Family { tree, row, .. } => {
             walk(ops, &plan.cut, *tree, &mut visits);
-            let params = visits
-                .iter()
-                .filter(|v| matches!(v, Visit::Leaf(l) if !matches!(ops[*l], Op::Const(_))))
-                .count();
-            let row = 4 * (params + 1);
-            // The table outlives the code: both belong to the same `Native`.
-            let start = b.ins().iconst(ptr, table.as_ptr() as i64);
-            let end = b
-                .ins()
-                .iconst(ptr, table.as_ptr() as i64 + 4 * table.len() as i64);
+            let params = row - 1;
+            // Rows `[start, end)` of the table, which outlives the code (both
+            // belong to the same `Native`).
+            let (start, end) = (p.inputs, p.outputs);
             let body = b.create_block();
             let row_ptr = b.append_block_param(body, ptr);
             let exit = b.create_block();
-            b.ins().jump(body, &[BlockArg::Value(start)]);
+            let any = b.ins().icmp(IntCC::UnsignedLessThan, start, end);
+            b.ins()
+                .brif(any, body, &[BlockArg::Value(start)], exit, &[]);
             b.switch_to_block(body);
             let mut k = 0;
             let mut leaf = |b: &mut FunctionBuilder, _l: usize| {
@@ -335,7 +338,7 @@ pub(super) fn emit_job(
             let at = b.ins().uload32(mem, row_ptr, byte_offset(4 * params)?);
             let addr = b.ins().iadd(p.work, at);
             b.ins().store(mem, v, addr, 0);
-            let next = b.ins().iadd_imm_s(row_ptr, row as i64);
+            let next = b.ins().iadd_imm_s(row_ptr, 4 * *row as i64);
             let more = b.ins().icmp(IntCC::UnsignedLessThan, next, end);
             b.ins()
                 .brif(more, body, &[BlockArg::Value(next)], exit, &[]);
@@ -346,4 +349,22 @@ pub(super) fn emit_job(
         }
     }
     Ok(())
+}
+
+/// Runs the plan's jobs, in order, on `work` (inputs already copied in).
+pub(super) fn run(plan: &Plan, chunks: &[ChunkFn], work: &mut [f64], ctx: &mut ExtContext) {
+    for (&chunk, job) in chunks.iter().zip(&plan.jobs) {
+        let (begin, end) = match job {
+            Job::Family { table, .. } => {
+                let rows = table.as_ptr_range();
+                (rows.start.cast::<f64>(), rows.end.cast::<f64>().cast_mut())
+            }
+            Job::Singles(_) => (std::ptr::null(), std::ptr::null_mut()),
+        };
+        // SAFETY: the code runs the table rows in [begin, end) and reads and
+        // writes the work buffer only at the offsets its table and its trees
+        // hold, all below the work length the caller checked; `ctx` outlives
+        // the call.
+        unsafe { chunk(begin, end, work.as_mut_ptr(), ctx) };
+    }
 }

@@ -686,33 +686,36 @@ impl Native {
             funcs: &self.funcs,
             panic: None,
         };
-        if let Mode::Looped(_) = self.mode {
-            work[..self.n_inputs].copy_from_slice(inputs);
-        }
-        for chunk in &self.chunks {
-            // SAFETY: the code reads inputs, and reads and writes outputs and
-            // work, only at offsets below the lengths just checked (the layout
-            // and the loop tables fixed them at compile time, and the tables
-            // live as long as the code); `ctx` outlives the call.
-            unsafe {
-                chunk(
-                    inputs.as_ptr(),
-                    outputs.as_mut_ptr(),
-                    work.as_mut_ptr(),
-                    &mut ctx,
-                );
+        match &self.mode {
+            Mode::Straight => {
+                for chunk in &self.chunks {
+                    // SAFETY: the code reads inputs, and reads and writes
+                    // outputs and work, only at offsets below the lengths just
+                    // checked (the layout fixed them at compile time); `ctx`
+                    // outlives the call.
+                    unsafe {
+                        chunk(
+                            inputs.as_ptr(),
+                            outputs.as_mut_ptr(),
+                            work.as_mut_ptr(),
+                            &mut ctx,
+                        );
+                    }
+                }
+            }
+            Mode::Looped(plan) => {
+                work[..self.n_inputs].copy_from_slice(inputs);
+                loops::run(plan, &self.chunks, work, &mut ctx);
+                for &(o, s) in &plan.out_slots {
+                    outputs[o] = work[s];
+                }
+                for &(o, v) in &plan.out_consts {
+                    outputs[o] = v;
+                }
             }
         }
         if let Some(payload) = ctx.panic {
             resume_unwind(payload);
-        }
-        if let Mode::Looped(plan) = &self.mode {
-            for &(o, s) in &plan.out_slots {
-                outputs[o] = work[s];
-            }
-            for &(o, v) in &plan.out_consts {
-                outputs[o] = v;
-            }
         }
     }
 }
@@ -799,6 +802,28 @@ mod tests {
         let inputs: Vec<ExprId> = x.iter().chain(&y).copied().collect();
         let point: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.7).sin() * 3.0).collect();
         assert!(check_both_modes(&a, &roots, &inputs, &point) >= 1);
+    }
+
+    #[test]
+    fn families_on_two_levels_agree_with_tree_eval() {
+        // Two levels of large families, the second reading the first.
+        let mut a = Arena::new();
+        let n = 2_000;
+        let (mut roots, mut inputs) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            let x = a.symbol(SymbolKind::State, &format!("x{i}"));
+            let y = a.symbol(SymbolKind::State, &format!("y{i}"));
+            inputs.extend([x, y]);
+            let xx = a.mul(x, x);
+            let sum = a.add(xx, y);
+            let r = a.call1(Func1::Sqrt, sum);
+            let three = a.num(3.0);
+            let r3 = a.mul(r, three);
+            let q = a.div(r3, y);
+            roots.extend([r, a.add(q, r)]);
+        }
+        let point: Vec<f64> = (0..2 * n).map(|i| 1.0 + (i as f64 * 0.37).sin()).collect();
+        assert!(check_both_modes(&a, &roots, &inputs, &point) >= 2);
     }
 
     #[test]
