@@ -70,7 +70,10 @@ pub(super) struct Plan {
     pub(super) jobs: Vec<Job>,
     pub(super) ext_base: usize,
     pub(super) work_len: usize,
-    /// `(output, slot)` and `(output, constant)` for the roots.
+    /// The outputs, in order, from this slot on.
+    pub(super) out_base: usize,
+    /// `(output, slot)` and `(output, constant)` for the outputs that are not
+    /// in their own place.
     pub(super) out_slots: Vec<(usize, usize)>,
     pub(super) out_consts: Vec<(usize, f64)>,
 }
@@ -133,13 +136,21 @@ impl Plan {
             .map(|i| needed[i] && (uses[i] != 1 || matches!(ops[i], Op::Input(_) | Op::Const(_))))
             .collect();
         let is_tree = |i: usize| cut[i] && !matches!(ops[i], Op::Input(_) | Op::Const(_));
-        // Inputs are copied to the front of the work buffer; tree roots follow.
+        // Work buffer: the inputs (copied in), then the outputs in order (so
+        // that they leave with one copy), then the other trees.
+        let n_outputs = lowered.roots.len();
         let mut slot = vec![None; ops.len()];
-        let mut next = n_inputs;
+        for (o, &r) in lowered.roots.iter().enumerate() {
+            let r = r as usize;
+            if is_tree(r) && slot[r].is_none() {
+                slot[r] = Some(n_inputs + o);
+            }
+        }
+        let mut next = n_inputs + n_outputs;
         for (i, op) in ops.iter().enumerate() {
             if let Op::Input(s) = op {
                 slot[i] = Some(*s as usize);
-            } else if is_tree(i) {
+            } else if is_tree(i) && slot[i].is_none() {
                 slot[i] = Some(next);
                 next += 1;
             }
@@ -225,18 +236,22 @@ impl Plan {
                 jobs.push(Job::Singles(chunk));
             }
         }
+        // Outputs not computed into their own place: inputs, constants, and a
+        // tree that is several outputs.
         let mut out_slots = Vec::new();
         let mut out_consts = Vec::new();
         for (o, &r) in lowered.roots.iter().enumerate() {
-            match ops[r as usize] {
-                Op::Const(bits) => out_consts.push((o, f64::from_bits(bits))),
-                _ => out_slots.push((o, slot[r as usize].expect("a root has a slot"))),
+            match (&ops[r as usize], slot[r as usize]) {
+                (Op::Const(bits), _) => out_consts.push((o, f64::from_bits(*bits))),
+                (_, Some(s)) if s != n_inputs + o => out_slots.push((o, s)),
+                _ => {}
             }
         }
         Ok(Plan {
             slot,
             cut,
             jobs,
+            out_base: n_inputs,
             ext_base: next,
             work_len: next + ext_args,
             out_slots,

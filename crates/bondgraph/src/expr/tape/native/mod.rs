@@ -706,6 +706,8 @@ impl Native {
             Mode::Looped(plan) => {
                 work[..self.n_inputs].copy_from_slice(inputs);
                 loops::run(plan, &self.chunks, work, &mut ctx);
+                let base = plan.out_base;
+                outputs.copy_from_slice(&work[base..base + self.n_outputs]);
                 for &(o, s) in &plan.out_slots {
                     outputs[o] = work[s];
                 }
