@@ -68,6 +68,9 @@ pub(super) struct Plan {
     cut: Vec<bool>,
     /// Jobs in execution order.
     pub(super) jobs: Vec<Job>,
+    /// Where each level's jobs end: the jobs of one level are independent of
+    /// each other and read only what earlier levels wrote.
+    pub(super) level_ends: Vec<usize>,
     pub(super) ext_base: usize,
     pub(super) work_len: usize,
     /// The outputs, in order, from this slot on.
@@ -83,11 +86,13 @@ pub(super) enum Job {
     /// One loop: the representative tree and, per tree, the byte offsets of its
     /// leaves and of its result in the work buffer (`row` entries a tree). The
     /// function runs the table rows between the pointers it gets as its first
-    /// two arguments.
+    /// two arguments, so that a loop can be shared between threads; `external`
+    /// says whether its trees call an external function.
     Family {
         tree: usize,
         table: Vec<u32>,
         row: usize,
+        external: bool,
     },
     /// Trees run one after the other.
     Singles(Vec<usize>),
@@ -212,13 +217,19 @@ impl Plan {
                 }
                 table.push(byte(slot[m].expect("a tree has a slot"))?);
             }
+            walk(ops, &cut, members[0], &mut visits);
+            let external = visits
+                .iter()
+                .any(|v| matches!(v, Visit::Node(n) if matches!(ops[*n], Op::Ext(..))));
             families.push(Job::Family {
                 tree: members[0],
                 row: table.len() / members.len(),
                 table,
+                external,
             });
         }
         let mut jobs = Vec::new();
+        let mut level_ends = Vec::new();
         for (families, singles) in levels {
             jobs.extend(families);
             let mut chunk = Vec::new();
@@ -235,6 +246,7 @@ impl Plan {
             if !chunk.is_empty() {
                 jobs.push(Job::Singles(chunk));
             }
+            level_ends.push(jobs.len());
         }
         // Outputs not computed into their own place: inputs, constants, and a
         // tree that is several outputs.
@@ -251,6 +263,7 @@ impl Plan {
             slot,
             cut,
             jobs,
+            level_ends,
             out_base: n_inputs,
             ext_base: next,
             work_len: next + ext_args,
@@ -366,20 +379,47 @@ pub(super) fn emit_job(
     Ok(())
 }
 
+/// Runs rows `rows` of job `j` (all of a `Singles` job).
+///
+/// # Safety
+/// `work` is the tape's work buffer (of the length checked by the caller, the
+/// inputs copied in), every level before this job's is complete, and no other
+/// thread touches the slots these rows read or write.
+pub(super) unsafe fn run_job(
+    plan: &Plan,
+    chunks: &[ChunkFn],
+    j: usize,
+    rows: std::ops::Range<usize>,
+    work: *mut f64,
+    ctx: *mut ExtContext,
+) {
+    let (begin, end) = match &plan.jobs[j] {
+        Job::Family { table, row, .. } => {
+            let at = |r: usize| table[r * row..].as_ptr().cast::<f64>();
+            (at(rows.start), at(rows.end).cast_mut())
+        }
+        Job::Singles(_) => (std::ptr::null(), std::ptr::null_mut()),
+    };
+    // SAFETY: the code runs the table rows in [begin, end) and reads and writes
+    // the work buffer only at the offsets its table and its trees hold, all
+    // below the work length; the caller keeps other threads off them.
+    unsafe { chunks[j](begin, end, work, ctx) };
+}
+
+impl Job {
+    /// Rows of a family loop (0 for straight-line trees).
+    pub(super) fn rows(&self) -> usize {
+        match self {
+            Job::Family { table, row, .. } => table.len() / row,
+            Job::Singles(_) => 0,
+        }
+    }
+}
+
 /// Runs the plan's jobs, in order, on `work` (inputs already copied in).
 pub(super) fn run(plan: &Plan, chunks: &[ChunkFn], work: &mut [f64], ctx: &mut ExtContext) {
-    for (&chunk, job) in chunks.iter().zip(&plan.jobs) {
-        let (begin, end) = match job {
-            Job::Family { table, .. } => {
-                let rows = table.as_ptr_range();
-                (rows.start.cast::<f64>(), rows.end.cast::<f64>().cast_mut())
-            }
-            Job::Singles(_) => (std::ptr::null(), std::ptr::null_mut()),
-        };
-        // SAFETY: the code runs the table rows in [begin, end) and reads and
-        // writes the work buffer only at the offsets its table and its trees
-        // hold, all below the work length the caller checked; `ctx` outlives
-        // the call.
-        unsafe { chunk(begin, end, work.as_mut_ptr(), ctx) };
+    for (j, job) in plan.jobs.iter().enumerate() {
+        // SAFETY: one thread, the jobs in plan order, on the checked buffer.
+        unsafe { run_job(plan, chunks, j, 0..job.rows(), work.as_mut_ptr(), ctx) };
     }
 }

@@ -35,6 +35,7 @@ use super::super::num;
 use super::super::{ExternalEval, Func1, Func2};
 use super::lower::{Bin, Ir, Lowered, Op, Un};
 
+mod helper;
 mod loops;
 
 /// Operations per generated function.
@@ -87,6 +88,8 @@ pub(crate) struct Native {
     work_len: usize,
     operations: usize,
     mode: Mode,
+    /// A second thread for large looped tapes.
+    helper: Option<helper::Helper>,
     // Declared last: dropped after the pointers above.
     _memory: Vec<CodeMemory>,
 }
@@ -633,13 +636,17 @@ impl Native {
                 _ => 1,
             })
             .sum();
-        let native = |chunks, memory, work_len, mode| Native {
+        let native = |chunks, memory, work_len, mode: Mode| Native {
             chunks,
             funcs,
             n_inputs,
             n_outputs: lowered.roots.len(),
             work_len,
             operations,
+            helper: match &mode {
+                Mode::Looped(plan) => helper::Helper::for_plan(plan),
+                Mode::Straight => None,
+            },
             mode,
             _memory: memory,
         };
@@ -705,7 +712,13 @@ impl Native {
             }
             Mode::Looped(plan) => {
                 work[..self.n_inputs].copy_from_slice(inputs);
-                loops::run(plan, &self.chunks, work, &mut ctx);
+                let helped = self
+                    .helper
+                    .as_ref()
+                    .is_some_and(|h| h.run(plan, &self.chunks, work, &mut ctx));
+                if !helped {
+                    loops::run(plan, &self.chunks, work, &mut ctx);
+                }
                 let base = plan.out_base;
                 outputs.copy_from_slice(&work[base..base + self.n_outputs]);
                 for &(o, s) in &plan.out_slots {
@@ -746,6 +759,10 @@ mod tests {
                 .expect("compiles");
             assert_eq!(matches!(code.mode, Mode::Looped(_)), looped);
             if let Mode::Looped(plan) = &code.mode {
+                let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+                if roots.len() >= 4000 && cpus >= 2 {
+                    assert!(code.helper.is_some(), "a helper thread");
+                }
                 loops = plan
                     .jobs
                     .iter()
@@ -754,6 +771,8 @@ mod tests {
             }
             let mut out = vec![0.0; roots.len()];
             let mut work = vec![0.0; code.work_len()];
+            // Twice: the second evaluation finds the helper waiting.
+            code.eval(point, &mut out, &mut work);
             code.eval(point, &mut out, &mut work);
             for (j, &r) in roots.iter().enumerate() {
                 let value = |id| inputs.iter().position(|&l| l == id).map(|k| point[k]);
@@ -808,7 +827,8 @@ mod tests {
 
     #[test]
     fn families_on_two_levels_agree_with_tree_eval() {
-        // Two levels of large families, the second reading the first.
+        // Two levels of large families, the second reading the first: enough
+        // rows to share with a second thread where there is a second processor.
         let mut a = Arena::new();
         let n = 2_000;
         let (mut roots, mut inputs) = (Vec::new(), Vec::new());
