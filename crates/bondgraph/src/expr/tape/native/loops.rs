@@ -318,13 +318,7 @@ pub(super) fn emit_job(
     job: &Job,
 ) -> Result<(), Unavailable> {
     let ptr = module.target_config().pointer_type();
-    let p = begin(b);
-    let refs = Refs::new(b, module, helpers);
-    let ext = ExtSite {
-        work: p.work,
-        ctx: p.ctx,
-        base: plan.ext_base,
-    };
+    let (p, refs, ext) = begin(b, module, helpers, plan.ext_base);
     let mem = MemFlagsData::trusted();
     let ops = &lowered.ops;
     let mut visits = Vec::new();

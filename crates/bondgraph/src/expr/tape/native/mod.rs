@@ -353,20 +353,33 @@ struct ExtSite {
     base: usize,
 }
 
-/// Starts a function of the [`ChunkFn`] signature: its entry block, and the
-/// parameters.
-fn begin(b: &mut FunctionBuilder) -> Params {
+/// Starts a function of the [`ChunkFn`] signature: its entry block, its
+/// parameters, the helpers it may call, and its external-argument area (from
+/// slot `ext_base` of the work buffer).
+fn begin(
+    b: &mut FunctionBuilder,
+    module: &mut JITModule,
+    helpers: &Helpers,
+    ext_base: usize,
+) -> (Params, Refs, ExtSite) {
     let block = b.create_block();
     b.append_block_params_for_function_params(block);
     b.switch_to_block(block);
     b.seal_block(block);
-    let p = b.block_params(block);
-    Params {
-        inputs: p[0],
-        outputs: p[1],
-        work: p[2],
-        ctx: p[3],
-    }
+    let v = b.block_params(block);
+    let p = Params {
+        inputs: v[0],
+        outputs: v[1],
+        work: v[2],
+        ctx: v[3],
+    };
+    let refs = Refs::new(b, module, helpers);
+    let ext = ExtSite {
+        work: p.work,
+        ctx: p.ctx,
+        base: ext_base,
+    };
+    (p, refs, ext)
 }
 
 fn call(b: &mut FunctionBuilder, f: FuncRef, args: &[Value]) -> Value {
@@ -478,13 +491,7 @@ fn emit_chunk(
     layout: &Layout,
     range: std::ops::Range<usize>,
 ) -> Result<(), Unavailable> {
-    let p = begin(b);
-    let refs = Refs::new(b, module, helpers);
-    let ext = ExtSite {
-        work: p.work,
-        ctx: p.ctx,
-        base: layout.ext_base,
-    };
+    let (p, refs, ext) = begin(b, module, helpers, layout.ext_base);
     let mem = MemFlagsData::trusted();
     let ops = &lowered.ops;
     let mut value: Vec<Option<Value>> = vec![None; ops.len()];
