@@ -256,8 +256,7 @@ fn offset(i: usize) -> Result<i32, Unavailable> {
 /// Where each computed value lives between chunks, and the work buffer layout:
 /// `[cross-chunk slots | external arguments]`.
 struct Layout {
-    /// Per IR value: whether a root depends on it (lowering leaves some
-    /// intermediate values unused).
+    /// Per IR value: whether a root depends on it.
     needed: Vec<bool>,
     /// Per IR value: its slot when a later chunk reads it.
     slot: Vec<Option<usize>>,
@@ -271,7 +270,9 @@ fn chunk_of(i: usize) -> usize {
     i / CHUNK
 }
 
-fn layout(lowered: &Lowered) -> Layout {
+/// Per IR value: whether a root depends on it (lowering leaves some
+/// intermediate values unused).
+fn needed(lowered: &Lowered) -> Vec<bool> {
     let ops = &lowered.ops;
     let mut needed = vec![false; ops.len()];
     for &r in &lowered.roots {
@@ -284,6 +285,11 @@ fn layout(lowered: &Lowered) -> Layout {
             }
         }
     }
+    needed
+}
+
+fn layout(lowered: &Lowered, needed: Vec<bool>) -> Layout {
+    let ops = &lowered.ops;
     let mut slot = vec![None; ops.len()];
     let mut slots = 0;
     let mut ext_args = 0;
@@ -631,11 +637,11 @@ impl Native {
         funcs: Vec<ExternalEval>,
         looped: Option<bool>,
     ) -> Result<Native, Unavailable> {
-        let layout = layout(lowered);
+        let needed = needed(lowered);
         let operations: usize = lowered
             .ops
             .iter()
-            .zip(&layout.needed)
+            .zip(&needed)
             .filter(|&(_, &needed)| needed)
             .map(|(op, _)| match op {
                 Op::Input(_) | Op::Const(_) => 0,
@@ -658,6 +664,7 @@ impl Native {
             _memory: memory,
         };
         if !looped.unwrap_or(operations >= LOOPS_MIN) {
+            let layout = layout(lowered, needed);
             let starts: Vec<usize> = (0..lowered.ops.len().max(1)).step_by(CHUNK).collect();
             let emit = |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, &start: &usize| {
                 let range = start..(start + CHUNK).min(lowered.ops.len());
@@ -666,7 +673,7 @@ impl Native {
             let (memory, chunks) = compile_jobs(&starts, &emit)?;
             return Ok(native(chunks, memory, layout.work_len, Mode::Straight));
         }
-        let plan = loops::Plan::new(lowered, &layout.needed, n_inputs)?;
+        let plan = loops::Plan::new(lowered, &needed, n_inputs)?;
         let emit = |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, job: &loops::Job| {
             loops::emit_job(b, m, h, lowered, &plan, job)
         };
