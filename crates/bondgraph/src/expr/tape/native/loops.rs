@@ -217,10 +217,7 @@ impl Plan {
                 }
                 table.push(byte(slot[m].expect("a tree has a slot"))?);
             }
-            walk(ops, &cut, members[0], &mut visits);
-            let external = visits
-                .iter()
-                .any(|v| matches!(v, Visit::Node(n) if matches!(ops[*n], Op::Ext(..))));
+            let external = k.1.iter().any(|p| matches!(p, Key::Node(Op::Ext(..))));
             families.push(Job::Family {
                 tree: members[0],
                 row: table.len() / members.len(),
