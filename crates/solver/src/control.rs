@@ -18,16 +18,34 @@ impl ErrorNorm {
 
     /// Norm of `v`, weighted by the larger of the two states component-wise.
     pub(crate) fn rms(&self, x0: &[f64], x1: &[f64], v: &[f64]) -> f64 {
-        if v.is_empty() {
-            return 0.0;
+        self.rms_of_sum(self.sum_squares(0, x0, x1, v), v.len())
+    }
+
+    /// The norm from the sum of squares of [`sum_squares`](Self::sum_squares)
+    /// over all `n` components.
+    pub(crate) fn rms_of_sum(&self, sum: f64, n: usize) -> f64 {
+        if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
+    }
+
+    /// `Σ (v_j / w_i)²` with `i = start + j`: the weighted squares of a block
+    /// `v` of components, so that a method can measure its error block by
+    /// block without storing it.
+    pub(crate) fn sum_squares(&self, start: usize, x0: &[f64], x1: &[f64], v: &[f64]) -> f64 {
+        let range = start..start + v.len();
+        // Four partial sums, so that the additions need not wait on each other.
+        let mut lanes = [0.0f64; 4];
+        for (((v, atol), x0), x1) in v
+            .chunks(4)
+            .zip(self.atol[range.clone()].chunks(4))
+            .zip(x0[range.clone()].chunks(4))
+            .zip(x1[range].chunks(4))
+        {
+            for l in 0..v.len() {
+                let scale = atol[l] + self.rtol * x0[l].abs().max(x1[l].abs());
+                lanes[l] += (v[l] / scale).powi(2);
+            }
         }
-        let sum: f64 = (0..v.len())
-            .map(|i| {
-                let scale = self.atol[i] + self.rtol * x0[i].abs().max(x1[i].abs());
-                (v[i] / scale).powi(2)
-            })
-            .sum();
-        (sum / v.len() as f64).sqrt()
+        (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
     }
 }
 

@@ -2,7 +2,8 @@
 //! continuous extension of Dormand & Prince (1986), as in Hairer's DOPRI5
 //! (Hairer, Nørsett & Wanner, Solving ODEs I, Sect. II.5 and II.6).
 
-use crate::scheme::{Scheme, Trial, combine, first_stage};
+use crate::control::ErrorNorm;
+use crate::scheme::{BLOCK, Scheme, Terms, Trial, combine, first_stage};
 use crate::system::{all_finite, eval_rhs};
 use crate::{Error, Stats, System};
 
@@ -42,7 +43,7 @@ const E: [f64; 7] = [
     22.0 / 525.0,
     -1.0 / 40.0,
 ];
-/// Coefficients of the dense-output correction term.
+/// Coefficients of the dense-output correction term (Hairer's `d1..d7`).
 const D: [f64; 7] = [
     -12715105075.0 / 11282082432.0,
     0.0,
@@ -58,8 +59,12 @@ pub(crate) struct Dopri5 {
     /// Stages; `k[0]` is `f` at the current point, `k[6]` at the candidate.
     k: [Vec<f64>; 7],
     tmp: Vec<f64>,
-    /// Hairer's `rcont1..5` of the last accepted step.
-    dense: [Vec<f64>; 5],
+    /// The stages of the last accepted step and its size. Dense output is
+    /// formed from them only when asked for: most steps are never
+    /// interpolated, and forming Hairer's `rcont` vectors at every step would
+    /// cost more memory traffic than the step's own error estimate.
+    last: [Vec<f64>; 7],
+    h_last: f64,
 }
 
 impl Dopri5 {
@@ -68,9 +73,44 @@ impl Dopri5 {
         Self {
             k: [v(), v(), v(), v(), v(), v(), v()],
             tmp: v(),
-            dense: [v(), v(), v(), v(), v()],
+            last: [v(), v(), v(), v(), v(), v(), v()],
+            h_last: 0.0,
         }
     }
+
+    /// The weighted norm of the local error `h · Σ E_j k_j` of the candidate
+    /// `x_new`, formed block by block without storing it; `None` when the
+    /// candidate, its derivative or the error is not finite.
+    fn error(&self, norm: &ErrorNorm, x: &[f64], x_new: &[f64], h: f64) -> Option<f64> {
+        let terms = Terms::new(h, &E, &self.k);
+        let mut block = [0.0; BLOCK];
+        let mut sum = 0.0;
+        let mut finite = true;
+        for start in (0..x.len()).step_by(BLOCK) {
+            let e = &mut block[..BLOCK.min(x.len() - start)];
+            terms.block(e, None, start);
+            let range = start..start + e.len();
+            finite &= all_finite(&x_new[range.clone()]) && all_finite(&self.k[6][range]);
+            finite &= all_finite(e);
+            sum += norm.sum_squares(start, x, x_new, e);
+        }
+        finite.then(|| norm.rms_of_sum(sum, x.len()))
+    }
+}
+
+/// The weights `w_j(θ)` of the continuous extension `x(θ) = x0 + h Σ w_j k_j`:
+/// Hairer's `x0 + θ r2 + θ(1−θ) r3 + θ²(1−θ) r4 + θ²(1−θ)² r5` with each
+/// `rcont` vector written out in the stages (`r2 = h Σ B_j k_j`,
+/// `r3 = h k_1 − r2`, `r4 = 2 r2 − h k_1 − h k_7`, `r5 = h Σ D_j k_j`).
+fn dense_weights(theta: f64) -> [f64; 7] {
+    let s = 1.0 - theta;
+    let (w2, w3, w4, w5) = (theta, theta * s, theta * theta * s, theta * theta * s * s);
+    std::array::from_fn(|j| {
+        let b = B.get(j).copied().unwrap_or(0.0);
+        let first = if j == 0 { 1.0 } else { 0.0 };
+        let last = if j == 6 { 1.0 } else { 0.0 };
+        w2 * b + w3 * (first - b) + w4 * (2.0 * b - first - last) + w5 * D[j]
+    })
 }
 
 impl Scheme for Dopri5 {
@@ -88,11 +128,11 @@ impl Scheme for Dopri5 {
         &mut self,
         sys: &S,
         stats: &mut Stats,
+        norm: &ErrorNorm,
         t: f64,
         x: &[f64],
         h: f64,
         x_new: &mut [f64],
-        err: &mut [f64],
     ) -> Result<Trial, Error> {
         let rows: [&[f64]; 5] = [&A2, &A3, &A4, &A5, &A6];
         for (s, row) in rows.iter().enumerate() {
@@ -102,35 +142,20 @@ impl Scheme for Dopri5 {
         }
         combine(x_new, Some(x), h, &B, &self.k);
         eval_rhs(sys, stats, t + h, x_new, &mut self.k[6]);
-        combine(err, None, h, &E, &self.k);
-        Ok(
-            if all_finite(x_new) && all_finite(&self.k[6]) && all_finite(err) {
-                Trial::Done
-            } else {
-                Trial::NonFinite
-            },
-        )
+        Ok(match self.error(norm, x, x_new, h) {
+            Some(error) => Trial::Done { error },
+            None => Trial::NonFinite,
+        })
     }
 
-    fn accept(&mut self, x: &[f64], x_new: &[f64], h: f64) {
-        let [r1, r2, r3, r4, r5] = &mut self.dense;
-        for i in 0..x.len() {
-            let dx = x_new[i] - x[i];
-            let bspl = h * self.k[0][i] - dx;
-            r1[i] = x[i];
-            r2[i] = dx;
-            r3[i] = bspl;
-            r4[i] = dx - h * self.k[6][i] - bspl;
-        }
-        combine(r5, None, h, &D, &self.k);
-        self.k.swap(0, 6);
+    fn accept(&mut self, _x_new: &[f64], h: f64) {
+        std::mem::swap(&mut self.k, &mut self.last);
+        self.h_last = h;
+        // First same as last: f at the new point starts the next step.
+        self.k[0].copy_from_slice(&self.last[6]);
     }
 
-    fn interpolate(&self, theta: f64, out: &mut [f64]) {
-        let [r1, r2, r3, r4, r5] = &self.dense;
-        let s = 1.0 - theta;
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = r1[i] + theta * (r2[i] + s * (r3[i] + theta * (r4[i] + s * r5[i])));
-        }
+    fn interpolate(&self, theta: f64, x0: &[f64], out: &mut [f64]) {
+        combine(out, Some(x0), self.h_last, &dense_weights(theta), &self.last);
     }
 }

@@ -82,13 +82,14 @@ pub struct Integrator<'a, S: System + ?Sized> {
     t: f64,
     x: Vec<f64>,
     t_end: f64,
-    /// Start and size of the last accepted step (size 0: none since the start).
+    /// Start and size of the last accepted step (size 0: none since the start),
+    /// and the state it started from.
     step_start: f64,
     step_size: f64,
+    x_start: Vec<f64>,
     /// Next step size to try (0: not yet chosen).
     h: f64,
     x_new: Vec<f64>,
-    err: Vec<f64>,
     scratch: Vec<f64>,
     needs_start: bool,
     attempts: usize,
@@ -147,8 +148,8 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
             t_end,
             step_start: t0,
             step_size: 0.0,
+            x_start: x0.to_vec(),
             x_new: vec![0.0; n],
-            err: vec![0.0; n],
             scratch: vec![0.0; n],
             needs_start: true,
             attempts: 0,
@@ -212,7 +213,7 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
         }
         if self.step_size > 0.0 {
             let theta = ((t - start) / self.step_size).clamp(0.0, 1.0);
-            self.scheme.interpolate(theta, out);
+            self.scheme.interpolate(theta, &self.x_start, out);
         } else {
             out.copy_from_slice(&self.x);
         }
@@ -280,11 +281,13 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
             self.h = self.first_step();
         }
         let (h, reaches_end) = self.advance()?;
-        self.scheme.accept(&self.x, &self.x_new, h);
+        self.scheme.accept(&self.x_new, h);
         self.step_start = self.t;
         self.step_size = h;
         // Land exactly on the end time, whatever the rounding of t + h.
         self.t = if reaches_end { self.t_end } else { self.t + h };
+        // x_start ← x ← x_new, without copying.
+        std::mem::swap(&mut self.x_start, &mut self.x);
         std::mem::swap(&mut self.x, &mut self.x_new);
         self.stats.steps += 1;
         self.find_events()?;
@@ -348,17 +351,16 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
             let trial = self.scheme.attempt(
                 self.sys,
                 &mut self.stats,
+                &self.norm,
                 self.t,
                 &self.x,
                 h,
                 &mut self.x_new,
-                &mut self.err,
             )?;
             match (trial, fixed) {
-                (Trial::Done, true) => return Ok((h, reaches_end)),
-                (Trial::Done, false) => {
-                    let e = self.norm.rms(&self.x, &self.x_new, &self.err);
-                    let (accepted, h_next) = self.controller.judge(h, e);
+                (Trial::Done { .. }, true) => return Ok((h, reaches_end)),
+                (Trial::Done { error }, false) => {
+                    let (accepted, h_next) = self.controller.judge(h, error);
                     self.h = h_next;
                     if accepted {
                         return Ok((h, reaches_end));
@@ -396,8 +398,9 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
             if ev.crosses(self.g_now[i], g1) {
                 let tol = self.opts.event_tol.max(4.0 * f64::EPSILON * t1.abs());
                 let (scheme, buf, h) = (&self.scheme, &mut self.scratch, self.step_size);
+                let x0 = &self.x_start;
                 let g = |t: f64| {
-                    scheme.interpolate(((t - t0) / h).clamp(0.0, 1.0), buf);
+                    scheme.interpolate(((t - t0) / h).clamp(0.0, 1.0), x0, buf);
                     ev.value(t, buf)
                 };
                 hits.push((i, locate(g, (t0, self.g_now[i]), (t1, g1), tol)));

@@ -1,6 +1,7 @@
 //! Classical 4th-order Runge–Kutta on fixed steps, with cubic Hermite dense
 //! output built from the end-point derivatives.
 
+use crate::control::ErrorNorm;
 use crate::scheme::{Scheme, Trial, combine, first_stage};
 use crate::system::{all_finite, eval_rhs};
 use crate::{Error, Stats, System};
@@ -17,8 +18,9 @@ pub(crate) struct Rk4 {
     k: [Vec<f64>; 4],
     f1: Vec<f64>,
     tmp: Vec<f64>,
-    /// Hermite data of the last accepted step: end points and scaled slopes.
-    dense: [Vec<f64>; 4],
+    /// Hermite data of the last accepted step: its end point and scaled
+    /// slopes (the start point is the integrator's).
+    dense: [Vec<f64>; 3],
 }
 
 impl Rk4 {
@@ -28,7 +30,7 @@ impl Rk4 {
             k: [v(), v(), v(), v()],
             f1: v(),
             tmp: v(),
-            dense: [v(), v(), v(), v()],
+            dense: [v(), v(), v()],
         }
     }
 }
@@ -48,11 +50,11 @@ impl Scheme for Rk4 {
         &mut self,
         sys: &S,
         stats: &mut Stats,
+        _norm: &ErrorNorm,
         t: f64,
         x: &[f64],
         h: f64,
         x_new: &mut [f64],
-        _err: &mut [f64],
     ) -> Result<Trial, Error> {
         for (s, row) in A.iter().enumerate() {
             let (done, rest) = self.k.split_at_mut(s + 1);
@@ -62,25 +64,24 @@ impl Scheme for Rk4 {
         combine(x_new, Some(x), h, &B, &self.k);
         eval_rhs(sys, stats, t + h, x_new, &mut self.f1);
         Ok(if all_finite(x_new) && all_finite(&self.f1) {
-            Trial::Done
+            Trial::Done { error: 0.0 }
         } else {
             Trial::NonFinite
         })
     }
 
-    fn accept(&mut self, x: &[f64], x_new: &[f64], h: f64) {
-        let [x0, x1, s0, s1] = &mut self.dense;
-        x0.copy_from_slice(x);
+    fn accept(&mut self, x_new: &[f64], h: f64) {
+        let [x1, s0, s1] = &mut self.dense;
         x1.copy_from_slice(x_new);
-        for i in 0..x.len() {
+        for i in 0..x_new.len() {
             s0[i] = h * self.k[0][i];
             s1[i] = h * self.f1[i];
         }
         std::mem::swap(&mut self.k[0], &mut self.f1);
     }
 
-    fn interpolate(&self, theta: f64, out: &mut [f64]) {
-        let [x0, x1, s0, s1] = &self.dense;
+    fn interpolate(&self, theta: f64, x0: &[f64], out: &mut [f64]) {
+        let [x1, s0, s1] = &self.dense;
         let (t2, t3) = (theta * theta, theta * theta * theta);
         let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
         let h10 = t3 - 2.0 * t2 + theta;

@@ -20,6 +20,7 @@
 
 use nalgebra::{DMatrix, DVector, linalg::LU};
 
+use crate::control::ErrorNorm;
 use crate::scheme::{Scheme, Trial, combine};
 use crate::system::{Mass, all_finite, eval_rhs};
 use crate::{Error, Stats, System};
@@ -115,8 +116,8 @@ pub(crate) struct Rodas4 {
     fu: Vec<f64>,
     coupling: DVector<f64>,
     b: DVector<f64>,
-    /// `x0`, `x1`, `d2`, `d3` of the last accepted step.
-    dense: [Vec<f64>; 4],
+    /// `x1`, `d2`, `d3` of the last accepted step (`x0` is the integrator's).
+    dense: [Vec<f64>; 3],
 }
 
 impl Rodas4 {
@@ -133,7 +134,7 @@ impl Rodas4 {
             fu: v(),
             coupling: DVector::zeros(n),
             b: DVector::zeros(n),
-            dense: [v(), v(), v(), v()],
+            dense: [v(), v(), v()],
         }
     }
 
@@ -207,11 +208,11 @@ impl Scheme for Rodas4 {
         &mut self,
         sys: &S,
         stats: &mut Stats,
+        norm: &ErrorNorm,
         t: f64,
         x: &[f64],
         h: f64,
         x_new: &mut [f64],
-        err: &mut [f64],
     ) -> Result<Trial, Error> {
         if !self.fresh {
             self.refresh(sys, stats, t, x)?;
@@ -257,28 +258,30 @@ impl Scheme for Rodas4 {
             lu.solve_mut(&mut self.b);
             rest[0].copy_from_slice(self.b.as_slice());
         }
+        // The last stage is the local error estimate.
+        let err = &self.k[5];
         for j in 0..n {
-            err[j] = self.k[5][j];
             x_new[j] = self.u[j] + err[j];
         }
         Ok(if all_finite(x_new) {
-            Trial::Done
+            Trial::Done {
+                error: norm.rms(x, x_new, err),
+            }
         } else {
             Trial::NonFinite
         })
     }
 
-    fn accept(&mut self, x: &[f64], x_new: &[f64], _h: f64) {
-        let [x0, x1, d2, d3] = &mut self.dense;
-        x0.copy_from_slice(x);
+    fn accept(&mut self, x_new: &[f64], _h: f64) {
+        let [x1, d2, d3] = &mut self.dense;
         x1.copy_from_slice(x_new);
         combine(d2, None, 1.0, &DENSE[0], &self.k);
         combine(d3, None, 1.0, &DENSE[1], &self.k);
         self.fresh = false;
     }
 
-    fn interpolate(&self, theta: f64, out: &mut [f64]) {
-        let [x0, x1, d2, d3] = &self.dense;
+    fn interpolate(&self, theta: f64, x0: &[f64], out: &mut [f64]) {
+        let [x1, d2, d3] = &self.dense;
         let s = 1.0 - theta;
         for (i, o) in out.iter_mut().enumerate() {
             *o = s * x0[i] + theta * (x1[i] + s * (d2[i] + theta * d3[i]));

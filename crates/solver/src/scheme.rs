@@ -1,17 +1,18 @@
 //! The contract between the [`Integrator`](crate::Integrator) and a method,
 //! and the dispatch over the methods.
 
-use crate::control::Law;
+use crate::control::{ErrorNorm, Law};
 use crate::dopri5::Dopri5;
 use crate::rk4::Rk4;
 use crate::rodas::Rodas4;
 use crate::{Error, Method, Stats, System};
 
 /// What became of a step attempt.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Trial {
-    /// The candidate (and error estimate, if any) is ready to be judged.
-    Done,
+    /// The candidate is ready to be judged by `error`, the weighted RMS norm of
+    /// its local error estimate (0 for a method without one).
+    Done { error: f64 },
     /// Some stage produced NaN or infinity; a smaller step may help.
     NonFinite,
     /// The iteration matrix could not be factorised.
@@ -33,29 +34,76 @@ pub(crate) trait Scheme {
     ) -> Result<(), Error>;
 
     /// Attempt a step of size `h` from `(t, x)`: write the candidate into
-    /// `x_new` and, for adaptive methods, a local error estimate into `err`.
-    #[allow(clippy::too_many_arguments)] // the integrator's buffers, passed apart to be borrowed apart
+    /// `x_new` and, for adaptive methods, measure its local error with `norm`.
+    #[allow(clippy::too_many_arguments)] // the integrator's state, passed apart to be borrowed apart
     fn attempt<S: System + ?Sized>(
         &mut self,
         sys: &S,
         stats: &mut Stats,
+        norm: &ErrorNorm,
         t: f64,
         x: &[f64],
         h: f64,
         x_new: &mut [f64],
-        err: &mut [f64],
     ) -> Result<Trial, Error>;
 
-    /// The last attempt, from `x` to `x_new` over `h`, was accepted: set up its
+    /// The last attempt, to `x_new` over `h`, was accepted: set up its
     /// dense output and carry over what the next step reuses.
-    fn accept(&mut self, x: &[f64], x_new: &[f64], h: f64);
+    fn accept(&mut self, x_new: &[f64], h: f64);
 
-    /// Dense output at fraction `theta ∈ [0, 1]` of the last accepted step.
-    fn interpolate(&self, theta: f64, out: &mut [f64]);
+    /// Dense output at fraction `theta ∈ [0, 1]` of the last accepted step,
+    /// which started from `x0`.
+    fn interpolate(&self, theta: f64, x0: &[f64], out: &mut [f64]);
 }
 
 /// Elements per block of [`combine`]: its vectors stay in L1 across the stages.
-const BLOCK: usize = 256;
+pub(crate) const BLOCK: usize = 256;
+
+/// The non-zero terms `scale · coefs[j] · ks[j]` of a linear combination of
+/// stages. `coefs` may be shorter than `ks`.
+pub(crate) struct Terms<'a> {
+    // The methods have at most eight stages; kept on the stack.
+    terms: [(f64, &'a [f64]); 8],
+    len: usize,
+}
+
+impl<'a> Terms<'a> {
+    pub(crate) fn new(scale: f64, coefs: &[f64], ks: &'a [Vec<f64>]) -> Self {
+        let mut terms: [(f64, &[f64]); 8] = [(0.0, &[]); 8];
+        let mut len = 0;
+        for (c, k) in coefs.iter().zip(ks).filter(|(c, _)| **c != 0.0) {
+            terms[len] = (scale * c, k);
+            len += 1;
+        }
+        Self { terms, len }
+    }
+
+    /// `out = base + Σ terms` over the elements `start..start + out.len()`
+    /// (no `base`: zero): one vectorisable pass per term over a block held
+    /// in L1, summed in the same order as whole-vector passes would.
+    pub(crate) fn block(&self, out: &mut [f64], base: Option<&[f64]>, start: usize) {
+        let range = start..start + out.len();
+        let mut terms = self.terms[..self.len].iter();
+        match (base, terms.next()) {
+            (Some(base), Some(&(a, k))) => out
+                .iter_mut()
+                .zip(&base[range.clone()])
+                .zip(&k[range.clone()])
+                .for_each(|((o, b), k)| *o = b + a * k),
+            (Some(base), None) => out.copy_from_slice(&base[range.clone()]),
+            (None, Some(&(a, k))) => out
+                .iter_mut()
+                .zip(&k[range.clone()])
+                .for_each(|(o, k)| *o = 0.0 + a * k),
+            (None, None) => out.fill(0.0),
+        }
+        for &(a, k) in terms {
+            out.iter_mut()
+                .zip(&k[range.clone()])
+                .for_each(|(o, k)| *o += a * k);
+        }
+    }
+}
 
 /// `out = base + scale · Σ_j coefs[j] · ks[j]` (no `base`: zero): the one
 /// vector operation every stage needs. `coefs` may be shorter than `ks`.
@@ -66,28 +114,9 @@ pub(crate) fn combine(
     coefs: &[f64],
     ks: &[Vec<f64>],
 ) {
-    // The methods have at most eight stages; kept on the stack.
-    let mut terms: [(f64, &[f64]); 8] = [(0.0, &[]); 8];
-    let mut len = 0;
-    for (c, k) in coefs.iter().zip(ks).filter(|(c, _)| **c != 0.0) {
-        terms[len] = (scale * c, k);
-        len += 1;
-    }
-    let terms = &terms[..len];
-    // One axpy per stage over a block at a time: contiguous, vectorisable
-    // passes that read each vector from memory once. The sum is formed in the
-    // same order as whole-vector passes would.
+    let terms = Terms::new(scale, coefs, ks);
     for (b, o) in out.chunks_mut(BLOCK).enumerate() {
-        let range = b * BLOCK..b * BLOCK + o.len();
-        match base {
-            Some(base) => o.copy_from_slice(&base[range.clone()]),
-            None => o.fill(0.0),
-        }
-        for &(a, k) in terms {
-            o.iter_mut()
-                .zip(&k[range.clone()])
-                .for_each(|(o, k)| *o += a * k);
-        }
+        terms.block(o, base, b * BLOCK);
     }
 }
 
@@ -143,21 +172,21 @@ impl Scheme for AnyScheme {
         &mut self,
         sys: &S,
         stats: &mut Stats,
+        norm: &ErrorNorm,
         t: f64,
         x: &[f64],
         h: f64,
         x_new: &mut [f64],
-        err: &mut [f64],
     ) -> Result<Trial, Error> {
-        each!(self, m => m.attempt(sys, stats, t, x, h, x_new, err))
+        each!(self, m => m.attempt(sys, stats, norm, t, x, h, x_new))
     }
 
-    fn accept(&mut self, x: &[f64], x_new: &[f64], h: f64) {
-        each!(self, m => m.accept(x, x_new, h))
+    fn accept(&mut self, x_new: &[f64], h: f64) {
+        each!(self, m => m.accept(x_new, h))
     }
 
-    fn interpolate(&self, theta: f64, out: &mut [f64]) {
-        each!(self, m => m.interpolate(theta, out))
+    fn interpolate(&self, theta: f64, x0: &[f64], out: &mut [f64]) {
+        each!(self, m => m.interpolate(theta, x0, out))
     }
 }
 

@@ -32,8 +32,9 @@ pub struct Compiled {
     /// Sensor outputs, same inputs.
     outputs: Tape,
     algebraic: Option<Algebraic>,
-    input: Vec<f64>,
-    work: Vec<f64>,
+    /// Inputs `[x, z, t]` and then work space, shared by all the tapes.
+    frame: Vec<f64>,
+    n_inputs: usize,
     /// Values of Jacobian or mass-matrix entries, before scattering.
     entries: Vec<f64>,
 }
@@ -162,14 +163,14 @@ impl Equations {
             }
             false => None,
         };
-        let work_len = [
-            Some(rhs_tape.work_len()),
-            jacobian.as_ref().map(Tape::work_len),
-            Some(outputs.work_len()),
-            mass.as_ref().map(|(m, _)| m.work_len()),
+        let frame_len = [
+            Some(rhs_tape.frame_len()),
+            jacobian.as_ref().map(Tape::frame_len),
+            Some(outputs.frame_len()),
+            mass.as_ref().map(|(m, _)| m.frame_len()),
             algebraic
                 .as_ref()
-                .map(|a| a.residual.work_len().max(a.jacobian.work_len())),
+                .map(|a| a.residual.frame_len().max(a.jacobian.frame_len())),
         ]
         .into_iter()
         .flatten()
@@ -191,8 +192,8 @@ impl Equations {
             mass_constant,
             outputs,
             algebraic,
-            input: vec![0.0; leaves.len()],
-            work: vec![0.0; work_len],
+            n_inputs: leaves.len(),
+            frame: vec![0.0; frame_len],
         })
     }
 }
@@ -225,37 +226,31 @@ impl Compiled {
     pub fn outputs(&mut self, t: f64, x: &[f64], y: &mut [f64]) -> Result<()> {
         self.prepare(t, x)?;
         self.outputs
-            .eval(&self.input, y, &mut self.work[..self.outputs.work_len()]);
+            .eval_frame(&mut self.frame[..self.outputs.frame_len()], y);
         Ok(())
     }
 
-    /// Fills the input buffer with `x` and `t` and solves the algebraic unknowns.
+    /// Writes `x` and `t` into the frame's inputs and solves the algebraic
+    /// unknowns.
     fn prepare(&mut self, t: f64, x: &[f64]) -> Result<()> {
         let n = self.n;
-        self.input[..n].copy_from_slice(x);
-        let last = self.input.len() - 1;
-        self.input[last] = t;
+        self.frame[..n].copy_from_slice(x);
+        self.frame[self.n_inputs - 1] = t;
         let Some(alg) = self.algebraic.as_mut() else {
             return Ok(());
         };
         let m = alg.z.len();
         for _ in 0..NEWTON_ITERATIONS {
-            self.input[n..n + m].copy_from_slice(&alg.z);
-            alg.residual.eval(
-                &self.input,
-                &mut alg.r,
-                &mut self.work[..alg.residual.work_len()],
-            );
+            self.frame[n..n + m].copy_from_slice(&alg.z);
+            alg.residual
+                .eval_frame(&mut self.frame[..alg.residual.frame_len()], &mut alg.r);
             let size = alg.r.iter().fold(0.0f64, |a, r| a.max(r.abs()));
             let scale = alg.z.iter().fold(1.0f64, |a, z| a.max(z.abs()));
             if size <= 1e-13 * scale {
                 return Ok(());
             }
-            alg.jacobian.eval(
-                &self.input,
-                &mut alg.j,
-                &mut self.work[..alg.jacobian.work_len()],
-            );
+            alg.jacobian
+                .eval_frame(&mut self.frame[..alg.jacobian.frame_len()], &mut alg.j);
             let j = nalgebra::DMatrix::from_row_slice(m, m, &alg.j);
             let r = nalgebra::DVector::from_column_slice(&alg.r);
             let Some(step) = j.lu().solve(&r) else {
@@ -279,7 +274,7 @@ impl Compiled {
     pub fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
         self.prepare(t, x)?;
         self.rhs
-            .eval(&self.input, dx, &mut self.work[..self.rhs.work_len()]);
+            .eval_frame(&mut self.frame[..self.rhs.frame_len()], dx);
         Ok(())
     }
 
@@ -295,7 +290,7 @@ impl Compiled {
         self.prepare(t, x)?;
         let tape = self.jacobian.as_ref().expect("checked above");
         let values = &mut self.entries[..self.jacobian_pattern.len()];
-        tape.eval(&self.input, values, &mut self.work[..tape.work_len()]);
+        tape.eval_frame(&mut self.frame[..tape.frame_len()], values);
         jac.fill(0.0);
         for (&(i, j), v) in self.jacobian_pattern.iter().zip(&self.entries) {
             jac[i * self.n + j] = *v;
@@ -317,7 +312,7 @@ impl Compiled {
                 self.prepare(t, x)?;
                 let (tape, pattern) = self.mass.as_ref().expect("checked above");
                 let values = &mut self.entries[..pattern.len()];
-                tape.eval(&self.input, values, &mut self.work[..tape.work_len()]);
+                tape.eval_frame(&mut self.frame[..tape.frame_len()], values);
                 for (&(i, j), v) in pattern.iter().zip(values.iter()) {
                     mass[i * n + j] = *v;
                 }

@@ -527,6 +527,25 @@ impl Tape {
     pub fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
         self.code.eval(inputs, outputs, work);
     }
+    /// Length of the frame [`Tape::eval_frame`] takes: the inputs, then room
+    /// to work.
+    pub fn frame_len(&self) -> usize {
+        self.code.frame_len()
+    }
+    /// A frame of the right length (inputs zero).
+    pub fn new_frame(&self) -> Vec<f64> {
+        vec![0.0; self.frame_len()]
+    }
+    /// Evaluates every root with the inputs read from `frame[..n_inputs]`; the
+    /// rest of `frame` is work space, and the inputs are left as they are.
+    /// The same values as [`Tape::eval`] without its copy of the inputs: a
+    /// caller that writes the inputs straight into the frame, or keeps them
+    /// there between evaluations, saves a pass over them. Tapes with the same
+    /// inputs can share one buffer, each taking `&mut buffer[..frame_len()]`.
+    /// Panics on the conditions of [`Tape::eval`].
+    pub fn eval_frame(&self, frame: &mut [f64], outputs: &mut [f64]) {
+        self.code.eval_frame(frame, outputs);
+    }
     /// Number of arithmetic operations and calls one evaluation performs (a
     /// measure of its cost; a shared sub-expression counts once, and each operation
     /// of a batched instruction counts on its own).

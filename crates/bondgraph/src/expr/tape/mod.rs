@@ -127,6 +127,23 @@ impl Code {
             Code::Native(n) => n.eval(inputs, outputs, work),
         }
     }
+
+    pub(crate) fn frame_len(&self) -> usize {
+        match self {
+            // The interpreter keeps the inputs in the first registers.
+            Code::Interpreted(p) => p.work_len,
+            #[cfg(feature = "native")]
+            Code::Native(n) => n.frame_len(),
+        }
+    }
+
+    pub(crate) fn eval_frame(&self, frame: &mut [f64], outputs: &mut [f64]) {
+        match self {
+            Code::Interpreted(p) => p.eval_frame(frame, outputs),
+            #[cfg(feature = "native")]
+            Code::Native(n) => n.eval_frame(frame, outputs),
+        }
+    }
 }
 
 /// The operation of a batch. `C` forms take an immediate constant as operand `b`.
@@ -281,8 +298,21 @@ impl Program {
             [inputs.len(), outputs.len(), w.len()],
             [self.n_inputs, self.n_outputs, self.work_len],
         );
+        w[..self.n_inputs].copy_from_slice(inputs);
+        self.run(outputs, w);
+    }
+
+    /// Evaluates with the inputs already in the first registers of `w`.
+    pub(crate) fn eval_frame(&self, w: &mut [f64], outputs: &mut [f64]) {
+        check_lengths(
+            [self.n_inputs, outputs.len(), w.len()],
+            [self.n_inputs, self.n_outputs, self.work_len],
+        );
+        self.run(outputs, w);
+    }
+
+    fn run(&self, outputs: &mut [f64], w: &mut [f64]) {
         let n = self.n_inputs;
-        w[..n].copy_from_slice(inputs);
         w[n..n + self.consts.len()].copy_from_slice(&self.consts);
         for ins in &self.code {
             match *ins {
@@ -375,10 +405,19 @@ mod tests {
         (tape, prog)
     }
 
+    /// Evaluates with and without a frame, which must give the same bits and
+    /// leave the frame's inputs as they were.
     fn run(tape: &Tape, inputs: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; tape.n_outputs()];
         let mut work = tape.new_work();
         tape.eval(inputs, &mut out, &mut work);
+        let mut frame = tape.new_frame();
+        frame[..inputs.len()].copy_from_slice(inputs);
+        let mut in_place = vec![0.0; tape.n_outputs()];
+        tape.eval_frame(&mut frame, &mut in_place);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&out), bits(&in_place));
+        assert_eq!(bits(&frame[..inputs.len()]), bits(inputs));
         out
     }
 

@@ -698,53 +698,97 @@ impl Native {
         self.operations
     }
 
+    /// Length of the buffer [`eval_frame`](Self::eval_frame) takes.
+    pub(crate) fn frame_len(&self) -> usize {
+        match self.mode {
+            Mode::Straight => self.n_inputs + self.work_len,
+            // The looped plan keeps the inputs at the start of its work buffer.
+            Mode::Looped(_) => self.work_len,
+        }
+    }
+
     pub(crate) fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
         super::check_lengths(
             [inputs.len(), outputs.len(), work.len()],
             [self.n_inputs, self.n_outputs, self.work_len],
         );
+        match &self.mode {
+            Mode::Straight => self.run_straight(inputs, outputs, work),
+            Mode::Looped(plan) => {
+                work[..self.n_inputs].copy_from_slice(inputs);
+                self.run_looped(plan, outputs, work);
+            }
+        }
+    }
+
+    /// Evaluates with the inputs already in `frame[..n_inputs]` and the rest
+    /// of `frame` as work buffer.
+    pub(crate) fn eval_frame(&self, frame: &mut [f64], outputs: &mut [f64]) {
+        super::check_lengths(
+            [self.n_inputs, outputs.len(), frame.len()],
+            [self.n_inputs, self.n_outputs, self.frame_len()],
+        );
+        match &self.mode {
+            Mode::Straight => {
+                let (inputs, work) = frame.split_at_mut(self.n_inputs);
+                self.run_straight(inputs, outputs, work);
+            }
+            Mode::Looped(plan) => self.run_looped(plan, outputs, frame),
+        }
+    }
+
+    /// Runs `code` with a context for external calls, re-raising a panic of
+    /// an external function once the generated code has returned.
+    fn with_context(&self, code: impl FnOnce(&mut ExtContext)) {
         let mut ctx = ExtContext {
             funcs: &self.funcs,
             panic: None,
         };
-        match &self.mode {
-            Mode::Straight => {
-                for chunk in &self.chunks {
-                    // SAFETY: the code reads inputs, and reads and writes
-                    // outputs and work, only at offsets below the lengths just
-                    // checked (the layout fixed them at compile time); `ctx`
-                    // outlives the call.
-                    unsafe {
-                        chunk(
-                            inputs.as_ptr(),
-                            outputs.as_mut_ptr(),
-                            work.as_mut_ptr(),
-                            &mut ctx,
-                        );
-                    }
-                }
-            }
-            Mode::Looped(plan) => {
-                work[..self.n_inputs].copy_from_slice(inputs);
-                let helped = self
-                    .helper
-                    .as_ref()
-                    .is_some_and(|h| h.run(plan, &self.chunks, work, &mut ctx));
-                if !helped {
-                    loops::run(plan, &self.chunks, work, &mut ctx);
-                }
-                let base = plan.out_base;
-                outputs.copy_from_slice(&work[base..base + self.n_outputs]);
-                for &(o, s) in &plan.out_slots {
-                    outputs[o] = work[s];
-                }
-                for &(o, v) in &plan.out_consts {
-                    outputs[o] = v;
-                }
-            }
-        }
+        code(&mut ctx);
         if let Some(payload) = ctx.panic {
             resume_unwind(payload);
+        }
+    }
+
+    /// Straight-line code on buffers of the checked lengths.
+    fn run_straight(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
+        self.with_context(|ctx| {
+            for chunk in &self.chunks {
+                // SAFETY: the code reads inputs, and reads and writes outputs
+                // and work, only at offsets below the lengths the callers
+                // checked (the layout fixed them at compile time); `ctx`
+                // outlives the call.
+                unsafe {
+                    chunk(
+                        inputs.as_ptr(),
+                        outputs.as_mut_ptr(),
+                        work.as_mut_ptr(),
+                        ctx,
+                    );
+                }
+            }
+        });
+    }
+
+    /// The looped plan on a work buffer of the checked length that starts with
+    /// the inputs.
+    fn run_looped(&self, plan: &loops::Plan, outputs: &mut [f64], work: &mut [f64]) {
+        self.with_context(|ctx| {
+            let helped = self
+                .helper
+                .as_ref()
+                .is_some_and(|h| h.run(plan, &self.chunks, work, ctx));
+            if !helped {
+                loops::run(plan, &self.chunks, work, ctx);
+            }
+        });
+        let base = plan.out_base;
+        outputs.copy_from_slice(&work[base..base + self.n_outputs]);
+        for &(o, s) in &plan.out_slots {
+            outputs[o] = work[s];
+        }
+        for &(o, v) in &plan.out_consts {
+            outputs[o] = v;
         }
     }
 }
@@ -788,6 +832,13 @@ mod tests {
             // Twice: the second evaluation finds the helper waiting.
             code.eval(point, &mut out, &mut work);
             code.eval(point, &mut out, &mut work);
+            // The same bits with the inputs in place, which stay untouched.
+            let mut frame = vec![f64::NAN; code.frame_len()];
+            frame[..point.len()].copy_from_slice(point);
+            let mut in_place = vec![0.0; roots.len()];
+            code.eval_frame(&mut frame, &mut in_place);
+            assert!(out.iter().zip(&in_place).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(frame.iter().zip(point).all(|(a, b)| a.to_bits() == b.to_bits()));
             for (j, &r) in roots.iter().enumerate() {
                 let value = |id| inputs.iter().position(|&l| l == id).map(|k| point[k]);
                 let tree = a.eval(r, &value).expect("bound");
