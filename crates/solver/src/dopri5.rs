@@ -59,10 +59,11 @@ pub(crate) struct Dopri5 {
     /// Stages; `k[0]` is `f` at the current point, `k[6]` at the candidate.
     k: [Vec<f64>; 7],
     tmp: Vec<f64>,
-    /// The stages of the last accepted step and its size. Dense output is
-    /// formed from them only when asked for: most steps are never
-    /// interpolated, and forming Hairer's `rcont` vectors at every step would
-    /// cost more memory traffic than the step's own error estimate.
+    /// The first six stages of the last accepted step and its size; its
+    /// seventh is `k[0]`, which no attempt overwrites. Dense output is formed
+    /// from them only when asked for: most steps are never interpolated, and
+    /// forming Hairer's `rcont` vectors at every step would cost more memory
+    /// traffic than the step's own error estimate.
     last: [Vec<f64>; 7],
     h_last: f64,
 }
@@ -151,11 +152,17 @@ impl Scheme for Dopri5 {
     fn accept(&mut self, _x_new: &[f64], h: f64) {
         std::mem::swap(&mut self.k, &mut self.last);
         self.h_last = h;
-        // First same as last: f at the new point starts the next step.
-        self.k[0].copy_from_slice(&self.last[6]);
+        // First same as last: f at the new point starts the next step, and
+        // stays the last step's seventh stage until a new start.
+        std::mem::swap(&mut self.k[0], &mut self.last[6]);
     }
 
     fn interpolate(&self, theta: f64, x0: &[f64], out: &mut [f64]) {
-        combine(out, Some(x0), self.h_last, &dense_weights(theta), &self.last);
+        let w = dense_weights(theta);
+        let terms =
+            Terms::new(self.h_last, &w[..6], &self.last).with(w[6], self.h_last, &self.k[0]);
+        for (b, o) in out.chunks_mut(BLOCK).enumerate() {
+            terms.block(o, Some(x0), b * BLOCK);
+        }
     }
 }

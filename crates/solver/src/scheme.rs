@@ -78,6 +78,15 @@ impl<'a> Terms<'a> {
         Self { terms, len }
     }
 
+    /// These terms and `scale · coef · k` after them.
+    pub(crate) fn with(mut self, coef: f64, scale: f64, k: &'a [f64]) -> Self {
+        if coef != 0.0 {
+            self.terms[self.len] = (scale * coef, k);
+            self.len += 1;
+        }
+        self
+    }
+
     /// `out = base + Σ terms` over the elements `start..start + out.len()`
     /// (no `base`: zero): one vectorisable pass per term over a block held
     /// in L1, summed in the same order as whole-vector passes would.

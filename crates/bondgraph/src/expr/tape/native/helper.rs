@@ -1,9 +1,15 @@
-//! A second thread for looped tapes: it runs the first half of every large loop
-//! of a level while the calling thread runs the rest.
+//! A second thread for looped tapes: it runs the first part of every large loop
+//! of a level while the calling thread runs the rest and the level's other
+//! code.
 //!
-//! The thread lives as long as the tape, so that an evaluation costs two
-//! handshakes per level rather than a thread start: it spins briefly for the
-//! next evaluation, then sleeps until woken.
+//! Each thread keeps the same rows from one evaluation to the next, so that the
+//! values it writes stay in its own core's cache (handing rows out in small
+//! blocks to whichever thread is free was a fifth slower). How many rows the
+//! helper takes is tuned per level as the tape runs: a little less after an
+//! evaluation in which the calling thread had to wait for it, a little more
+//! otherwise. The thread lives as long as the tape, so that an evaluation costs
+//! two handshakes per level rather than a thread start: it spins briefly for
+//! the next evaluation, then sleeps until woken.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicUsize, Ordering};
@@ -19,6 +25,11 @@ const SPLIT_ROWS: usize = if cfg!(test) { 64 } else { 1024 };
 
 /// Shared rows in all from which a tape gets a helper thread.
 const PARALLEL_ROWS: usize = if cfg!(test) { 1000 } else { 50_000 };
+
+/// The helper's share of a loop is `split / SPLIT_ONE` of its rows, moved by
+/// `SPLIT_STEP` after each evaluation.
+const SPLIT_ONE: usize = 1 << 12;
+const SPLIT_STEP: usize = 4;
 
 /// Spins before a waiting thread yields, and before the idle helper sleeps.
 const SPINS: u32 = 1 << 14;
@@ -40,6 +51,7 @@ struct Task {
     chunks: *const ChunkFn,
     n_chunks: usize,
     work: *mut f64,
+    outputs: *mut f64,
 }
 
 /// State shared by the two threads.
@@ -52,6 +64,34 @@ struct Shared {
     helper_done: AtomicUsize,
     /// Held by the thread evaluating with the helper.
     busy: AtomicBool,
+    /// The helper's share of each level's shared loops, in `1 / SPLIT_ONE`;
+    /// changed by the calling thread only between evaluations.
+    split: Vec<AtomicUsize>,
+}
+
+impl Shared {
+    /// The rows of job `job` (of level `level`) the helper runs; the calling
+    /// thread runs the rest.
+    fn helper_rows(&self, level: usize, job: &Job) -> usize {
+        job.rows() * self.split[level].load(Ordering::Relaxed) / SPLIT_ONE
+    }
+
+    /// After `level` of an evaluation (and before the helper can read the
+    /// share again): give the helper less of it if the calling thread had to
+    /// wait for it, more otherwise.
+    fn tune(&self, level: usize, waited: bool) {
+        let split = &self.split[level];
+        let now = split.load(Ordering::Relaxed);
+        let next = if waited {
+            now - SPLIT_STEP
+        } else {
+            now + SPLIT_STEP
+        };
+        split.store(
+            next.clamp(SPLIT_STEP, SPLIT_ONE - SPLIT_STEP),
+            Ordering::Relaxed,
+        );
+    }
 }
 
 /// The helper thread of one tape.
@@ -60,7 +100,11 @@ pub(super) struct Helper {
     thread: Option<JoinHandle<()>>,
 }
 
-fn wait_for(counter: &AtomicUsize, value: usize) {
+/// Waits until `counter` reaches `value`; returns whether it had to.
+fn wait_for(counter: &AtomicUsize, value: usize) -> bool {
+    if counter.load(Ordering::Acquire) >= value {
+        return false;
+    }
     let mut spins = 0;
     while counter.load(Ordering::Acquire) < value {
         if spins < SPINS {
@@ -70,6 +114,7 @@ fn wait_for(counter: &AtomicUsize, value: usize) {
             std::thread::yield_now();
         }
     }
+    true
 }
 
 /// The helper's loop: wait for an evaluation, run its share level by level.
@@ -114,9 +159,10 @@ fn serve(shared: &Shared) {
             for j in start..end {
                 let job = &plan.jobs[j];
                 if is_shared(job) {
-                    // SAFETY: the first half of this loop's rows, which the
+                    let rows = 0..shared.helper_rows(level, job);
+                    // SAFETY: the first part of this loop's rows, which the
                     // other thread leaves alone; earlier levels are complete.
-                    unsafe { run_job(plan, chunks, j, 0..job.rows() / 2, task.work, &mut ctx) };
+                    unsafe { run_job(plan, chunks, j, rows, task.work, task.outputs, &mut ctx) };
                 }
             }
             shared.helper_done.store(level + 1, Ordering::Release);
@@ -145,6 +191,11 @@ impl Helper {
             main_done: AtomicUsize::new(0),
             helper_done: AtomicUsize::new(0),
             busy: AtomicBool::new(false),
+            split: plan
+                .level_ends
+                .iter()
+                .map(|_| AtomicUsize::new(SPLIT_ONE / 2))
+                .collect(),
         });
         let theirs = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
@@ -157,13 +208,14 @@ impl Helper {
         })
     }
 
-    /// Runs the plan on `work` with the helper; `false` (nothing run) when
-    /// another thread is using it.
+    /// Runs the plan on `work` and `outputs` with the helper; `false` (nothing
+    /// run) when another thread is using it.
     pub(super) fn run(
         &self,
         plan: &Plan,
         chunks: &[ChunkFn],
         work: &mut [f64],
+        outputs: &mut [f64],
         ctx: &mut ExtContext,
     ) -> bool {
         let s = &*self.shared;
@@ -178,6 +230,7 @@ impl Helper {
             chunks: chunks.as_ptr(),
             n_chunks: chunks.len(),
             work: work.as_mut_ptr(),
+            outputs: outputs.as_mut_ptr(),
         };
         s.main_done.store(0, Ordering::Relaxed);
         s.helper_done.store(0, Ordering::Relaxed);
@@ -188,19 +241,39 @@ impl Helper {
         }
         let mut start = 0;
         for (level, &end) in plan.level_ends.iter().enumerate() {
-            wait_for(&s.helper_done, level);
+            if level > 0 {
+                s.tune(level - 1, wait_for(&s.helper_done, level));
+            }
             for j in start..end {
                 let job = &plan.jobs[j];
-                let from = if is_shared(job) { job.rows() / 2 } else { 0 };
+                let from = if is_shared(job) {
+                    s.helper_rows(level, job)
+                } else {
+                    0
+                };
                 // SAFETY: the rows of this level the helper does not run;
                 // earlier levels are complete on both threads.
-                unsafe { run_job(plan, chunks, j, from..job.rows(), task.work, ctx) };
+                unsafe {
+                    run_job(
+                        plan,
+                        chunks,
+                        j,
+                        from..job.rows(),
+                        task.work,
+                        task.outputs,
+                        ctx,
+                    );
+                }
             }
             s.main_done.store(level + 1, Ordering::Release);
             start = end;
         }
-        // The helper is done with `task` and the work buffer after this.
-        wait_for(&s.helper_done, plan.level_ends.len());
+        // The helper is done with `task` and the buffers after this.
+        let levels = plan.level_ends.len();
+        let waited = wait_for(&s.helper_done, levels);
+        if levels > 0 {
+            s.tune(levels - 1, waited);
+        }
         s.busy.store(false, Ordering::Release);
         true
     }

@@ -62,8 +62,11 @@ enum Key {
 
 /// The plan: where values live and which code runs in which order.
 pub(super) struct Plan {
-    /// Work buffer slot per IR value that is a tree root or an input.
+    /// Work buffer slot per IR value that is an input or a tree root read by
+    /// other trees.
     slot: Vec<Option<usize>>,
+    /// The output a tree root that nothing else reads is written to.
+    result: Vec<Option<usize>>,
     /// Whether the value roots a tree (or is a leaf): a cut of the IR.
     cut: Vec<bool>,
     /// Jobs in execution order.
@@ -73,10 +76,9 @@ pub(super) struct Plan {
     pub(super) level_ends: Vec<usize>,
     pub(super) ext_base: usize,
     pub(super) work_len: usize,
-    /// The outputs, in order, from this slot on.
-    pub(super) out_base: usize,
-    /// `(output, slot)` and `(output, constant)` for the outputs that are not
-    /// in their own place.
+    /// `(output, slot)` and `(output, constant)` for the outputs not written
+    /// in place: inputs, constants, and trees that other trees read or that
+    /// are several outputs.
     pub(super) out_slots: Vec<(usize, usize)>,
     pub(super) out_consts: Vec<(usize, f64)>,
 }
@@ -84,15 +86,17 @@ pub(super) struct Plan {
 /// A unit of generated code.
 pub(super) enum Job {
     /// One loop: the representative tree and, per tree, the byte offsets of its
-    /// leaves and of its result in the work buffer (`row` entries a tree). The
-    /// function runs the table rows between the pointers it gets as its first
-    /// two arguments, so that a loop can be shared between threads; `external`
-    /// says whether its trees call an external function.
+    /// leaves in the work buffer and of its result (`row` entries a tree), in
+    /// the outputs if `to_outputs`, else in the work buffer. The function runs
+    /// the table rows between the pointers it gets as its first two arguments,
+    /// so that a loop can be shared between threads; `external` says whether
+    /// its trees call an external function.
     Family {
         tree: usize,
         table: Vec<u32>,
         row: usize,
         external: bool,
+        to_outputs: bool,
     },
     /// Trees run one after the other.
     Singles(Vec<usize>),
@@ -141,30 +145,31 @@ impl Plan {
             .map(|i| needed[i] && (uses[i] != 1 || matches!(ops[i], Op::Input(_) | Op::Const(_))))
             .collect();
         let is_tree = |i: usize| cut[i] && !matches!(ops[i], Op::Input(_) | Op::Const(_));
-        // Work buffer: the inputs (copied in), then the outputs in order (so
-        // that they leave with one copy), then the other trees.
-        let n_outputs = lowered.roots.len();
-        let mut slot = vec![None; ops.len()];
+        // A tree that is one output and read by no other tree (a root counts
+        // two uses) is computed straight into the outputs; the work buffer
+        // holds the inputs, then the other trees.
+        let mut result = vec![None; ops.len()];
         for (o, &r) in lowered.roots.iter().enumerate() {
             let r = r as usize;
-            if is_tree(r) && slot[r].is_none() {
-                slot[r] = Some(n_inputs + o);
+            if is_tree(r) && uses[r] == 2 {
+                result[r] = Some(o);
             }
         }
-        let mut next = n_inputs + n_outputs;
+        let mut slot = vec![None; ops.len()];
+        let mut next = n_inputs;
         for (i, op) in ops.iter().enumerate() {
             if let Op::Input(s) = op {
                 slot[i] = Some(*s as usize);
-            } else if is_tree(i) && slot[i].is_none() {
+            } else if is_tree(i) && result[i].is_none() {
                 slot[i] = Some(next);
                 next += 1;
             }
         }
         // Level of each tree (one more than the deepest tree it reads), its key
-        // and its leaves, grouped by (level, key).
+        // and its leaves, grouped by (level, where it goes, key).
         let mut level = vec![0usize; ops.len()];
-        let mut groups: HashMap<(usize, Vec<Key>), Vec<usize>> = HashMap::new();
-        let mut order: Vec<(usize, Vec<Key>)> = Vec::new();
+        let mut groups: HashMap<(usize, bool, Vec<Key>), Vec<usize>> = HashMap::new();
+        let mut order: Vec<(usize, bool, Vec<Key>)> = Vec::new();
         let mut visits = Vec::new();
         for i in (0..ops.len()).filter(|&i| is_tree(i)) {
             walk(ops, &cut, i, &mut visits);
@@ -183,7 +188,7 @@ impl Plan {
                 });
             }
             level[i] = depth + 1;
-            let k = (level[i], key);
+            let k = (level[i], result[i].is_some(), key);
             let members = groups.entry(k.clone()).or_default();
             if members.is_empty() {
                 order.push(k);
@@ -215,14 +220,18 @@ impl Plan {
                         table.push(byte(slot[l].expect("a leaf has a slot"))?);
                     }
                 }
-                table.push(byte(slot[m].expect("a tree has a slot"))?);
+                table.push(byte(match result[m] {
+                    Some(o) => o,
+                    None => slot[m].expect("a tree has a place"),
+                })?);
             }
-            let external = k.1.iter().any(|p| matches!(p, Key::Node(Op::Ext(..))));
+            let external = k.2.iter().any(|p| matches!(p, Key::Node(Op::Ext(..))));
             families.push(Job::Family {
                 tree: members[0],
                 row: table.len() / members.len(),
                 table,
                 external,
+                to_outputs: k.1,
             });
         }
         let mut jobs = Vec::new();
@@ -245,23 +254,22 @@ impl Plan {
             }
             level_ends.push(jobs.len());
         }
-        // Outputs not computed into their own place: inputs, constants, and a
-        // tree that is several outputs.
+        // Outputs not written in place, copied out after the run.
         let mut out_slots = Vec::new();
         let mut out_consts = Vec::new();
         for (o, &r) in lowered.roots.iter().enumerate() {
             match (&ops[r as usize], slot[r as usize]) {
                 (Op::Const(bits), _) => out_consts.push((o, f64::from_bits(*bits))),
-                (_, Some(s)) if s != n_inputs + o => out_slots.push((o, s)),
+                (_, Some(s)) => out_slots.push((o, s)),
                 _ => {}
             }
         }
         Ok(Plan {
             slot,
+            result,
             cut,
             jobs,
             level_ends,
-            out_base: n_inputs,
             ext_base: next,
             work_len: next + ext_args,
             out_slots,
@@ -328,12 +336,20 @@ pub(super) fn emit_job(
                     Ok(b.ins().load(types::F64, mem, p.work, offset(s)?))
                 };
                 let v = emit_tree(b, &refs, &ext, ops, &visits, &mut leaf)?;
-                let s = plan.slot[t].expect("a tree has a slot");
-                b.ins().store(mem, v, p.work, offset(s)?);
+                let (base, at) = match plan.result[t] {
+                    Some(o) => (p.results, o),
+                    None => (p.work, plan.slot[t].expect("a tree has a place")),
+                };
+                b.ins().store(mem, v, base, offset(at)?);
             }
             b.ins().return_(&[]);
         }
-        Job::Family { tree, row, .. } => {
+        Job::Family {
+            tree,
+            row,
+            to_outputs,
+            ..
+        } => {
             walk(ops, &plan.cut, *tree, &mut visits);
             let params = row - 1;
             // Rows `[start, end)` of the table, which outlives the code (both
@@ -355,7 +371,8 @@ pub(super) fn emit_job(
             };
             let v = emit_tree(b, &refs, &ext, ops, &visits, &mut leaf)?;
             let at = b.ins().uload32(mem, row_ptr, byte_offset(4 * params)?);
-            let addr = b.ins().iadd(p.work, at);
+            let base = if *to_outputs { p.results } else { p.work };
+            let addr = b.ins().iadd(base, at);
             b.ins().store(mem, v, addr, 0);
             let next = b.ins().iadd_imm_s(row_ptr, 4 * *row as i64);
             let more = b.ins().icmp(IntCC::UnsignedLessThan, next, end);
@@ -374,14 +391,16 @@ pub(super) fn emit_job(
 ///
 /// # Safety
 /// `work` is the tape's work buffer (of the length checked by the caller, the
-/// inputs copied in), every level before this job's is complete, and no other
-/// thread touches the slots these rows read or write.
+/// inputs copied in) and `outputs` its outputs (of the checked length), every
+/// level before this job's is complete, and no other thread touches the places
+/// these rows read or write.
 pub(super) unsafe fn run_job(
     plan: &Plan,
     chunks: &[ChunkFn],
     j: usize,
     rows: std::ops::Range<usize>,
     work: *mut f64,
+    outputs: *mut f64,
     ctx: *mut ExtContext,
 ) {
     let (begin, end) = match &plan.jobs[j] {
@@ -392,9 +411,10 @@ pub(super) unsafe fn run_job(
         Job::Singles(_) => (std::ptr::null(), std::ptr::null_mut()),
     };
     // SAFETY: the code runs the table rows in [begin, end) and reads and writes
-    // the work buffer only at the offsets its table and its trees hold, all
-    // below the work length; the caller keeps other threads off them.
-    unsafe { chunks[j](begin, end, work, ctx) };
+    // the work buffer and the outputs only at the offsets its table and its
+    // trees hold, all below their lengths; the caller keeps other threads off
+    // them.
+    unsafe { chunks[j](begin, end, work, outputs, ctx) };
 }
 
 impl Job {
@@ -407,10 +427,18 @@ impl Job {
     }
 }
 
-/// Runs the plan's jobs, in order, on `work` (inputs already copied in).
-pub(super) fn run(plan: &Plan, chunks: &[ChunkFn], work: &mut [f64], ctx: &mut ExtContext) {
+/// Runs the plan's jobs, in order, on `work` (inputs already copied in) and
+/// `outputs`.
+pub(super) fn run(
+    plan: &Plan,
+    chunks: &[ChunkFn],
+    work: &mut [f64],
+    outputs: &mut [f64],
+    ctx: &mut ExtContext,
+) {
+    let (work, outputs) = (work.as_mut_ptr(), outputs.as_mut_ptr());
     for (j, job) in plan.jobs.iter().enumerate() {
-        // SAFETY: one thread, the jobs in plan order, on the checked buffer.
-        unsafe { run_job(plan, chunks, j, 0..job.rows(), work.as_mut_ptr(), ctx) };
+        // SAFETY: one thread, the jobs in plan order, on the checked buffers.
+        unsafe { run_job(plan, chunks, j, 0..job.rows(), work, outputs, ctx) };
     }
 }

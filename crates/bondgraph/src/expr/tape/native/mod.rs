@@ -50,7 +50,7 @@ const LOOPS_MIN: usize = 100_000;
 const PARALLEL_MIN_CHUNKS: usize = 4;
 
 /// A generated function: `(inputs, outputs, work, externals context)`.
-type ChunkFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut ExtContext);
+type ChunkFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut f64, *mut ExtContext);
 
 /// What the code of external calls needs at evaluation.
 struct ExtContext<'a> {
@@ -319,11 +319,14 @@ fn layout(lowered: &Lowered, needed: Vec<bool>) -> Layout {
     }
 }
 
-/// The pointers a generated function receives.
+/// The pointers a generated function receives. Looped code gets the table
+/// rows it runs in `inputs` and `outputs`, and writes the outputs that no
+/// other code reads to `results`; straight-line code leaves `results` alone.
 struct Params {
     inputs: Value,
     outputs: Value,
     work: Value,
+    results: Value,
     ctx: Value,
 }
 
@@ -377,7 +380,8 @@ fn begin(
         inputs: v[0],
         outputs: v[1],
         work: v[2],
-        ctx: v[3],
+        results: v[3],
+        ctx: v[4],
     };
     let refs = Refs::new(b, module, helpers);
     let ext = ExtSite {
@@ -557,7 +561,7 @@ fn compile_group<J>(
     let helpers = declare_helpers(&mut module)?;
     let ptr = module.target_config().pointer_type();
     let mut ctx = module.make_context();
-    for _ in 0..4 {
+    for _ in 0..5 {
         ctx.func.signature.params.push(AbiParam::new(ptr));
     }
     let signature = ctx.func.signature.clone();
@@ -579,7 +583,7 @@ fn compile_group<J>(
         .map(|&id| {
             let code = module.get_finalized_function(id);
             // SAFETY: `code` is a finalised function of exactly this
-            // signature (four pointer arguments, no result), made above.
+            // signature (five pointer arguments, no result), made above.
             unsafe { std::mem::transmute::<*const u8, ChunkFn>(code) }
         })
         .collect();
@@ -759,12 +763,8 @@ impl Native {
                 // checked (the layout fixed them at compile time); `ctx`
                 // outlives the call.
                 unsafe {
-                    chunk(
-                        inputs.as_ptr(),
-                        outputs.as_mut_ptr(),
-                        work.as_mut_ptr(),
-                        ctx,
-                    );
+                    let outputs = outputs.as_mut_ptr();
+                    chunk(inputs.as_ptr(), outputs, work.as_mut_ptr(), outputs, ctx);
                 }
             }
         });
@@ -777,13 +777,11 @@ impl Native {
             let helped = self
                 .helper
                 .as_ref()
-                .is_some_and(|h| h.run(plan, &self.chunks, work, ctx));
+                .is_some_and(|h| h.run(plan, &self.chunks, work, outputs, ctx));
             if !helped {
-                loops::run(plan, &self.chunks, work, ctx);
+                loops::run(plan, &self.chunks, work, outputs, ctx);
             }
         });
-        let base = plan.out_base;
-        outputs.copy_from_slice(&work[base..base + self.n_outputs]);
         for &(o, s) in &plan.out_slots {
             outputs[o] = work[s];
         }
@@ -837,8 +835,17 @@ mod tests {
             frame[..point.len()].copy_from_slice(point);
             let mut in_place = vec![0.0; roots.len()];
             code.eval_frame(&mut frame, &mut in_place);
-            assert!(out.iter().zip(&in_place).all(|(a, b)| a.to_bits() == b.to_bits()));
-            assert!(frame.iter().zip(point).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(
+                out.iter()
+                    .zip(&in_place)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+            assert!(
+                frame
+                    .iter()
+                    .zip(point)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
             for (j, &r) in roots.iter().enumerate() {
                 let value = |id| inputs.iter().position(|&l| l == id).map(|k| point[k]);
                 let tree = a.eval(r, &value).expect("bound");
