@@ -27,7 +27,7 @@ fn main() {
     .unwrap();
     let base = Scenario::from_ron(&text).unwrap();
     println!(
-        "levels robots  links  states   build(s)  derive(s) compile(s) simulate(s) total(s)  steps"
+        "levels robots  links  states   build(s)  derive(s) compile(s) simulate(s) total(s)  steps rejected"
     );
     let mut previous: Option<(usize, f64)> = None;
     for l in levels {
@@ -49,7 +49,7 @@ fn main() {
         let t = run.timings;
         let total = t.build + t.derive + t.compile + t.simulate;
         println!(
-            "{l:>6} {:>6} {links:>6} {:>7} {:>10.4} {:>10.4} {:>10.4} {:>11.4} {:>8.3} {:>6}",
+            "{l:>6} {:>6} {links:>6} {:>7} {:>10.4} {:>10.4} {:>10.4} {:>11.4} {:>8.3} {:>6} {:>8}",
             run.robots.len(),
             run.states,
             t.build,
@@ -57,7 +57,8 @@ fn main() {
             t.compile,
             t.simulate,
             total,
-            run.stats.steps
+            run.stats.steps,
+            run.stats.rejected
         );
         if let Some((links0, total0)) = previous {
             println!(
