@@ -92,6 +92,10 @@ impl System for ModelSystem {
         self.record(result, dx);
     }
 
+    fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
+        self.compiled.borrow().in_halves(half);
+    }
+
     fn jacobian(&self, t: f64, x: &[f64], jac: &mut DMatrix<f64>) -> bool {
         let result = self
             .compiled

@@ -3,7 +3,7 @@
 //! (Hairer, Nørsett & Wanner, Solving ODEs I, Sect. II.5 and II.6).
 
 use crate::control::ErrorNorm;
-use crate::scheme::{BLOCK, Scheme, Terms, Trial, combine, first_stage};
+use crate::scheme::{BLOCK, Scheme, Terms, Trial, combine_in_halves, first_stage, in_halves};
 use crate::system::{all_finite, eval_rhs};
 use crate::{Error, Stats, System};
 
@@ -80,22 +80,33 @@ impl Dopri5 {
     }
 
     /// The weighted norm of the local error `h · Σ E_j k_j` of the candidate
-    /// `x_new`, formed block by block without storing it; `None` when the
-    /// candidate, its derivative or the error is not finite.
-    fn error(&self, norm: &ErrorNorm, x: &[f64], x_new: &[f64], h: f64) -> Option<f64> {
+    /// `x_new`, formed block by block without storing it, in two halves;
+    /// `None` when the candidate, its derivative or the error is not finite.
+    fn error<S: System + ?Sized>(
+        &self,
+        sys: &S,
+        norm: &ErrorNorm,
+        x: &[f64],
+        x_new: &[f64],
+        h: f64,
+    ) -> Option<f64> {
         let terms = Terms::new(h, &E, &self.k);
-        let mut block = [0.0; BLOCK];
-        let mut sum = 0.0;
-        let mut finite = true;
-        for start in (0..x.len()).step_by(BLOCK) {
-            let e = &mut block[..BLOCK.min(x.len() - start)];
-            terms.block(e, None, start);
-            let range = start..start + e.len();
-            finite &= all_finite(&x_new[range.clone()]) && all_finite(&self.k[6][range]);
-            finite &= all_finite(e);
-            sum += norm.sum_squares(start, x, x_new, e);
-        }
-        finite.then(|| norm.rms_of_sum(sum, x.len()))
+        let half = |range: std::ops::Range<usize>, ()| {
+            let mut block = [0.0; BLOCK];
+            let mut sum = 0.0;
+            let mut finite = true;
+            for start in range.clone().step_by(BLOCK) {
+                let e = &mut block[..BLOCK.min(range.end - start)];
+                terms.block(e, None, start);
+                let r = start..start + e.len();
+                finite &= all_finite(&x_new[r.clone()]) && all_finite(&self.k[6][r]);
+                finite &= all_finite(e);
+                sum += norm.sum_squares(start, x, x_new, e);
+            }
+            (sum, finite)
+        };
+        let [(s0, f0), (s1, f1)] = in_halves(sys, x.len(), [(), ()], half);
+        (f0 && f1).then(|| norm.rms_of_sum(s0 + s1, x.len()))
     }
 }
 
@@ -138,12 +149,12 @@ impl Scheme for Dopri5 {
         let rows: [&[f64]; 5] = [&A2, &A3, &A4, &A5, &A6];
         for (s, row) in rows.iter().enumerate() {
             let (done, rest) = self.k.split_at_mut(s + 1);
-            combine(&mut self.tmp, Some(x), h, row, done);
+            combine_in_halves(sys, &mut self.tmp, Some(x), h, row, done);
             eval_rhs(sys, stats, t + C[s + 1] * h, &self.tmp, &mut rest[0]);
         }
-        combine(x_new, Some(x), h, &B, &self.k);
+        combine_in_halves(sys, x_new, Some(x), h, &B, &self.k);
         eval_rhs(sys, stats, t + h, x_new, &mut self.k[6]);
-        Ok(match self.error(norm, x, x_new, h) {
+        Ok(match self.error(sys, norm, x, x_new, h) {
             Some(error) => Trial::Done { error },
             None => Trial::NonFinite,
         })

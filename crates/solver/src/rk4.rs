@@ -2,7 +2,7 @@
 //! output built from the end-point derivatives.
 
 use crate::control::ErrorNorm;
-use crate::scheme::{Scheme, Trial, combine, first_stage};
+use crate::scheme::{Scheme, Trial, combine_in_halves, first_stage};
 use crate::system::{all_finite, eval_rhs};
 use crate::{Error, Stats, System};
 
@@ -58,10 +58,10 @@ impl Scheme for Rk4 {
     ) -> Result<Trial, Error> {
         for (s, row) in A.iter().enumerate() {
             let (done, rest) = self.k.split_at_mut(s + 1);
-            combine(&mut self.tmp, Some(x), h, row, done);
+            combine_in_halves(sys, &mut self.tmp, Some(x), h, row, done);
             eval_rhs(sys, stats, t + C[s + 1] * h, &self.tmp, &mut rest[0]);
         }
-        combine(x_new, Some(x), h, &B, &self.k);
+        combine_in_halves(sys, x_new, Some(x), h, &B, &self.k);
         eval_rhs(sys, stats, t + h, x_new, &mut self.f1);
         Ok(if all_finite(x_new) && all_finite(&self.f1) {
             Trial::Done { error: 0.0 }

@@ -1,6 +1,9 @@
 //! The contract between the [`Integrator`](crate::Integrator) and a method,
 //! and the dispatch over the methods.
 
+use std::ops::Range;
+use std::sync::Mutex;
+
 use crate::control::{ErrorNorm, Law};
 use crate::dopri5::Dopri5;
 use crate::rk4::Rk4;
@@ -127,6 +130,72 @@ pub(crate) fn combine(
     for (b, o) in out.chunks_mut(BLOCK).enumerate() {
         terms.block(o, base, b * BLOCK);
     }
+}
+
+/// States from which the explicit methods split their vector work through
+/// [`System::in_halves`]: below this, handing half over costs more than it
+/// saves.
+const HALVES_MIN: usize = 1 << 15;
+
+/// Runs `work` on the two halves of `0..n`, each with its part of `parts`,
+/// through [`System::in_halves`] when `n` is large, and returns the two
+/// results. The halves meet at a block boundary, so that a blocked pass gives
+/// the bits of one over the whole range.
+pub(crate) fn in_halves<S, P, T>(
+    sys: &S,
+    n: usize,
+    parts: [P; 2],
+    work: impl Fn(Range<usize>, P) -> T + Sync,
+) -> [T; 2]
+where
+    S: System + ?Sized,
+    P: Send,
+    T: Send,
+{
+    let mid = split_point(n);
+    let ranges = [0..mid, mid..n];
+    let slots = parts.map(|p| Mutex::new((Some(p), None)));
+    let run = |h: usize| {
+        if let Ok(mut slot) = slots[h].lock()
+            && let Some(part) = slot.0.take()
+        {
+            slot.1 = Some(work(ranges[h].clone(), part));
+        }
+    };
+    if n >= HALVES_MIN {
+        sys.in_halves(&run);
+    }
+    // Whatever `in_halves` left undone (all of it for small `n`).
+    run(0);
+    run(1);
+    slots.map(|slot| {
+        let (_, result) = slot.into_inner().unwrap_or_else(|e| e.into_inner());
+        result.expect("a half whose work panicked has re-raised the panic")
+    })
+}
+
+/// Where the second half of `0..n` starts: a multiple of [`BLOCK`].
+pub(crate) fn split_point(n: usize) -> usize {
+    (n / 2).next_multiple_of(BLOCK).min(n)
+}
+
+/// [`combine`] with the work split in halves through [`System::in_halves`].
+pub(crate) fn combine_in_halves<S: System + ?Sized>(
+    sys: &S,
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    scale: f64,
+    coefs: &[f64],
+    ks: &[Vec<f64>],
+) {
+    let terms = Terms::new(scale, coefs, ks);
+    let n = out.len();
+    let (first, second) = out.split_at_mut(split_point(n));
+    in_halves(sys, n, [first, second], |range, out| {
+        for (b, o) in out.chunks_mut(BLOCK).enumerate() {
+            terms.block(o, base, range.start + b * BLOCK);
+        }
+    });
 }
 
 /// The method chosen at run time.

@@ -42,6 +42,19 @@ pub trait System {
         false
     }
 
+    /// Run `half(0)` and `half(1)`, which touch disjoint data, and return
+    /// when both are done. The explicit integrators hand their vector work
+    /// over large states (tens of thousands) to this in two halves. A system
+    /// that owns a second thread can run the halves at the same time, each
+    /// half on the same thread every time (so that its data stay in that
+    /// core's cache); the default runs them one after the other. Either way
+    /// the results are the same, bit for bit. A half left unrun is run by
+    /// the integrator afterwards.
+    fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
+        half(0);
+        half(1);
+    }
+
     /// Which kind of mass matrix the system has; [`Mass::Identity`] by default.
     fn mass(&self) -> Mass {
         Mass::Identity

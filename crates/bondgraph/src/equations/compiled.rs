@@ -266,6 +266,14 @@ impl Compiled {
         Err(Error::AlgebraicFailure { t })
     }
 
+    /// Runs `half(0)` and `half(1)`, which touch disjoint data, on the
+    /// right-hand side's helper thread and this one when it has one (a large
+    /// model on a machine with two processors), else in turn: what
+    /// the `solver` crate's `System::in_halves` asks for.
+    pub fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
+        self.rhs.in_halves(half);
+    }
+
     /// f(x, t) into `dx`.
     ///
     /// # Errors

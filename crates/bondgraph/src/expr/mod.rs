@@ -546,6 +546,13 @@ impl Tape {
     pub fn eval_frame(&self, frame: &mut [f64], outputs: &mut [f64]) {
         self.code.eval_frame(frame, outputs);
     }
+    /// Runs `half(0)` and `half(1)`, which touch disjoint data: at the same
+    /// time when the tape has a helper thread (large looped native tapes on a
+    /// machine with two processors) and it is free, `half(0)` always on the
+    /// helper; else one after the other.
+    pub(crate) fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
+        self.code.in_halves(half);
+    }
     /// Number of arithmetic operations and calls one evaluation performs (a
     /// measure of its cost; a shared sub-expression counts once, and each operation
     /// of a batched instruction counts on its own).

@@ -128,6 +128,17 @@ impl Code {
         }
     }
 
+    pub(crate) fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
+        match self {
+            Code::Interpreted(_) => {
+                half(0);
+                half(1);
+            }
+            #[cfg(feature = "native")]
+            Code::Native(n) => n.in_halves(half),
+        }
+    }
+
     pub(crate) fn frame_len(&self) -> usize {
         match self {
             // The interpreter keeps the inputs in the first registers.

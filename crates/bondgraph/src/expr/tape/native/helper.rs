@@ -1,18 +1,24 @@
-//! A second thread for looped tapes: it runs the first part of every large loop
-//! of a level while the calling thread runs the rest and the level's other
-//! code.
+//! A second thread for large looped tapes, and for the vector work of whoever
+//! evaluates them.
 //!
+//! The thread lives as long as the tape and runs one closure at a time, handed
+//! over by [`Helper::pair`] while the calling thread runs another: an
+//! evaluation then costs a handshake per level rather than a thread start. It
+//! spins briefly for the next closure, then sleeps until woken.
+//!
+//! An evaluation gives the helper the first part of every large loop of each
+//! level, while the calling thread runs the rest and the level's other code.
 //! Each thread keeps the same rows from one evaluation to the next, so that the
 //! values it writes stay in its own core's cache (handing rows out in small
 //! blocks to whichever thread is free was a fifth slower). How many rows the
 //! helper takes is tuned per level as the tape runs: a little less after an
 //! evaluation in which the calling thread had to wait for it, a little more
-//! otherwise. The thread lives as long as the tape, so that an evaluation costs
-//! two handshakes per level rather than a thread start: it spins briefly for
-//! the next evaluation, then sleeps until woken.
+//! otherwise.
 
-use std::sync::Arc;
+use std::any::Any;
+use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use super::ChunkFn;
@@ -45,31 +51,164 @@ fn is_shared(job: &Job) -> bool {
     ) && job.rows() >= SPLIT_ROWS
 }
 
-/// One evaluation, as the helper sees it.
-struct Task {
-    plan: *const Plan,
-    chunks: *const ChunkFn,
-    n_chunks: usize,
+/// A closure handed to the helper.
+type Part<'a> = &'a (dyn Fn() + Sync);
+
+/// State shared by the two threads.
+struct Shared {
+    /// Closures handed over; `usize::MAX` asks the helper to stop.
+    started: AtomicUsize,
+    /// Closures the helper has finished.
+    finished: AtomicUsize,
+    /// The closure to run, as a pointer to a [`Part`].
+    part: AtomicPtr<()>,
+    /// Held by the thread handing closures over.
+    busy: AtomicBool,
+    /// A panic of the helper's closure, to be raised on the calling thread.
+    panic: Mutex<Option<Box<dyn Any + Send>>>,
+}
+
+/// The helper thread of one tape.
+pub(super) struct Helper {
+    shared: Arc<Shared>,
+    thread: Option<JoinHandle<()>>,
+    /// The helper's share of each level's shared loops, in `1 / SPLIT_ONE`;
+    /// changed by the calling thread only while the helper is past that level.
+    split: Vec<AtomicUsize>,
+}
+
+/// The buffers of one evaluation, for both threads.
+#[derive(Clone, Copy)]
+struct Buffers {
     work: *mut f64,
     outputs: *mut f64,
 }
 
-/// State shared by the two threads.
-struct Shared {
-    /// Evaluations started; `usize::MAX` asks the helper to stop.
-    started: AtomicUsize,
-    task: AtomicPtr<Task>,
-    /// Levels each thread has finished in the current evaluation.
-    main_done: AtomicUsize,
-    helper_done: AtomicUsize,
-    /// Held by the thread evaluating with the helper.
-    busy: AtomicBool,
-    /// The helper's share of each level's shared loops, in `1 / SPLIT_ONE`;
-    /// changed by the calling thread only between evaluations.
-    split: Vec<AtomicUsize>,
+// SAFETY: the two threads touch disjoint places of the buffers within a level,
+// and the level handshakes order what one writes before the other reads.
+unsafe impl Sync for Buffers {}
+
+/// Waits until `counter` reaches `value`; returns whether it had to.
+fn wait_for(counter: &AtomicUsize, value: usize) -> bool {
+    if counter.load(Ordering::Acquire) >= value {
+        return false;
+    }
+    let mut spins = 0;
+    while counter.load(Ordering::Acquire) < value {
+        if spins < SPINS {
+            spins += 1;
+            std::hint::spin_loop();
+        } else {
+            std::thread::yield_now();
+        }
+    }
+    true
 }
 
-impl Shared {
+/// The helper's loop: wait for a closure, run it, report.
+fn serve(shared: &Shared) {
+    let mut seen = 0;
+    loop {
+        let mut spins = 0;
+        let now = loop {
+            let now = shared.started.load(Ordering::Acquire);
+            if now != seen {
+                break now;
+            }
+            if spins < SPINS {
+                spins += 1;
+                std::hint::spin_loop();
+            } else {
+                std::thread::park();
+            }
+        };
+        if now == usize::MAX {
+            return;
+        }
+        seen = now;
+        // SAFETY: the calling thread published the closure before bumping
+        // `started`, and keeps it (and all it refers to) alive until this
+        // thread reports it finished.
+        let part: Part = unsafe { *shared.part.load(Ordering::Acquire).cast::<Part>() };
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(part))
+            && let Ok(mut slot) = shared.panic.lock()
+        {
+            *slot = Some(payload);
+        }
+        shared.finished.store(seen, Ordering::Release);
+    }
+}
+
+impl Helper {
+    /// A helper for `plan`, when this machine has a second processor and the
+    /// plan enough rows to share.
+    pub(super) fn for_plan(plan: &Plan) -> Option<Helper> {
+        let rows: usize = plan
+            .jobs
+            .iter()
+            .filter(|j| is_shared(j))
+            .map(Job::rows)
+            .sum();
+        let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if rows < PARALLEL_ROWS || cpus < 2 {
+            return None;
+        }
+        let shared = Arc::new(Shared {
+            started: AtomicUsize::new(0),
+            finished: AtomicUsize::new(0),
+            part: AtomicPtr::new(std::ptr::null_mut()),
+            busy: AtomicBool::new(false),
+            panic: Mutex::new(None),
+        });
+        let theirs = Arc::clone(&shared);
+        let thread = std::thread::Builder::new()
+            .name("bondkit-tape".into())
+            .spawn(move || serve(&theirs))
+            .ok()?;
+        Some(Helper {
+            shared,
+            thread: Some(thread),
+            split: plan
+                .level_ends
+                .iter()
+                .map(|_| AtomicUsize::new(SPLIT_ONE / 2))
+                .collect(),
+        })
+    }
+
+    /// Runs `theirs` on the helper while `ours` runs on this thread, and
+    /// returns when both are done (re-raising a panic of either); `false`
+    /// (nothing run) when another thread is using the helper.
+    pub(super) fn pair(&self, theirs: &(dyn Fn() + Sync), ours: impl FnOnce()) -> bool {
+        let s = &*self.shared;
+        if s.busy
+            .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
+            .is_err()
+        {
+            return false;
+        }
+        let part: Part = theirs;
+        s.part
+            .store((&raw const part).cast_mut().cast(), Ordering::Release);
+        let ticket = s.started.fetch_add(1, Ordering::AcqRel) + 1;
+        if let Some(t) = &self.thread {
+            t.thread().unpark();
+        }
+        // Whatever `ours` does, the helper must be waited for: its closure
+        // borrows from this frame.
+        let ours = catch_unwind(AssertUnwindSafe(ours));
+        wait_for(&s.finished, ticket);
+        let theirs = s.panic.lock().ok().and_then(|mut p| p.take());
+        s.busy.store(false, Ordering::Release);
+        if let Err(payload) = ours {
+            resume_unwind(payload);
+        }
+        if let Some(payload) = theirs {
+            resume_unwind(payload);
+        }
+        true
+    }
+
     /// The rows of job `job` (of level `level`) the helper runs; the calling
     /// thread runs the rest.
     fn helper_rows(&self, level: usize, job: &Job) -> usize {
@@ -92,121 +231,6 @@ impl Shared {
             Ordering::Relaxed,
         );
     }
-}
-
-/// The helper thread of one tape.
-pub(super) struct Helper {
-    shared: Arc<Shared>,
-    thread: Option<JoinHandle<()>>,
-}
-
-/// Waits until `counter` reaches `value`; returns whether it had to.
-fn wait_for(counter: &AtomicUsize, value: usize) -> bool {
-    if counter.load(Ordering::Acquire) >= value {
-        return false;
-    }
-    let mut spins = 0;
-    while counter.load(Ordering::Acquire) < value {
-        if spins < SPINS {
-            spins += 1;
-            std::hint::spin_loop();
-        } else {
-            std::thread::yield_now();
-        }
-    }
-    true
-}
-
-/// The helper's loop: wait for an evaluation, run its share level by level.
-fn serve(shared: &Shared) {
-    let mut seen = 0;
-    loop {
-        let mut spins = 0;
-        let now = loop {
-            let now = shared.started.load(Ordering::Acquire);
-            if now != seen {
-                break now;
-            }
-            if spins < SPINS {
-                spins += 1;
-                std::hint::spin_loop();
-            } else {
-                std::thread::park();
-            }
-        };
-        if now == usize::MAX {
-            return;
-        }
-        seen = now;
-        // SAFETY: the evaluating thread published the task before bumping
-        // `started`, and keeps it (and what it points to) alive until this
-        // thread reports its last level.
-        let task = unsafe { &*shared.task.load(Ordering::Acquire) };
-        let (plan, chunks) = unsafe {
-            (
-                &*task.plan,
-                std::slice::from_raw_parts(task.chunks, task.n_chunks),
-            )
-        };
-        // The helper calls no external function; its context is never read.
-        let mut ctx = ExtContext {
-            funcs: &[],
-            panic: None,
-        };
-        let mut start = 0;
-        for (level, &end) in plan.level_ends.iter().enumerate() {
-            wait_for(&shared.main_done, level);
-            for j in start..end {
-                let job = &plan.jobs[j];
-                if is_shared(job) {
-                    let rows = 0..shared.helper_rows(level, job);
-                    // SAFETY: the first part of this loop's rows, which the
-                    // other thread leaves alone; earlier levels are complete.
-                    unsafe { run_job(plan, chunks, j, rows, task.work, task.outputs, &mut ctx) };
-                }
-            }
-            shared.helper_done.store(level + 1, Ordering::Release);
-            start = end;
-        }
-    }
-}
-
-impl Helper {
-    /// A helper for `plan`, when this machine has a second processor and the
-    /// plan enough rows to share.
-    pub(super) fn for_plan(plan: &Plan) -> Option<Helper> {
-        let rows: usize = plan
-            .jobs
-            .iter()
-            .filter(|j| is_shared(j))
-            .map(Job::rows)
-            .sum();
-        let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
-        if rows < PARALLEL_ROWS || cpus < 2 {
-            return None;
-        }
-        let shared = Arc::new(Shared {
-            started: AtomicUsize::new(0),
-            task: AtomicPtr::new(std::ptr::null_mut()),
-            main_done: AtomicUsize::new(0),
-            helper_done: AtomicUsize::new(0),
-            busy: AtomicBool::new(false),
-            split: plan
-                .level_ends
-                .iter()
-                .map(|_| AtomicUsize::new(SPLIT_ONE / 2))
-                .collect(),
-        });
-        let theirs = Arc::clone(&shared);
-        let thread = std::thread::Builder::new()
-            .name("bondkit-tape".into())
-            .spawn(move || serve(&theirs))
-            .ok()?;
-        Some(Helper {
-            shared,
-            thread: Some(thread),
-        })
-    }
 
     /// Runs the plan on `work` and `outputs` with the helper; `false` (nothing
     /// run) when another thread is using it.
@@ -218,64 +242,61 @@ impl Helper {
         outputs: &mut [f64],
         ctx: &mut ExtContext,
     ) -> bool {
-        let s = &*self.shared;
-        if s.busy
-            .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
-            .is_err()
-        {
-            return false;
-        }
-        let mut task = Task {
-            plan,
-            chunks: chunks.as_ptr(),
-            n_chunks: chunks.len(),
+        let buffers = Buffers {
             work: work.as_mut_ptr(),
             outputs: outputs.as_mut_ptr(),
         };
-        s.main_done.store(0, Ordering::Relaxed);
-        s.helper_done.store(0, Ordering::Relaxed);
-        s.task.store(&mut task, Ordering::Release);
-        s.started.fetch_add(1, Ordering::AcqRel);
-        if let Some(t) = &self.thread {
-            t.thread().unpark();
-        }
-        let mut start = 0;
-        for (level, &end) in plan.level_ends.iter().enumerate() {
-            if level > 0 {
-                s.tune(level - 1, wait_for(&s.helper_done, level));
-            }
-            for j in start..end {
-                let job = &plan.jobs[j];
-                let from = if is_shared(job) {
-                    s.helper_rows(level, job)
-                } else {
-                    0
-                };
-                // SAFETY: the rows of this level the helper does not run;
-                // earlier levels are complete on both threads.
-                unsafe {
-                    run_job(
-                        plan,
-                        chunks,
-                        j,
-                        from..job.rows(),
-                        task.work,
-                        task.outputs,
-                        ctx,
-                    );
+        // Levels each thread has finished.
+        let main_done = AtomicUsize::new(0);
+        let helper_done = AtomicUsize::new(0);
+        let theirs = || {
+            let b = buffers;
+            // The helper calls no external function; its context is never read.
+            let mut ctx = ExtContext {
+                funcs: &[],
+                panic: None,
+            };
+            let mut start = 0;
+            for (level, &end) in plan.level_ends.iter().enumerate() {
+                wait_for(&main_done, level);
+                for j in (start..end).filter(|&j| is_shared(&plan.jobs[j])) {
+                    let rows = 0..self.helper_rows(level, &plan.jobs[j]);
+                    // SAFETY: the first part of this loop's rows, which the
+                    // other thread leaves alone; earlier levels are complete.
+                    unsafe { run_job(plan, chunks, j, rows, b.work, b.outputs, &mut ctx) };
                 }
+                helper_done.store(level + 1, Ordering::Release);
+                start = end;
             }
-            s.main_done.store(level + 1, Ordering::Release);
-            start = end;
-        }
-        // The helper is done with `task` and the buffers after this.
-        let levels = plan.level_ends.len();
-        let waited = wait_for(&s.helper_done, levels);
-        if levels > 0 {
-            s.tune(levels - 1, waited);
-        }
-        s.busy.store(false, Ordering::Release);
-        true
+        };
+        let ours = || {
+            let b = buffers;
+            let mut start = 0;
+            for (level, &end) in plan.level_ends.iter().enumerate() {
+                if level > 0 {
+                    self.tune(level - 1, wait_for(&helper_done, level));
+                }
+                for j in start..end {
+                    let job = &plan.jobs[j];
+                    let from = if is_shared(job) {
+                        self.helper_rows(level, job)
+                    } else {
+                        0
+                    };
+                    // SAFETY: the rows of this level the helper does not run;
+                    // earlier levels are complete on both threads.
+                    unsafe { run_job(plan, chunks, j, from..job.rows(), b.work, b.outputs, ctx) };
+                }
+                main_done.store(level + 1, Ordering::Release);
+                start = end;
+            }
+            let levels = plan.level_ends.len();
+            let waited = wait_for(&helper_done, levels);
+            if levels > 0 {
+                self.tune(levels - 1, waited);
+            }
+        };
+        self.pair(&theirs, ours)
     }
 }
 

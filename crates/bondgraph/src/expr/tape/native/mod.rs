@@ -741,6 +741,19 @@ impl Native {
         }
     }
 
+    /// Runs `half(0)` on the helper thread, if the tape has one and it is
+    /// free, while `half(1)` runs here; else both here, in turn.
+    pub(crate) fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
+        let paired = self
+            .helper
+            .as_ref()
+            .is_some_and(|h| h.pair(&|| half(0), || half(1)));
+        if !paired {
+            half(0);
+            half(1);
+        }
+    }
+
     /// Runs `code` with a context for external calls, re-raising a panic of
     /// an external function once the generated code has returned.
     fn with_context(&self, code: impl FnOnce(&mut ExtContext)) {
@@ -897,10 +910,9 @@ mod tests {
         assert!(check_both_modes(&a, &roots, &inputs, &point) >= 1);
     }
 
-    #[test]
-    fn families_on_two_levels_agree_with_tree_eval() {
-        // Two levels of large families, the second reading the first: enough
-        // rows to share with a second thread where there is a second processor.
+    /// Two levels of large families, the second reading the first: enough
+    /// rows to share with a second thread where there is a second processor.
+    fn two_levels() -> (Arena, Vec<ExprId>, Vec<ExprId>) {
         let mut a = Arena::new();
         let n = 2_000;
         let (mut roots, mut inputs) = (Vec::new(), Vec::new());
@@ -916,8 +928,52 @@ mod tests {
             let q = a.div(r3, y);
             roots.extend([r, a.add(q, r)]);
         }
-        let point: Vec<f64> = (0..2 * n).map(|i| 1.0 + (i as f64 * 0.37).sin()).collect();
+        (a, roots, inputs)
+    }
+
+    #[test]
+    fn families_on_two_levels_agree_with_tree_eval() {
+        let (a, roots, inputs) = two_levels();
+        let point: Vec<f64> = (0..inputs.len())
+            .map(|i| 1.0 + (i as f64 * 0.37).sin())
+            .collect();
         assert!(check_both_modes(&a, &roots, &inputs, &point) >= 2);
+    }
+
+    #[test]
+    fn halves_run_on_the_helper_and_here() {
+        let (a, roots, inputs) = two_levels();
+        let lowered = lower(&a, &roots, &inputs).expect("bound");
+        for looped in [false, true] {
+            let code = Native::compile_as(&lowered, inputs.len(), Vec::new(), Some(looped))
+                .expect("compiles");
+            let here = std::thread::current().id();
+            let ran = std::sync::Mutex::new(Vec::new());
+            let record = |h: usize| {
+                ran.lock()
+                    .expect("no panic")
+                    .push((h, std::thread::current().id()))
+            };
+            code.in_halves(&record);
+            let mut ran = ran.into_inner().expect("no panic");
+            ran.sort_by_key(|&(h, _)| h);
+            assert_eq!(ran.iter().map(|&(h, _)| h).collect::<Vec<_>>(), [0, 1]);
+            assert_eq!(ran[1].1, here, "the second half runs on the caller");
+            assert_eq!(ran[0].1 != here, code.helper.is_some(), "looped {looped}");
+            if code.helper.is_some() {
+                // A panic on the helper reaches the caller, and the helper
+                // carries on.
+                let failed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    code.in_halves(&|h| assert!(h != 0, "half 0 fails"));
+                }));
+                assert!(failed.is_err());
+                let count = std::sync::atomic::AtomicUsize::new(0);
+                code.in_halves(&|_| {
+                    count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                });
+                assert_eq!(count.into_inner(), 2);
+            }
+        }
     }
 
     #[test]
