@@ -150,7 +150,8 @@ impl Equations {
         // What runs at every step is factored (fewer operations; the printed
         // equations keep their canonical form).
         let rhs = self.arena.factor_sums(&rhs);
-        let rhs_tape = Tape::compile(&self.arena, &rhs, &leaves)?;
+        // Simulations start on the interpreter while native code is generated.
+        let rhs_tape = Tape::compile_with(&self.arena, &rhs, &leaves, Backend::Tiered)?;
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
         let outputs = numeric(self, &outputs);
         // Sensor outputs are read at output times, not at every step: the

@@ -470,6 +470,14 @@ pub enum Backend {
     /// Machine code generated with Cranelift (feature `native`, on by default);
     /// several times faster to evaluate for large models.
     Native,
+    /// The interpreter at once, and native code from the moment a thread of
+    /// the tape's own has generated it (as [`Backend::Auto`] when it cannot):
+    /// for tapes evaluated right after compiling, where generating code takes
+    /// as long as the first part of the run. Results do not change at the
+    /// switch. Tapes large enough for looped code (10⁵ operations) generate it
+    /// before returning, as with [`Backend::Auto`]. [`Tape::backend`] tells
+    /// which backend runs now.
+    Tiered,
 }
 
 impl Tape {

@@ -17,6 +17,8 @@ mod lower;
 #[cfg(feature = "native")]
 mod native;
 mod order;
+#[cfg(feature = "native")]
+mod tiered;
 
 #[cfg(feature = "native")]
 use std::sync::Arc;
@@ -41,6 +43,8 @@ pub(crate) enum Code {
     Interpreted(Box<Program>),
     #[cfg(feature = "native")]
     Native(Arc<native::Native>),
+    #[cfg(feature = "native")]
+    Tiered(Box<tiered::Tiered>),
 }
 
 impl Code {
@@ -58,12 +62,24 @@ impl Code {
             .collect();
         #[cfg(feature = "native")]
         if backend != Backend::Interpreter {
-            match native::Native::compile(&lowered, inputs.len(), funcs.clone()) {
-                Ok(code) => return Ok(Code::Native(Arc::new(code))),
+            let n_inputs = inputs.len();
+            let code = match native::Blueprint::new(&lowered, n_inputs, None) {
+                // Looped code is for large tapes, whose evaluations would cost
+                // more on the interpreter than waiting for the code does.
+                Ok(plan) if backend == Backend::Tiered && !plan.is_looped() => {
+                    let program = alloc::allocate(&lowered, n_inputs, funcs.clone());
+                    let tiered = tiered::Tiered::start(program, lowered, plan, funcs);
+                    return Ok(Code::Tiered(Box::new(tiered)));
+                }
+                Ok(plan) => plan.generate(&lowered, funcs.clone()),
+                Err(e) => Err(e),
+            };
+            match code.map(|code| Code::Native(Arc::new(code))) {
+                Ok(code) => return Ok(code),
                 Err(native::Unavailable(reason)) if backend == Backend::Native => {
                     return Err(Error::NativeUnavailable { reason });
                 }
-                // Auto: the interpreter computes the same values.
+                // Auto, Tiered: the interpreter computes the same values.
                 Err(_) => {}
             }
         }
@@ -85,6 +101,11 @@ impl Code {
             Code::Interpreted(_) => Backend::Interpreter,
             #[cfg(feature = "native")]
             Code::Native(_) => Backend::Native,
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => match t.ready() {
+                Some(_) => Backend::Native,
+                None => Backend::Interpreter,
+            },
         }
     }
 
@@ -93,6 +114,8 @@ impl Code {
             Code::Interpreted(p) => p.n_inputs,
             #[cfg(feature = "native")]
             Code::Native(n) => n.n_inputs(),
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => t.program().n_inputs,
         }
     }
 
@@ -101,6 +124,8 @@ impl Code {
             Code::Interpreted(p) => p.n_outputs,
             #[cfg(feature = "native")]
             Code::Native(n) => n.n_outputs(),
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => t.program().n_outputs,
         }
     }
 
@@ -109,6 +134,8 @@ impl Code {
             Code::Interpreted(p) => p.work_len,
             #[cfg(feature = "native")]
             Code::Native(n) => n.work_len(),
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => t.work_len(),
         }
     }
 
@@ -117,6 +144,8 @@ impl Code {
             Code::Interpreted(p) => p.instruction_count(),
             #[cfg(feature = "native")]
             Code::Native(n) => n.operations(),
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => t.program().instruction_count(),
         }
     }
 
@@ -125,6 +154,8 @@ impl Code {
             Code::Interpreted(p) => p.eval(inputs, outputs, work),
             #[cfg(feature = "native")]
             Code::Native(n) => n.eval(inputs, outputs, work),
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => t.eval(inputs, outputs, work),
         }
     }
 
@@ -136,6 +167,8 @@ impl Code {
             }
             #[cfg(feature = "native")]
             Code::Native(n) => n.in_halves(half),
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => t.in_halves(half),
         }
     }
 
@@ -145,6 +178,8 @@ impl Code {
             Code::Interpreted(p) => p.work_len,
             #[cfg(feature = "native")]
             Code::Native(n) => n.frame_len(),
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => t.frame_len(),
         }
     }
 
@@ -153,6 +188,8 @@ impl Code {
             Code::Interpreted(p) => p.eval_frame(frame, outputs),
             #[cfg(feature = "native")]
             Code::Native(n) => n.eval_frame(frame, outputs),
+            #[cfg(feature = "native")]
+            Code::Tiered(t) => t.eval_frame(frame, outputs),
         }
     }
 }
@@ -430,6 +467,42 @@ mod tests {
         assert_eq!(bits(&out), bits(&in_place));
         assert_eq!(bits(&frame[..inputs.len()]), bits(inputs));
         out
+    }
+
+    #[cfg(feature = "native")]
+    #[test]
+    fn tiered_tapes_switch_to_native_code_without_changing_a_bit() {
+        let (mut a, leaves) = arena();
+        let srcs = [
+            "x^5 * y^-7 - k^13 + t^-64",
+            "sin(x) + cos(y) + tan(k) + sqrt(t) + exp(-x) + ln(y)",
+            "atan2(y, x) * min(x, k) - max(y, t)",
+            "f(x, y^2, sin(k)) / f(1, 2, 3)",
+        ];
+        let roots: Vec<ExprId> = srcs.iter().map(|s| parse(&mut a, &leaves, s)).collect();
+        let point = [1.3, 0.7, 2.1, 0.25];
+        let tree: Vec<u64> = roots
+            .iter()
+            .map(|&r| {
+                let value = |id| leaves.iter().position(|&l| l == id).map(|k| point[k]);
+                a.eval(r, &value).expect("bound").to_bits()
+            })
+            .collect();
+        let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+        let tape = Tape::compile_with(&a, &roots, &leaves, Backend::Tiered).expect("bound");
+        // Most likely still interpreted.
+        assert_eq!(bits(run(&tape, &point)), tree);
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        while tape.backend() != Backend::Native {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the code is generated"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        assert_eq!(bits(run(&tape, &point)), tree);
+        // A clone shares the generated code.
+        assert_eq!(tape.clone().backend(), Backend::Native);
     }
 
     #[test]

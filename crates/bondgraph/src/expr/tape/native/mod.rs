@@ -86,6 +86,7 @@ pub(crate) struct Native {
     n_inputs: usize,
     n_outputs: usize,
     work_len: usize,
+    frame_len: usize,
     operations: usize,
     mode: Mode,
     /// A second thread for large looped tapes.
@@ -624,23 +625,27 @@ fn compile_jobs<J: Sync>(
     Ok((memory, chunks))
 }
 
-impl Native {
-    pub(super) fn compile(
-        lowered: &Lowered,
-        n_inputs: usize,
-        funcs: Vec<ExternalEval>,
-    ) -> Result<Native, Unavailable> {
-        Native::compile_as(lowered, n_inputs, funcs, None)
-    }
+/// What is settled before any code is generated: the operation count, the
+/// mode, and with it the length of the work buffer.
+pub(super) struct Blueprint {
+    n_inputs: usize,
+    operations: usize,
+    shape: Shape,
+}
 
-    /// As [`Native::compile`], straight-line or looped as `looped` says, or
-    /// by size when it says nothing.
-    fn compile_as(
+enum Shape {
+    Straight(Layout),
+    Looped(loops::Plan),
+}
+
+impl Blueprint {
+    /// Straight-line or looped as `looped` says, or by size when it says
+    /// nothing.
+    pub(super) fn new(
         lowered: &Lowered,
         n_inputs: usize,
-        funcs: Vec<ExternalEval>,
         looped: Option<bool>,
-    ) -> Result<Native, Unavailable> {
+    ) -> Result<Blueprint, Unavailable> {
         let needed = needed(lowered);
         let operations: usize = lowered
             .ops
@@ -653,37 +658,97 @@ impl Native {
                 _ => 1,
             })
             .sum();
-        let native = |chunks, memory, work_len, mode: Mode| Native {
+        let shape = if looped.unwrap_or(operations >= LOOPS_MIN) {
+            Shape::Looped(loops::Plan::new(lowered, &needed, n_inputs)?)
+        } else {
+            Shape::Straight(layout(lowered, needed))
+        };
+        Ok(Blueprint {
+            n_inputs,
+            operations,
+            shape,
+        })
+    }
+
+    /// Whether the code will be looped, which takes long enough to generate
+    /// that it runs at once rather than behind the interpreter.
+    pub(super) fn is_looped(&self) -> bool {
+        matches!(self.shape, Shape::Looped(_))
+    }
+
+    /// The work buffer length the code will take.
+    pub(super) fn work_len(&self) -> usize {
+        match &self.shape {
+            Shape::Straight(layout) => layout.work_len,
+            Shape::Looped(plan) => plan.work_len,
+        }
+    }
+
+    /// The frame length the code will take (see [`Native::frame_len`]).
+    pub(super) fn frame_len(&self) -> usize {
+        match &self.shape {
+            Shape::Straight(layout) => self.n_inputs + layout.work_len,
+            // The looped plan keeps the inputs at the start of its work buffer.
+            Shape::Looped(plan) => plan.work_len,
+        }
+    }
+
+    /// Generates the code.
+    pub(super) fn generate(
+        self,
+        lowered: &Lowered,
+        funcs: Vec<ExternalEval>,
+    ) -> Result<Native, Unavailable> {
+        let (work_len, frame_len) = (self.work_len(), self.frame_len());
+        let (chunks, memory, mode) = match self.shape {
+            Shape::Straight(layout) => {
+                let starts: Vec<usize> = (0..lowered.ops.len().max(1)).step_by(CHUNK).collect();
+                let emit =
+                    |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, &start: &usize| {
+                        let range = start..(start + CHUNK).min(lowered.ops.len());
+                        emit_chunk(b, m, h, lowered, &layout, range)
+                    };
+                let (memory, chunks) = compile_jobs(&starts, &emit)?;
+                (chunks, memory, Mode::Straight)
+            }
+            Shape::Looped(plan) => {
+                let emit =
+                    |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, job: &loops::Job| {
+                        loops::emit_job(b, m, h, lowered, &plan, job)
+                    };
+                let (memory, chunks) = compile_jobs(&plan.jobs, &emit)?;
+                (chunks, memory, Mode::Looped(plan))
+            }
+        };
+        Ok(Native {
             chunks,
             funcs,
-            n_inputs,
+            n_inputs: self.n_inputs,
             n_outputs: lowered.roots.len(),
             work_len,
-            operations,
+            frame_len,
+            operations: self.operations,
             helper: match &mode {
                 Mode::Looped(plan) => helper::Helper::for_plan(plan),
                 Mode::Straight => None,
             },
             mode,
             _memory: memory,
-        };
-        if !looped.unwrap_or(operations >= LOOPS_MIN) {
-            let layout = layout(lowered, needed);
-            let starts: Vec<usize> = (0..lowered.ops.len().max(1)).step_by(CHUNK).collect();
-            let emit = |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, &start: &usize| {
-                let range = start..(start + CHUNK).min(lowered.ops.len());
-                emit_chunk(b, m, h, lowered, &layout, range)
-            };
-            let (memory, chunks) = compile_jobs(&starts, &emit)?;
-            return Ok(native(chunks, memory, layout.work_len, Mode::Straight));
-        }
-        let plan = loops::Plan::new(lowered, &needed, n_inputs)?;
-        let emit = |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, job: &loops::Job| {
-            loops::emit_job(b, m, h, lowered, &plan, job)
-        };
-        let (memory, chunks) = compile_jobs(&plan.jobs, &emit)?;
-        let work_len = plan.work_len;
-        Ok(native(chunks, memory, work_len, Mode::Looped(plan)))
+        })
+    }
+}
+
+impl Native {
+    /// Straight-line or looped code as `looped` says, or by size when it
+    /// says nothing.
+    #[cfg(test)]
+    fn compile_as(
+        lowered: &Lowered,
+        n_inputs: usize,
+        funcs: Vec<ExternalEval>,
+        looped: Option<bool>,
+    ) -> Result<Native, Unavailable> {
+        Blueprint::new(lowered, n_inputs, looped)?.generate(lowered, funcs)
     }
 
     pub(crate) fn n_inputs(&self) -> usize {
@@ -704,11 +769,7 @@ impl Native {
 
     /// Length of the buffer [`eval_frame`](Self::eval_frame) takes.
     pub(crate) fn frame_len(&self) -> usize {
-        match self.mode {
-            Mode::Straight => self.n_inputs + self.work_len,
-            // The looped plan keeps the inputs at the start of its work buffer.
-            Mode::Looped(_) => self.work_len,
-        }
+        self.frame_len
     }
 
     pub(crate) fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {

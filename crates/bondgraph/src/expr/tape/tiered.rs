@@ -1,0 +1,106 @@
+//! A tape that runs on the interpreter until its native code, generated on a
+//! thread of its own, is ready, and on the native code from then on.
+//!
+//! Generating machine code for a model of a few hundred operations takes a few
+//! milliseconds, as long as a short simulation itself. The two backends compute
+//! the same bits, so the switch cannot show in any result: it only keeps the
+//! first evaluations from waiting for the code generator.
+
+use std::sync::{Arc, OnceLock};
+
+use super::lower::Lowered;
+use super::native::{Blueprint, Native};
+use super::{ExternalEval, Program, check_lengths};
+
+#[derive(Clone)]
+pub(crate) struct Tiered {
+    interpreted: Program,
+    /// Set once by the generating thread: the code, or `None` when generation
+    /// failed (the interpreter then runs for good).
+    native: Arc<OnceLock<Option<Arc<Native>>>>,
+    /// Buffer lengths that suit both backends (each takes a prefix).
+    work_len: usize,
+    frame_len: usize,
+}
+
+impl Tiered {
+    /// Starts generating `blueprint`'s code; if no thread can be started, the
+    /// tape stays on the interpreter.
+    pub(super) fn start(
+        interpreted: Program,
+        lowered: Lowered,
+        blueprint: Blueprint,
+        funcs: Vec<ExternalEval>,
+    ) -> Tiered {
+        let work_len = interpreted.work_len.max(blueprint.work_len());
+        let frame_len = interpreted.work_len.max(blueprint.frame_len());
+        let native = Arc::new(OnceLock::new());
+        let slot = Arc::clone(&native);
+        let generate = move || {
+            let code = blueprint.generate(&lowered, funcs).ok().map(Arc::new);
+            // The only writer.
+            let _ = slot.set(code);
+        };
+        // A failed start drops `generate`, leaving the slot empty for good.
+        let _ = std::thread::Builder::new()
+            .name("bondkit-codegen".into())
+            .spawn(generate);
+        Tiered {
+            interpreted,
+            native,
+            work_len,
+            frame_len,
+        }
+    }
+
+    /// The native code, once it is ready.
+    pub(super) fn ready(&self) -> Option<&Native> {
+        self.native.get().and_then(|n| n.as_deref())
+    }
+
+    pub(super) fn program(&self) -> &Program {
+        &self.interpreted
+    }
+
+    pub(super) fn work_len(&self) -> usize {
+        self.work_len
+    }
+
+    pub(super) fn frame_len(&self) -> usize {
+        self.frame_len
+    }
+
+    pub(super) fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
+        let p = &self.interpreted;
+        check_lengths(
+            [inputs.len(), outputs.len(), work.len()],
+            [p.n_inputs, p.n_outputs, self.work_len],
+        );
+        match self.ready() {
+            Some(n) => n.eval(inputs, outputs, &mut work[..n.work_len()]),
+            None => p.eval(inputs, outputs, &mut work[..p.work_len]),
+        }
+    }
+
+    pub(super) fn eval_frame(&self, frame: &mut [f64], outputs: &mut [f64]) {
+        let p = &self.interpreted;
+        check_lengths(
+            [p.n_inputs, outputs.len(), frame.len()],
+            [p.n_inputs, p.n_outputs, self.frame_len],
+        );
+        match self.ready() {
+            Some(n) => n.eval_frame(&mut frame[..n.frame_len()], outputs),
+            None => p.eval_frame(&mut frame[..p.work_len], outputs),
+        }
+    }
+
+    pub(super) fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
+        match self.ready() {
+            Some(n) => n.in_halves(half),
+            None => {
+                half(0);
+                half(1);
+            }
+        }
+    }
+}
