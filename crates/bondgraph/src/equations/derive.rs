@@ -58,19 +58,86 @@ enum Node {
     Signal(ElementId),
 }
 
+/// The parsed expressions of the elements' fields (signals still symbolic),
+/// element after element in one vector.
+#[derive(Default)]
+struct Parsed {
+    /// Where each element's fields begin, by element index.
+    starts: Vec<usize>,
+    fields: Vec<(&'static str, ExprId)>,
+}
+
+impl Parsed {
+    /// Begins the fields of `id`, the next element in index order.
+    fn start(&mut self, id: ElementId) {
+        debug_assert_eq!(id.index(), self.starts.len());
+        self.starts.push(self.fields.len());
+    }
+
+    fn push(&mut self, field: &'static str, e: ExprId) {
+        self.fields.push((field, e));
+    }
+
+    fn get(&self, id: ElementId, field: &str) -> ExprId {
+        let i = id.index();
+        let end = self.starts.get(i + 1).copied().unwrap_or(self.fields.len());
+        self.fields[self.starts[i]..end]
+            .iter()
+            .find(|(f, _)| *f == field)
+            .map(|&(_, e)| e)
+            .expect("every field of an element is parsed")
+    }
+}
+
+/// Something per node, in one vector: each bond's effort and flow, then each
+/// element's signal. Bonds and elements are numbered densely, and values are
+/// looked up far more often than anything else during a derivation.
+struct PerNode<T> {
+    bonds: usize,
+    slots: Vec<Option<T>>,
+}
+
+impl<T: Copy> PerNode<T> {
+    fn new(model: &BondGraph) -> Self {
+        let bonds = model.bond_count();
+        Self {
+            bonds,
+            slots: vec![None; 2 * bonds + model.element_count()],
+        }
+    }
+
+    fn slot(&self, node: Node) -> usize {
+        match node {
+            Node::Var(Var::Effort(b)) => 2 * b.index(),
+            Node::Var(Var::Flow(b)) => 2 * b.index() + 1,
+            Node::Signal(e) => 2 * self.bonds + e.index(),
+        }
+    }
+
+    fn get(&self, node: Node) -> Option<T> {
+        self.slots[self.slot(node)]
+    }
+
+    fn insert(&mut self, node: Node, value: T) {
+        let i = self.slot(node);
+        self.slots[i] = Some(value);
+    }
+}
+
 struct Deriver<'m> {
     model: &'m BondGraph,
     causality: Causality,
     arena: Arena,
     states: Vec<State>,
-    state_of: HashMap<ElementId, usize>,
+    /// Per element (by index): its state, if it has one.
+    state_of: Vec<Option<usize>>,
     parameters: Vec<(Named, f64)>,
     inputs: Vec<Input>,
     signal_symbol: HashMap<ElementId, ExprId>,
     /// Parsed expressions of each element, by field; signals still symbolic.
-    parsed: HashMap<(ElementId, &'static str), ExprId>,
+    parsed: Parsed,
     /// Computed value of every node.
-    value: HashMap<Node, ExprId>,
+    value: PerNode<ExprId>,
     /// Signal symbol → its value, for substitution into element expressions.
     signal_value: HashMap<ExprId, ExprId>,
     /// Symbols standing for state derivatives (derivative causality).
@@ -82,7 +149,9 @@ struct Deriver<'m> {
 
 impl<'m> Deriver<'m> {
     fn new(model: &'m BondGraph, causality: Causality) -> Result<Self> {
-        let mut arena = Arena::new();
+        // A mass–spring chain derives to 1.7 nodes per element and bond; room
+        // for twice that spares most models the growing of the arena.
+        let mut arena = Arena::with_capacity(2 * (model.element_count() + model.bond_count()));
         register_functions(&mut arena, model)?;
         let mut globals: HashMap<String, ExprId> = HashMap::default();
         let declare = |globals: &mut HashMap<String, ExprId>, name: &str, sym: ExprId| {
@@ -108,7 +177,7 @@ impl<'m> Deriver<'m> {
         }
         // States: storage in integral causality, and integrating sensors.
         let mut states = Vec::new();
-        let mut state_of = HashMap::default();
+        let mut state_of = vec![None; model.element_count()];
         let mut signal_symbol = HashMap::default();
         for (id, el) in model.elements() {
             if let Some(prefix) = el.kind.state_prefix()
@@ -117,7 +186,7 @@ impl<'m> Deriver<'m> {
                 let name = format!("{prefix}_{}", el.name);
                 let symbol = arena.symbol(SymbolKind::State, &name);
                 declare(&mut globals, &name, symbol)?;
-                state_of.insert(id, states.len());
+                state_of[id.index()] = Some(states.len());
                 states.push(State {
                     name,
                     element: id,
@@ -186,9 +255,10 @@ impl<'m> Deriver<'m> {
         // bond's effort and flow (placeholders, substituted at use).
         let local_e = arena.symbol(SymbolKind::Signal, "%e");
         let local_f = arena.symbol(SymbolKind::Signal, "%f");
-        let mut parsed = HashMap::default();
+        let mut parsed = Parsed::default();
         for (id, el) in model.elements() {
-            let own_state = state_of.get(&id).map(|&i: &usize| states[i].symbol);
+            parsed.start(id);
+            let own_state = state_of[id.index()].map(|i| states[i].symbol);
             for (field, text) in el.kind.expressions() {
                 let lookup = |n: &str| match n {
                     "q" if matches!(el.kind, ElementKind::C(_)) => own_state,
@@ -198,7 +268,7 @@ impl<'m> Deriver<'m> {
                     _ => globals.get(n).copied(),
                 };
                 let e = parse_in(&mut arena, text, &lookup, &el.name, field)?;
-                parsed.insert((id, field), e);
+                parsed.push(field, e);
             }
         }
         Ok(Deriver {
@@ -211,7 +281,7 @@ impl<'m> Deriver<'m> {
             inputs,
             signal_symbol,
             parsed,
-            value: HashMap::default(),
+            value: PerNode::new(model),
             signal_value: HashMap::default(),
             state_derivative: Vec::new(),
             algebraic: Vec::new(),
@@ -243,12 +313,14 @@ impl<'m> Deriver<'m> {
     fn dependency_graph(&self) -> (DiGraph<(), ()>, Vec<Node>) {
         let model = self.model;
         let mut nodes: Vec<Node> = Vec::new();
-        let mut index: HashMap<Node, NodeIndex> = HashMap::default();
+        let mut index: PerNode<NodeIndex> = PerNode::new(model);
         let mut g: DiGraph<(), ()> = DiGraph::new();
         let mut node = |g: &mut DiGraph<(), ()>, n: Node| {
-            *index.entry(n).or_insert_with(|| {
+            index.get(n).unwrap_or_else(|| {
                 nodes.push(n);
-                g.add_node(())
+                let i = g.add_node(());
+                index.insert(n, i);
+                i
             })
         };
         for (b, _) in model.bonds() {
@@ -263,7 +335,7 @@ impl<'m> Deriver<'m> {
                 .expressions()
                 .iter()
                 .flat_map(|(field, _)| {
-                    let e = self.parsed[&(id, *field)];
+                    let e = self.parsed.get(id, field);
                     self.arena.free_symbols(e)
                 })
                 .filter_map(|s| sensor_of.get(&s).copied())
@@ -309,12 +381,14 @@ impl<'m> Deriver<'m> {
     }
 
     fn get(&self, var: Var) -> ExprId {
-        self.value[&Node::Var(var)]
+        self.value
+            .get(Node::Var(var))
+            .expect("computed before it is read")
     }
 
     /// An element expression with the signals it uses replaced by their values.
     fn expression(&mut self, id: ElementId, field: &'static str) -> ExprId {
-        let e = self.parsed[&(id, field)];
+        let e = self.parsed.get(id, field);
         self.arena.substitute(e, &self.signal_value)
     }
 
@@ -329,7 +403,7 @@ impl<'m> Deriver<'m> {
             Node::Signal(s) => {
                 return Ok(match self.measured(s) {
                     Some(var) => self.get(var),
-                    None => self.states[self.state_of[&s]].symbol,
+                    None => self.states[self.state_of[s.index()].expect("a state")].symbol,
                 });
             }
             Node::Var(var) => var,
@@ -338,7 +412,7 @@ impl<'m> Deriver<'m> {
         let id = self.causality.computed_by(model, var);
         let kind = &model.element(id).kind;
         let a = &mut self.arena;
-        let own_state = self.state_of.get(&id).map(|&i| self.states[i].symbol);
+        let own_state = self.state_of[id.index()].map(|i| self.states[i].symbol);
         Ok(match kind {
             ElementKind::Se { .. } | ElementKind::MSe { .. } => self.expression(id, "effort"),
             ElementKind::Sf { .. } | ElementKind::MSf { .. } => self.expression(id, "flow"),
@@ -643,7 +717,7 @@ impl<'m> Deriver<'m> {
             Some(values) => {
                 let map: HashMap<ExprId, ExprId> = zs.iter().copied().zip(values).collect();
                 for n in order.iter().chain(&torn) {
-                    let v = self.value[n];
+                    let v = self.value.get(*n).expect("solved by the loop");
                     let v = self.arena.substitute(v, &map);
                     self.store(*n, v);
                 }
@@ -736,7 +810,10 @@ impl<'m> Deriver<'m> {
         let mut outputs = Vec::new();
         for (id, el) in model.elements() {
             if el.kind.is_sensor() {
-                let signal = self.value[&Node::Signal(id)];
+                let signal = self
+                    .value
+                    .get(Node::Signal(id))
+                    .expect("every signal is computed");
                 let value = resolved(&mut self, signal);
                 outputs.push(Output {
                     name: el.name.clone(),
@@ -785,7 +862,7 @@ impl<'m> Deriver<'m> {
                 continue;
             };
             let (e, f) = (efforts[b.index()], flows[b.index()]);
-            let own = self.state_of.get(&id).map(|&i| self.states[i].symbol);
+            let own = self.state_of[id.index()].map(|i| self.states[i].symbol);
             let half = self.arena.num(0.5);
             let h = match &el.kind {
                 ElementKind::C(CLaw::Compliance(_)) => {

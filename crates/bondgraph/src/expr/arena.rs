@@ -45,10 +45,12 @@ pub(crate) struct ExternalDef {
 /// Interning keeps each node once: the table holds handles only and hashes the
 /// node they point to, so a new node is stored (not copied into a key as well),
 /// and the fast Fx hash replaces SipHash (keys come from this program, not from
-/// an adversary).
+/// an adversary). Each node's hash is kept beside it, so that growing the table
+/// does not read every node (and its operands) again.
 #[derive(Clone, Default)]
 pub(crate) struct Store {
     pub(crate) nodes: Vec<Node>,
+    hashes: Vec<u64>,
     index: hashbrown::HashTable<ExprId>,
     pub(crate) externals: Vec<ExternalDef>,
     pub(crate) external_names: HashMap<String, ExternalId>,
@@ -69,6 +71,15 @@ impl Hash for KeyRef<'_> {
 }
 
 impl Store {
+    pub(crate) fn with_capacity(nodes: usize) -> Self {
+        Self {
+            nodes: Vec::with_capacity(nodes),
+            hashes: Vec::with_capacity(nodes),
+            index: hashbrown::HashTable::with_capacity(nodes),
+            ..Self::default()
+        }
+    }
+
     /// The handle of `node`, adding it when new. Callers pass canonical nodes only.
     pub(crate) fn intern(&mut self, node: Node) -> ExprId {
         let hash = hash_of(&node);
@@ -79,9 +90,10 @@ impl Store {
         }
         let id = ExprId(u32::try_from(self.nodes.len()).expect("arena exceeds u32::MAX nodes"));
         self.nodes.push(node);
-        let nodes = &self.nodes;
+        self.hashes.push(hash);
+        let hashes = &self.hashes;
         self.index
-            .insert_unique(hash, id, |id| hash_of(&nodes[id.0 as usize]));
+            .insert_unique(hash, id, |id| hashes[id.0 as usize]);
         id
     }
 

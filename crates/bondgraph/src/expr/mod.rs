@@ -179,6 +179,14 @@ impl Arena {
     pub fn new() -> Self {
         Self::default()
     }
+    /// An empty arena with room for `nodes` nodes before it grows: for large
+    /// models, growing a table of a million nodes several times costs more
+    /// than the nodes themselves.
+    pub fn with_capacity(nodes: usize) -> Self {
+        Self {
+            store: arena::Store::with_capacity(nodes),
+        }
+    }
     /// The node behind a handle.
     pub fn node(&self, e: ExprId) -> &Node {
         self.store.node(e)

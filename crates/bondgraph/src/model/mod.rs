@@ -9,11 +9,7 @@ pub use element::Element;
 
 pub use element::{CLaw, ElementKind, End, ILaw, RLaw};
 
-use rustc_hash::FxHashMap as HashMap;
-
-use petgraph::Direction;
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
-use petgraph::visit::EdgeRef;
 
 use crate::error::{Error, Result};
 
@@ -84,14 +80,57 @@ impl std::fmt::Debug for ExternalFunction {
 pub struct BondGraph {
     name: String,
     graph: DiGraph<Element, Bond>,
-    by_name: HashMap<String, ElementId>,
-    bond_by_name: HashMap<String, BondId>,
+    by_name: NameIndex<ElementId>,
+    bond_by_name: NameIndex<BondId>,
+    /// Per element (by index): its bonds, kept as they are added because
+    /// causality and derivation ask for them at every step.
+    adjacency: Vec<Bonds>,
     parameters: Vec<(String, f64)>,
     inputs: Vec<(String, Option<String>)>,
     initial: Vec<(String, f64)>,
     /// The states given initial values, to refuse a second value quickly.
     initial_names: rustc_hash::FxHashSet<String>,
     functions: Vec<ExternalFunction>,
+}
+
+/// The bonds at an element, with the end the element is at, in the order
+/// added: kept inline for up to four bonds (most elements have one, two or
+/// three).
+type Bonds = smallvec::SmallVec<[(BondId, End); 4]>;
+
+/// Handles by name, where the names live in the graph itself: the index holds
+/// only handles, so a name is stored (and allocated) once.
+#[derive(Debug, Clone)]
+struct NameIndex<Id> {
+    table: hashbrown::HashTable<Id>,
+}
+
+impl<Id> Default for NameIndex<Id> {
+    fn default() -> Self {
+        Self {
+            table: hashbrown::HashTable::new(),
+        }
+    }
+}
+
+fn hash_name(name: &str) -> u64 {
+    use std::hash::BuildHasher;
+    rustc_hash::FxBuildHasher.hash_one(name)
+}
+
+impl<Id: Copy> NameIndex<Id> {
+    fn get<'a>(&self, name: &str, name_of: impl Fn(Id) -> &'a String) -> Option<Id> {
+        self.table
+            .find(hash_name(name), |&id| name_of(id) == name)
+            .copied()
+    }
+
+    /// Adds `id`, whose name is not in the index yet.
+    fn insert<'a>(&mut self, id: Id, name_of: impl Fn(Id) -> &'a String) {
+        let hash = hash_name(name_of(id));
+        self.table
+            .insert_unique(hash, id, |&id| hash_name(name_of(id)));
+    }
 }
 
 impl BondGraph {
@@ -115,7 +154,7 @@ impl BondGraph {
     /// `_`, not starting with a digit), [`Error::DuplicateName`] when taken.
     pub fn add(&mut self, name: &str, kind: ElementKind) -> Result<ElementId> {
         check_identifier(name)?;
-        if self.by_name.contains_key(name) {
+        if self.element_id(name).is_ok() {
             return Err(Error::DuplicateName {
                 what: "element",
                 name: name.to_string(),
@@ -125,7 +164,9 @@ impl BondGraph {
             name: name.to_string(),
             kind,
         });
-        self.by_name.insert(name.to_string(), id);
+        let graph = &self.graph;
+        self.by_name.insert(id, |id| &graph[id].name);
+        self.adjacency.push(Bonds::new());
         Ok(id)
     }
 
@@ -151,7 +192,8 @@ impl BondGraph {
                 element: from.to_string(),
             });
         }
-        if self.bond_by_name.contains_key(name) {
+        let graph = &self.graph;
+        if self.bond_by_name.get(name, |b| &graph[b].name).is_some() {
             return Err(Error::DuplicateName {
                 what: "bond",
                 name: name.to_string(),
@@ -165,7 +207,10 @@ impl BondGraph {
                 effort_by: None,
             },
         );
-        self.bond_by_name.insert(name.to_string(), id);
+        let graph = &self.graph;
+        self.bond_by_name.insert(id, |b| &graph[b].name);
+        self.adjacency[a.index()].push((id, End::From));
+        self.adjacency[b.index()].push((id, End::To));
         Ok(id)
     }
 
@@ -290,8 +335,7 @@ impl BondGraph {
     /// The element with this name.
     pub fn element_id(&self, name: &str) -> Result<ElementId> {
         self.by_name
-            .get(name)
-            .copied()
+            .get(name, |id| &self.graph[id].name)
             .ok_or_else(|| Error::UnknownElement {
                 name: name.to_string(),
             })
@@ -338,19 +382,11 @@ impl BondGraph {
     }
 
     /// Bonds at an element with the end the element is at, in the order added.
-    pub fn bonds_at(&self, id: ElementId) -> Vec<(BondId, End)> {
-        let mut v: Vec<(BondId, End)> = self
-            .graph
-            .edges_directed(id, Direction::Outgoing)
-            .map(|e| (e.id(), End::From))
-            .chain(
-                self.graph
-                    .edges_directed(id, Direction::Incoming)
-                    .map(|e| (e.id(), End::To)),
-            )
-            .collect();
-        v.sort_by_key(|(b, _)| b.index());
-        v
+    ///
+    /// # Panics
+    /// On a handle that is not of this model.
+    pub fn bonds_at(&self, id: ElementId) -> &[(BondId, End)] {
+        &self.adjacency[id.index()]
     }
 
     /// Number of elements.
