@@ -172,8 +172,6 @@ impl Scheme for Dopri5 {
         let w = dense_weights(theta);
         let terms =
             Terms::new(self.h_last, &w[..6], &self.last).with(w[6], self.h_last, &self.k[0]);
-        for (b, o) in out.chunks_mut(BLOCK).enumerate() {
-            terms.block(o, Some(x0), b * BLOCK);
-        }
+        terms.blocks(out, Some(x0), 0);
     }
 }

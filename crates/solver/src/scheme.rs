@@ -115,6 +115,14 @@ impl<'a> Terms<'a> {
                 .for_each(|(o, k)| *o += a * k);
         }
     }
+
+    /// [`block`](Self::block) over `out` (the elements `start..`), one block
+    /// at a time.
+    pub(crate) fn blocks(&self, out: &mut [f64], base: Option<&[f64]>, start: usize) {
+        for (b, o) in out.chunks_mut(BLOCK).enumerate() {
+            self.block(o, base, start + b * BLOCK);
+        }
+    }
 }
 
 /// `out = base + scale · Σ_j coefs[j] · ks[j]` (no `base`: zero): the one
@@ -126,10 +134,7 @@ pub(crate) fn combine(
     coefs: &[f64],
     ks: &[Vec<f64>],
 ) {
-    let terms = Terms::new(scale, coefs, ks);
-    for (b, o) in out.chunks_mut(BLOCK).enumerate() {
-        terms.block(o, base, b * BLOCK);
-    }
+    Terms::new(scale, coefs, ks).blocks(out, base, 0);
 }
 
 /// States from which the explicit methods split their vector work through
@@ -192,9 +197,7 @@ pub(crate) fn combine_in_halves<S: System + ?Sized>(
     let n = out.len();
     let (first, second) = out.split_at_mut(split_point(n));
     in_halves(sys, n, [first, second], |range, out| {
-        for (b, o) in out.chunks_mut(BLOCK).enumerate() {
-            terms.block(o, base, range.start + b * BLOCK);
-        }
+        terms.blocks(out, base, range.start);
     });
 }
 
