@@ -2,7 +2,7 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
-use petgraph::algo::tarjan_scc;
+use petgraph::algo::{TarjanScc, tarjan_scc};
 use petgraph::graph::{DiGraph, NodeIndex};
 
 use super::linsolve::{self, MAX_SYMBOLIC};
@@ -293,17 +293,22 @@ impl<'m> Deriver<'m> {
     /// Computes every bond variable and signal in causal order.
     fn compute_variables(&mut self) -> Result<()> {
         let (deps, nodes) = self.dependency_graph();
-        // Tarjan yields components in reverse topological order; inputs first:
-        let mut sccs = tarjan_scc(&deps);
-        sccs.reverse();
-        for scc in sccs {
+        // Tarjan yields components in reverse topological order. Kept in one
+        // buffer (most components are single nodes), then taken inputs first.
+        let (mut flat, mut ends) = (Vec::new(), Vec::new());
+        TarjanScc::new().run(&deps, |scc| {
+            flat.extend_from_slice(scc);
+            ends.push(flat.len());
+        });
+        for c in (0..ends.len()).rev() {
+            let scc = &flat[if c == 0 { 0 } else { ends[c - 1] }..ends[c]];
             if scc.len() == 1 {
                 let node = nodes[scc[0].index()];
                 let v = self.formula(node)?;
                 self.store(node, v);
             } else {
                 let members: Vec<Node> = scc.iter().map(|i| nodes[i.index()]).collect();
-                self.solve_loop(&deps, &nodes, &scc, &members)?;
+                self.solve_loop(&deps, &nodes, scc, &members)?;
             }
         }
         Ok(())
@@ -330,9 +335,13 @@ impl<'m> Deriver<'m> {
         let sensor_of: HashMap<ExprId, ElementId> =
             self.signal_symbol.iter().map(|(&e, &s)| (s, e)).collect();
         for (id, el) in model.elements() {
-            let signals_used: Vec<ElementId> = el
-                .kind
-                .expressions()
+            // Without sensors there is no signal to look for.
+            let fields = if sensor_of.is_empty() {
+                Vec::new()
+            } else {
+                el.kind.expressions()
+            };
+            let signals_used: Vec<ElementId> = fields
                 .iter()
                 .flat_map(|(field, _)| {
                     let e = self.parsed.get(id, field);

@@ -41,6 +41,9 @@ impl Arena {
         roots: &[ExprId],
         map: &HashMap<ExprId, ExprId, S>,
     ) -> Vec<ExprId> {
+        if map.is_empty() {
+            return roots.to_vec();
+        }
         // One pass for all roots, so what they share is rebuilt once.
         let order = post_order(&self.store, roots, |id| !map.contains_key(&id));
         let mut new: FxHashMap<ExprId, ExprId> =
