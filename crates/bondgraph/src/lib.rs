@@ -59,7 +59,9 @@
 //! - [`expr`]: the symbolic expressions everything is written in, and the tapes
 //!   that evaluate them: native machine code generated with Cranelift (feature
 //!   `native`, on by default) or a register interpreter, bit-identical to each
-//!   other and to tree evaluation.
+//!   other and to tree evaluation. Compiled right-hand sides start on the
+//!   interpreter and move to native code once a thread of their own has
+//!   generated it ([`expr::Backend::Tiered`]).
 //! - [`dot`]: Graphviz output with causal strokes.
 //! - `simulation` (feature `solver`): the derived equations as a system for the
 //!   `solver` crate's integrators.

@@ -59,6 +59,15 @@
 //! of each step and held fixed over it, which is only first-order accurate in
 //! the variation of `M` (see [`Mass::StateDependent`]).
 //!
+//! # Large systems
+//!
+//! The explicit methods work on blocks of 256 states that stay in the
+//! processor's first-level cache across a step's stages, and form dense output
+//! only when it is asked for. From about 32 000 states they hand their vector
+//! work to [`System::in_halves`] in two halves: a system that owns a second
+//! thread runs them at once (bondgraph's compiled formation models do), with
+//! the same bits as one after the other.
+//!
 //! Integration runs forward in time (`t_end > t0`). Failures are reported as
 //! an [`Error`] carrying the time at which they occurred; nothing panics on
 //! bad input.
