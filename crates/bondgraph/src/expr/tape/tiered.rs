@@ -37,7 +37,8 @@ impl Tiered {
         let native = Arc::new(OnceLock::new());
         let slot = Arc::clone(&native);
         let generate = move || {
-            let code = blueprint.generate(&lowered, funcs).ok().map(Arc::new);
+            // The evaluating thread keeps a processor busy meanwhile.
+            let code = blueprint.generate(&lowered, funcs, 1).ok().map(Arc::new);
             // The only writer.
             let _ = slot.set(code);
         };

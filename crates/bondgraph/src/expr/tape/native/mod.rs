@@ -592,13 +592,16 @@ fn compile_group<J>(
 }
 
 /// Compiles `jobs` in order. The functions are independent, so large tapes
-/// compile on several threads, each into a module of its own.
+/// compile on several threads, each into a module of its own, leaving `busy`
+/// processors to other work.
 fn compile_jobs<J: Sync>(
     jobs: &[J],
     emit: &EmitJob<J>,
+    busy: usize,
 ) -> Result<(Vec<CodeMemory>, Vec<ChunkFn>), Unavailable> {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
+        .saturating_sub(busy)
         .min(jobs.len().div_ceil(PARALLEL_MIN_CHUNKS))
         .max(1);
     let per_thread = jobs.len().div_ceil(threads).max(1);
@@ -693,11 +696,13 @@ impl Blueprint {
         }
     }
 
-    /// Generates the code.
+    /// Generates the code, leaving `busy` processors to other work (an
+    /// evaluation running meanwhile).
     pub(super) fn generate(
         self,
         lowered: &Lowered,
         funcs: Vec<ExternalEval>,
+        busy: usize,
     ) -> Result<Native, Unavailable> {
         let (work_len, frame_len) = (self.work_len(), self.frame_len());
         let (chunks, memory, mode) = match self.shape {
@@ -708,7 +713,7 @@ impl Blueprint {
                         let range = start..(start + CHUNK).min(lowered.ops.len());
                         emit_chunk(b, m, h, lowered, &layout, range)
                     };
-                let (memory, chunks) = compile_jobs(&starts, &emit)?;
+                let (memory, chunks) = compile_jobs(&starts, &emit, busy)?;
                 (chunks, memory, Mode::Straight)
             }
             Shape::Looped(plan) => {
@@ -716,7 +721,7 @@ impl Blueprint {
                     |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, job: &loops::Job| {
                         loops::emit_job(b, m, h, lowered, &plan, job)
                     };
-                let (memory, chunks) = compile_jobs(&plan.jobs, &emit)?;
+                let (memory, chunks) = compile_jobs(&plan.jobs, &emit, busy)?;
                 (chunks, memory, Mode::Looped(plan))
             }
         };
@@ -748,7 +753,7 @@ impl Native {
         funcs: Vec<ExternalEval>,
         looped: Option<bool>,
     ) -> Result<Native, Unavailable> {
-        Blueprint::new(lowered, n_inputs, looped)?.generate(lowered, funcs)
+        Blueprint::new(lowered, n_inputs, looped)?.generate(lowered, funcs, 0)
     }
 
     pub(crate) fn n_inputs(&self) -> usize {
