@@ -9,7 +9,7 @@
 use rustc_hash::FxHashMap;
 
 use super::num::{self, same};
-use super::{Arena, ExprId, Func1, Func2, Node};
+use super::{Arena, ExprId, Func1, Func2, Node, Operands};
 
 impl Arena {
     pub(super) fn make_num(&mut self, v: f64) -> ExprId {
@@ -47,9 +47,9 @@ impl Arena {
             return rest;
         }
         let c = self.make_num(c);
-        let ops: Box<[ExprId]> = match self.node(rest) {
+        let ops: Operands = match self.node(rest) {
             Node::Mul(fs) => std::iter::once(c).chain(fs.iter().copied()).collect(),
-            _ => Box::new([c, rest]),
+            _ => Operands::from_slice(&[c, rest]),
         };
         self.store.intern(Node::Mul(ops))
     }
@@ -325,25 +325,25 @@ mod tests {
         // Sub, Div and neg forms.
         let d = a.sub(x, y);
         let ny = a.neg(y);
-        assert_eq!(a.node(ny), &Node::Mul(Box::new([m1, y])));
-        assert_eq!(a.node(d), &Node::Add(Box::new([x, ny])));
+        assert_eq!(a.node(ny), &Node::Mul(Operands::from_slice(&[m1, y])));
+        assert_eq!(a.node(d), &Node::Add(Operands::from_slice(&[x, ny])));
         let q = a.div(x, y);
         let ry = a.pow(y, m1);
-        assert_eq!(a.node(q), &Node::Mul(Box::new([x, ry])));
+        assert_eq!(a.node(q), &Node::Mul(Operands::from_slice(&[x, ry])));
         // Flattening, number first.
         let (xy, yz) = (a.add(x, y), a.add(y, z));
         let s1 = a.add(xy, z);
         let s2 = a.add(x, yz);
         assert_eq!(s1, s2);
-        assert_eq!(a.node(s1), &Node::Add(Box::new([x, y, z])));
+        assert_eq!(a.node(s1), &Node::Add(Operands::from_slice(&[x, y, z])));
         let two = a.num(2.0);
         let p = a.mul(x, y);
         let p = a.mul(p, z);
         let p = a.mul(p, two);
-        assert_eq!(a.node(p), &Node::Mul(Box::new([two, x, y, z])));
+        assert_eq!(a.node(p), &Node::Mul(Operands::from_slice(&[two, x, y, z])));
         // A number times a sum is not expanded.
         let scaled = a.mul(two, xy);
-        assert_eq!(a.node(scaled), &Node::Mul(Box::new([two, xy])));
+        assert_eq!(a.node(scaled), &Node::Mul(Operands::from_slice(&[two, xy])));
         assert_eq!(a.call2(Func2::Min, x, x), x);
         // Interning: the same name with another kind is another symbol.
         assert_ne!(a.symbol(SymbolKind::Parameter, "x"), x);

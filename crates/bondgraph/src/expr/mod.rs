@@ -130,6 +130,11 @@ pub struct ExternalId(pub(crate) u32);
 /// Numeric body of an external function: arguments in, value out.
 pub type ExternalEval = Arc<dyn Fn(&[f64]) -> f64 + Send + Sync>;
 
+/// The operands of a sum, a product or an external call: up to four kept in
+/// the node itself, so that most nodes need no allocation of their own and
+/// their operands lie next to them.
+pub type Operands = smallvec::SmallVec<[ExprId; 4]>;
+
 /// One node of the arena. Constructors keep nodes canonical:
 /// subtraction is `Add[a, Mul[-1, b]]`, division is `Mul[a, Pow[b, -1]]`,
 /// `Add`/`Mul` are flat with at least two operands, at most one number (first),
@@ -143,9 +148,9 @@ pub enum Node {
     /// A named symbol.
     Symbol(SymbolKind, String),
     /// Sum of two or more terms.
-    Add(Box<[ExprId]>),
+    Add(Operands),
     /// Product of two or more factors.
-    Mul(Box<[ExprId]>),
+    Mul(Operands),
     /// base ^ exponent
     Pow(ExprId, ExprId),
     /// Built-in function of one argument.
@@ -153,7 +158,7 @@ pub enum Node {
     /// Built-in function of two arguments.
     Call2(Func2, ExprId, ExprId),
     /// Registered external function.
-    External(ExternalId, Box<[ExprId]>),
+    External(ExternalId, Operands),
 }
 
 /// The expression arena: owns every node, shares equal sub-expressions.
