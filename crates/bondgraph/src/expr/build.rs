@@ -11,6 +11,32 @@ use rustc_hash::FxHashMap;
 use super::num::{self, same};
 use super::{Arena, ExprId, Func1, Func2, Node, Operands};
 
+/// Buffers the constructors reuse from one call to the next. Once an arena
+/// outgrows the processor's caches, every fresh allocation costs a cache miss
+/// on first touch, and sums and products are built by the hundred thousand.
+/// A constructor takes a buffer (leaving an empty one for a nested call) and
+/// gives it back when done.
+#[derive(Clone, Default)]
+pub(super) struct Scratch {
+    coefs: FxHashMap<ExprId, f64>,
+    terms: Vec<(ExprId, f64)>,
+    ids: Vec<ExprId>,
+}
+
+impl Scratch {
+    fn take_coefs(&mut self) -> FxHashMap<ExprId, f64> {
+        let mut c = std::mem::take(&mut self.coefs);
+        c.clear();
+        c
+    }
+
+    fn take_terms(&mut self) -> Vec<(ExprId, f64)> {
+        let mut t = std::mem::take(&mut self.terms);
+        t.clear();
+        t
+    }
+}
+
 impl Arena {
     pub(super) fn make_num(&mut self, v: f64) -> ExprId {
         // One key per value: -0.0 is 0.0, and every NaN is the same NaN.
@@ -64,12 +90,13 @@ impl Arena {
 
     pub(super) fn make_sum(&mut self, terms: &[ExprId]) -> ExprId {
         let mut constant = 0.0;
-        let mut coef: FxHashMap<ExprId, f64> = FxHashMap::default();
+        let mut coef = self.scratch.take_coefs();
         // (term, scale): nested sums are flattened, and so are negated sums
         // (`a - (b + c)`), so that like terms inside them combine. A sum scaled by
         // any other number stays one term: distributing it would copy every term
         // of a shared sum (a junction's flow, say) into each place it is used.
-        let mut work: Vec<(ExprId, f64)> = terms.iter().rev().map(|&t| (t, 1.0)).collect();
+        let mut work = self.scratch.take_terms();
+        work.extend(terms.iter().rev().map(|&t| (t, 1.0)));
         while let Some((t, s)) = work.pop() {
             match self.node(t) {
                 Node::Num(v) => {
@@ -94,19 +121,23 @@ impl Arena {
             let (c, rest) = self.split_term(t);
             *coef.entry(rest).or_insert(0.0) += s * c;
         }
-        let mut rests: Vec<(ExprId, f64)> = coef.into_iter().filter(|&(_, c)| c != 0.0).collect();
+        // `work` is empty again: it takes the distinct terms.
+        let mut rests = work;
+        rests.extend(coef.drain().filter(|&(_, c)| c != 0.0));
         rests.sort_unstable_by_key(|&(r, _)| r);
-        let mut ops = Vec::with_capacity(rests.len() + 1);
+        self.scratch.coefs = coef;
+        let mut ops = Operands::new();
         if constant != 0.0 {
             ops.push(self.make_num(constant));
         }
-        for (rest, c) in rests {
+        for &(rest, c) in &rests {
             ops.push(self.scale(c, rest));
         }
+        self.scratch.terms = rests;
         match ops.len() {
             0 => self.make_num(0.0),
             1 => ops[0],
-            _ => self.store.intern(Node::Add(ops.into())),
+            _ => self.store.intern(Node::Add(ops)),
         }
     }
 
@@ -114,8 +145,10 @@ impl Arena {
         let mut coef = 1.0;
         // base -> summed numeric exponent; a power with a symbolic exponent is its
         // own base (`x^a · x^a = (x^a)^2`).
-        let mut exps: FxHashMap<ExprId, f64> = FxHashMap::default();
-        let mut work: Vec<ExprId> = factors.to_vec();
+        let mut exps = self.scratch.take_coefs();
+        let mut work = std::mem::take(&mut self.scratch.ids);
+        work.clear();
+        work.extend_from_slice(factors);
         while let Some(f) = work.pop() {
             let (base, e) = match self.node(f) {
                 Node::Num(v) => {
@@ -134,14 +167,18 @@ impl Arena {
             };
             *exps.entry(base).or_insert(0.0) += e;
         }
+        self.scratch.ids = work;
+        let mut bases = self.scratch.take_terms();
+        bases.extend(exps.drain().filter(|&(_, e)| e != 0.0));
+        self.scratch.coefs = exps;
         if coef == 0.0 {
+            self.scratch.terms = bases;
             return self.make_num(0.0);
         }
-        let mut bases: Vec<(ExprId, f64)> = exps.into_iter().filter(|&(_, e)| e != 0.0).collect();
         bases.sort_unstable_by_key(|&(b, _)| b);
-        let mut ops = Vec::with_capacity(bases.len() + 1);
+        let mut ops = Operands::new();
         let mut reflatten = false;
-        for (base, e) in bases {
+        for &(base, e) in &bases {
             let f = if same(e, 1.0) {
                 base
             } else {
@@ -153,6 +190,7 @@ impl Arena {
             reflatten |= matches!(self.node(f), Node::Num(_) | Node::Mul(_));
             ops.push(f);
         }
+        self.scratch.terms = bases;
         if reflatten {
             ops.push(self.make_num(coef));
             return self.make_product(&ops);
@@ -163,7 +201,7 @@ impl Arena {
         match ops.len() {
             0 => self.make_num(coef),
             1 => ops[0],
-            _ => self.store.intern(Node::Mul(ops.into())),
+            _ => self.store.intern(Node::Mul(ops)),
         }
     }
 

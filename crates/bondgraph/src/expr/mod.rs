@@ -171,6 +171,7 @@ pub enum Node {
 #[derive(Clone, Default)]
 pub struct Arena {
     store: arena::Store,
+    scratch: build::Scratch,
 }
 
 impl fmt::Debug for Arena {
@@ -190,6 +191,7 @@ impl Arena {
     pub fn with_capacity(nodes: usize) -> Self {
         Self {
             store: arena::Store::with_capacity(nodes),
+            scratch: build::Scratch::default(),
         }
     }
     /// The node behind a handle.
