@@ -71,7 +71,7 @@ impl Code {
                     let tiered = tiered::Tiered::start(program, lowered, plan, funcs);
                     return Ok(Code::Tiered(Box::new(tiered)));
                 }
-                Ok(plan) => plan.generate(&lowered, funcs.clone(), 0),
+                Ok(plan) => plan.generate(&lowered, funcs.clone(), 0, &|| true),
                 Err(e) => Err(e),
             };
             match code.map(|code| Code::Native(Arc::new(code))) {

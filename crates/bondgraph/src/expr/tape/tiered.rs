@@ -25,7 +25,9 @@ pub(crate) struct Tiered {
 
 impl Tiered {
     /// Starts generating `blueprint`'s code; if no thread can be started, the
-    /// tape stays on the interpreter.
+    /// tape stays on the interpreter. The generating thread holds the slot
+    /// weakly: once every copy of the tape is gone it stops at the next
+    /// function.
     pub(super) fn start(
         interpreted: Program,
         lowered: Lowered,
@@ -35,12 +37,15 @@ impl Tiered {
         let work_len = interpreted.work_len.max(blueprint.work_len());
         let frame_len = interpreted.work_len.max(blueprint.frame_len());
         let native = Arc::new(OnceLock::new());
-        let slot = Arc::clone(&native);
+        let slot = Arc::downgrade(&native);
         let generate = move || {
+            let wanted = || slot.strong_count() > 0;
             // The evaluating thread keeps a processor busy meanwhile.
-            let code = blueprint.generate(&lowered, funcs, 1).ok().map(Arc::new);
-            // The only writer.
-            let _ = slot.set(code);
+            let code = blueprint.generate(&lowered, funcs, 1, &wanted);
+            if let Some(slot) = slot.upgrade() {
+                // The only writer.
+                let _ = slot.set(code.ok().map(Arc::new));
+            }
         };
         // A failed start drops `generate`, leaving the slot empty for good.
         let _ = std::thread::Builder::new()

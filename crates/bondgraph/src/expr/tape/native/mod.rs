@@ -697,19 +697,26 @@ impl Blueprint {
     }
 
     /// Generates the code, leaving `busy` processors to other work (an
-    /// evaluation running meanwhile).
+    /// evaluation running meanwhile), and giving up between functions once
+    /// `wanted` says the code is no longer needed.
     pub(super) fn generate(
         self,
         lowered: &Lowered,
         funcs: Vec<ExternalEval>,
         busy: usize,
+        wanted: &(dyn Fn() -> bool + Sync),
     ) -> Result<Native, Unavailable> {
         let (work_len, frame_len) = (self.work_len(), self.frame_len());
+        let still_wanted = || match wanted() {
+            true => Ok(()),
+            false => Err(Unavailable("no longer wanted".into())),
+        };
         let (chunks, memory, mode) = match self.shape {
             Shape::Straight(layout) => {
                 let starts: Vec<usize> = (0..lowered.ops.len().max(1)).step_by(CHUNK).collect();
                 let emit =
                     |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, &start: &usize| {
+                        still_wanted()?;
                         let range = start..(start + CHUNK).min(lowered.ops.len());
                         emit_chunk(b, m, h, lowered, &layout, range)
                     };
@@ -719,6 +726,7 @@ impl Blueprint {
             Shape::Looped(plan) => {
                 let emit =
                     |b: &mut FunctionBuilder, m: &mut JITModule, h: &Helpers, job: &loops::Job| {
+                        still_wanted()?;
                         loops::emit_job(b, m, h, lowered, &plan, job)
                     };
                 let (memory, chunks) = compile_jobs(&plan.jobs, &emit, busy)?;
@@ -753,7 +761,7 @@ impl Native {
         funcs: Vec<ExternalEval>,
         looped: Option<bool>,
     ) -> Result<Native, Unavailable> {
-        Blueprint::new(lowered, n_inputs, looped)?.generate(lowered, funcs, 0)
+        Blueprint::new(lowered, n_inputs, looped)?.generate(lowered, funcs, 0, &|| true)
     }
 
     pub(crate) fn n_inputs(&self) -> usize {
