@@ -11,6 +11,9 @@ use rustc_hash::FxHashMap;
 use super::num::{self, same};
 use super::{Arena, ExprId, Func1, Func2, Node, Operands};
 
+/// Largest hash map [`Scratch`] keeps between calls.
+const KEPT_CAPACITY: usize = 1024;
+
 /// Buffers the constructors reuse from one call to the next. Once an arena
 /// outgrows the processor's caches, every fresh allocation costs a cache miss
 /// on first touch, and sums and products are built by the hundred thousand.
@@ -28,6 +31,14 @@ impl Scratch {
         let mut c = std::mem::take(&mut self.coefs);
         c.clear();
         c
+    }
+
+    /// Keeps `coefs` for the next call unless one large sum made it large:
+    /// clearing a hash map costs time in its capacity, not its length.
+    fn keep_coefs(&mut self, coefs: FxHashMap<ExprId, f64>) {
+        if coefs.capacity() <= KEPT_CAPACITY {
+            self.coefs = coefs;
+        }
     }
 
     fn take_terms(&mut self) -> Vec<(ExprId, f64)> {
@@ -125,7 +136,7 @@ impl Arena {
         let mut rests = work;
         rests.extend(coef.drain().filter(|&(_, c)| c != 0.0));
         rests.sort_unstable_by_key(|&(r, _)| r);
-        self.scratch.coefs = coef;
+        self.scratch.keep_coefs(coef);
         let mut ops = Operands::new();
         if constant != 0.0 {
             ops.push(self.make_num(constant));
@@ -170,7 +181,7 @@ impl Arena {
         self.scratch.ids = work;
         let mut bases = self.scratch.take_terms();
         bases.extend(exps.drain().filter(|&(_, e)| e != 0.0));
-        self.scratch.coefs = exps;
+        self.scratch.keep_coefs(exps);
         if coef == 0.0 {
             self.scratch.terms = bases;
             return self.make_num(0.0);
