@@ -59,13 +59,16 @@ pub(crate) struct Dopri5 {
     /// Stages; `k[0]` is `f` at the current point, `k[6]` at the candidate.
     k: [Vec<f64>; 7],
     tmp: Vec<f64>,
-    /// The first six stages of the last accepted step and its size; its
-    /// seventh is `k[0]`, which no attempt overwrites. Dense output is formed
-    /// from them only when asked for: most steps are never interpolated, and
-    /// forming Hairer's `rcont` vectors at every step would cost more memory
-    /// traffic than the step's own error estimate.
+    /// The stages of the last accepted step and its size. Dense output is
+    /// formed from them only when asked for: most steps are never
+    /// interpolated, and forming Hairer's `rcont` vectors at every step would
+    /// cost more memory traffic than the step's own error estimate.
     last: [Vec<f64>; 7],
     h_last: f64,
+    /// Where the last step's seventh stage is: in `k[0]` after an accepted
+    /// step (first same as last, no attempt overwrites it), in `last[6]` once
+    /// a new start has put `f` at another point into `k[0]`.
+    seventh_in_k0: bool,
 }
 
 impl Dopri5 {
@@ -76,6 +79,7 @@ impl Dopri5 {
             tmp: v(),
             last: [v(), v(), v(), v(), v(), v(), v()],
             h_last: 0.0,
+            seventh_in_k0: false,
         }
     }
 
@@ -133,6 +137,11 @@ impl Scheme for Dopri5 {
         t: f64,
         x: &[f64],
     ) -> Result<(), Error> {
+        if self.seventh_in_k0 {
+            // Keep the last step's dense output whole.
+            std::mem::swap(&mut self.k[0], &mut self.last[6]);
+            self.seventh_in_k0 = false;
+        }
         first_stage(sys, stats, t, x, &mut self.k[0])
     }
 
@@ -163,15 +172,19 @@ impl Scheme for Dopri5 {
     fn accept(&mut self, _x_new: &[f64], h: f64) {
         std::mem::swap(&mut self.k, &mut self.last);
         self.h_last = h;
-        // First same as last: f at the new point starts the next step, and
-        // stays the last step's seventh stage until a new start.
+        // First same as last: f at the new point starts the next step.
         std::mem::swap(&mut self.k[0], &mut self.last[6]);
+        self.seventh_in_k0 = true;
     }
 
     fn interpolate(&self, theta: f64, x0: &[f64], out: &mut [f64]) {
         let w = dense_weights(theta);
-        let terms =
-            Terms::new(self.h_last, &w[..6], &self.last).with(w[6], self.h_last, &self.k[0]);
+        let seventh = if self.seventh_in_k0 {
+            &self.k[0]
+        } else {
+            &self.last[6]
+        };
+        let terms = Terms::new(self.h_last, &w[..6], &self.last).with(w[6], self.h_last, seventh);
         terms.blocks(out, Some(x0), 0);
     }
 }

@@ -211,3 +211,37 @@ fn solve_at_reports_outputs_and_events_together() {
     assert!(sol.events.is_empty());
     assert!((sol.x[2][0] - 2f64.cos()).abs() < 1e-9);
 }
+
+const OMEGA_1: Oscillator = Oscillator { omega: 1.0 };
+
+/// The dense output of the step a terminal event cut stays that of the step,
+/// even after the next step has started from the event and failed.
+#[test]
+fn dense_output_of_a_cut_step_survives_a_failed_next_step() {
+    let event = || Event::new(|_t, x: &[f64]| x[0] - 2.0).terminal(true);
+    let run = |opts: Options| {
+        let mut integ = Integrator::new(&OMEGA_1, 0.0, &[5.0, 0.0], 10.0, opts).unwrap();
+        integ.add_event(event());
+        loop {
+            if let StepOutcome::Event { .. } = integ.step().unwrap() {
+                return integ;
+            }
+        }
+    };
+    let opts = || Options::new(Method::Dopri5).rtol(1e-8).atol(1e-10);
+    let mut reference = run(opts());
+    let (start, cut) = reference.last_step();
+    let t = 0.5 * (start + cut);
+    let mut before = [0.0; 2];
+    reference.interpolate(t, &mut before).unwrap();
+    // The same run with no attempt left: the next step starts, then fails.
+    let used = reference.stats().steps + reference.stats().rejected;
+    let mut failing = run(opts().max_steps(used));
+    assert!(failing.step().is_err());
+    let mut after = [0.0; 2];
+    failing.interpolate(t, &mut after).unwrap();
+    assert_eq!(before, after);
+    // And the interpolant is the solution, x = 5 cos t.
+    assert!((before[0] - 5.0 * t.cos()).abs() < 1e-6);
+    assert!(reference.step().is_ok());
+}
