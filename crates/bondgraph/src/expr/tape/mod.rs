@@ -444,6 +444,8 @@ mod tests {
         Backend::Native,
     ];
 
+    // Without the native backend the interpreter is the only kind of code.
+    #[cfg_attr(not(feature = "native"), allow(irrefutable_let_patterns))]
     fn interpreted(a: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> (Tape, Program) {
         let tape = Tape::compile_with(a, roots, inputs, Backend::Interpreter).expect("bound");
         let Code::Interpreted(prog) = &tape.code else {
