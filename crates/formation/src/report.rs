@@ -229,6 +229,40 @@ fn plane_chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// The obstacles as they are at time `t`, in black of opacity `alpha`.
+fn draw_obstacles<DB: DrawingBackend>(
+    chart: &mut PlaneChart<'_, DB>,
+    run: &Run,
+    t: f64,
+    alpha: f64,
+) -> std::result::Result<(), String> {
+    for o in &run.scenario.obstacles {
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                obstacle_outline(o, t),
+                BLACK.mix(alpha),
+            )))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// The goal, as a cross.
+fn draw_goal<DB: DrawingBackend>(
+    chart: &mut PlaneChart<'_, DB>,
+    run: &Run,
+) -> std::result::Result<(), String> {
+    let g = run.scenario.goal;
+    chart
+        .draw_series(std::iter::once(Cross::new(
+            (g[0], g[1]),
+            8,
+            BLACK.stroke_width(2),
+        )))
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
 /// The workspace shown: every position, obstacle and the goal, with a margin.
 fn bounds(run: &Run) -> ((f64, f64), (f64, f64)) {
     let mut xs: Vec<f64> = run.positions.iter().flatten().map(|p| p[0]).collect();
@@ -373,14 +407,7 @@ fn draw<DB: DrawingBackend>(
             for (k, &i) in times.iter().enumerate() {
                 let shade = 0.25 + 0.75 * k as f64 / (times.len().max(2) - 1) as f64;
                 let t = run.times[i];
-                for o in &run.scenario.obstacles {
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(
-                            obstacle_outline(o, t),
-                            BLACK.mix(0.15 + 0.5 * shade),
-                        )))
-                        .map_err(err)?;
-                }
+                draw_obstacles(&mut chart, run, t, 0.15 + 0.5 * shade)?;
                 if matches!(figure, Figure::Snapshots) {
                     let p = &run.positions[i];
                     for &(a, b) in &ends {
@@ -414,14 +441,7 @@ fn draw<DB: DrawingBackend>(
                         .map_err(err)?;
                 }
             }
-            let g = run.scenario.goal;
-            chart
-                .draw_series(std::iter::once(Cross::new(
-                    (g[0], g[1]),
-                    8,
-                    BLACK.stroke_width(2),
-                )))
-                .map_err(err)?;
+            draw_goal(&mut chart, run)?;
             chart
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.8))
@@ -532,22 +552,8 @@ fn draw_field<DB: DrawingBackend>(
                 .map_err(err)?;
         }
     }
-    for o in &run.scenario.obstacles {
-        chart
-            .draw_series(std::iter::once(Polygon::new(
-                obstacle_outline(o, 0.0),
-                BLACK.mix(0.7),
-            )))
-            .map_err(err)?;
-    }
-    let g = run.scenario.goal;
-    chart
-        .draw_series(std::iter::once(Cross::new(
-            (g[0], g[1]),
-            8,
-            BLACK.stroke_width(2),
-        )))
-        .map_err(err)?;
+    draw_obstacles(&mut chart, run, 0.0, 0.7)?;
+    draw_goal(&mut chart, run)?;
     root.present().map_err(err)
 }
 

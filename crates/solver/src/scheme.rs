@@ -180,7 +180,7 @@ where
 }
 
 /// Where the second half of `0..n` starts: a multiple of [`BLOCK`].
-pub(crate) fn split_point(n: usize) -> usize {
+fn split_point(n: usize) -> usize {
     (n / 2).next_multiple_of(BLOCK).min(n)
 }
 

@@ -34,7 +34,6 @@ pub struct Compiled {
     algebraic: Option<Algebraic>,
     /// Inputs `[x, z, t]` and then work space, shared by all the tapes.
     frame: Vec<f64>,
-    n_inputs: usize,
     /// Values of Jacobian or mass-matrix entries, before scattering.
     entries: Vec<f64>,
 }
@@ -193,7 +192,6 @@ impl Equations {
             mass_constant,
             outputs,
             algebraic,
-            n_inputs: leaves.len(),
             frame: vec![0.0; frame_len],
         })
     }
@@ -236,7 +234,8 @@ impl Compiled {
     fn prepare(&mut self, t: f64, x: &[f64]) -> Result<()> {
         let n = self.n;
         self.frame[..n].copy_from_slice(x);
-        self.frame[self.n_inputs - 1] = t;
+        // `t` is the last input of every tape.
+        self.frame[self.rhs.n_inputs() - 1] = t;
         let Some(alg) = self.algebraic.as_mut() else {
             return Ok(());
         };

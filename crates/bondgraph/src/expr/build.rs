@@ -41,6 +41,12 @@ impl Scratch {
         }
     }
 
+    fn take_ids(&mut self) -> Vec<ExprId> {
+        let mut ids = std::mem::take(&mut self.ids);
+        ids.clear();
+        ids
+    }
+
     fn take_terms(&mut self) -> Vec<(ExprId, f64)> {
         let mut t = std::mem::take(&mut self.terms);
         t.clear();
@@ -157,8 +163,7 @@ impl Arena {
         // base -> summed numeric exponent; a power with a symbolic exponent is its
         // own base (`x^a · x^a = (x^a)^2`).
         let mut exps = self.scratch.take_coefs();
-        let mut work = std::mem::take(&mut self.scratch.ids);
-        work.clear();
+        let mut work = self.scratch.take_ids();
         work.extend_from_slice(factors);
         while let Some(f) = work.pop() {
             let (base, e) = match self.node(f) {
