@@ -274,7 +274,7 @@ fn rigidly_coupled_masses_are_one_state() {
         close(rhs(&eq, "p_first", &at), m1 * (f - b * v) / (m1 + m2), "ṗ₁");
     }
     // Stored energy counts both masses: ½(m1 + m2)v².
-    let h = eq.energy.stored.unwrap();
+    let h = eq.energy().stored.unwrap();
     let at = Point {
         states: &[("p_first", 3.0)],
         inputs: &[("F", 0.0)],
@@ -416,7 +416,7 @@ fn nonlinear_pendulum() {
     let mut eq = Equations::derive(&g).unwrap();
     assert!(eq.linear_model().unwrap().is_none());
     assert!(
-        eq.energy.stored.is_none(),
+        eq.energy().stored.is_none(),
         "a nonlinear C has no energy formula"
     );
     let mut rng = Rng::new(8);

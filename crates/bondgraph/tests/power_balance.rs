@@ -131,13 +131,14 @@ fn derived_equations_balance_their_power() {
         let Some(rate) = eq.energy_rate().unwrap() else {
             continue;
         };
+        let energy = eq.energy();
         let inputs: HashMap<ExprId, ExprId> = eq
             .inputs
             .iter()
             .filter_map(|u| u.value.map(|v| (u.symbol, v)))
             .collect();
-        let supplied = eq.arena.substitute(eq.energy.sources, &inputs);
-        let dissipated = eq.arena.substitute(eq.energy.dissipated, &inputs);
+        let supplied = eq.arena.substitute(energy.sources, &inputs);
+        let dissipated = eq.arena.substitute(energy.dissipated, &inputs);
         let mut rng = Rng::new(1000 + seed);
         for _ in 0..5 {
             let mut values: HashMap<ExprId, f64> =

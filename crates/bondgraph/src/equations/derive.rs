@@ -5,8 +5,9 @@ use rustc_hash::FxHashMap as HashMap;
 use petgraph::algo::{TarjanScc, tarjan_scc};
 use petgraph::graph::{DiGraph, NodeIndex};
 
+use super::energy::{EnergyTerm, StorageLaw};
 use super::linsolve::{self, MAX_SYMBOLIC};
-use super::{Algebraic, Energy, Equations, Input, Named, Output, State, StateKind};
+use super::{Algebraic, Equations, Input, Named, Output, State, StateKind};
 use crate::causality::{Causality, Var};
 use crate::error::{ConflictReport, Error, Result};
 use crate::expr::{Arena, ExprId, SymbolKind};
@@ -838,7 +839,7 @@ impl<'m> Deriver<'m> {
             let f = self.get(Var::Flow(b));
             flows.push(resolved(&mut self, f));
         }
-        let energy = self.energy(&efforts, &flows);
+        let energy_terms = self.energy_terms();
         Ok(Equations {
             name: model.name().to_string(),
             element_names: model.elements().map(|(_, e)| e.name.clone()).collect(),
@@ -854,70 +855,50 @@ impl<'m> Deriver<'m> {
             outputs,
             efforts,
             flows,
-            energy,
+            energy_terms,
+            energy: None,
         })
     }
 
-    /// Stored energy of linear storage (q²/2C, k·q²/2, p²/2I, with the dependent
-    /// q or p of storage in derivative causality) and the power of sources and
-    /// resistors.
-    fn energy(&mut self, efforts: &[ExprId], flows: &[ExprId]) -> Energy {
+    /// What the energy bookkeeping needs of each element: its bond, and for
+    /// linear storage its parameter and own state. The expressions are built
+    /// only when asked for ([`Equations::energy`]).
+    fn energy_terms(&mut self) -> Vec<EnergyTerm> {
         let model = self.model;
-        let mut stored = Some(Vec::new());
-        let mut sources = Vec::new();
-        let mut dissipated = Vec::new();
+        let mut terms = Vec::new();
         for (id, el) in model.elements() {
             let Some(&(b, _)) = model.bonds_at(id).first() else {
                 continue;
             };
-            let (e, f) = (efforts[b.index()], flows[b.index()]);
+            let bond = b.index();
             let own = self.state_of[id.index()].map(|i| self.states[i].symbol);
-            let half = self.arena.num(0.5);
-            let h = match &el.kind {
-                ElementKind::C(CLaw::Compliance(_)) => {
-                    let c = self.expression(id, "compliance");
-                    let q = own.unwrap_or_else(|| self.arena.mul(c, e));
-                    let q2 = self.arena.mul(q, q);
-                    let q2 = self.arena.div(q2, c);
-                    Some(Some(self.arena.mul(half, q2)))
+            let (law, field) = match &el.kind {
+                ElementKind::C(CLaw::Compliance(_)) => (StorageLaw::Compliance, "compliance"),
+                ElementKind::C(CLaw::Stiffness(_)) => (StorageLaw::Stiffness, "stiffness"),
+                ElementKind::I(ILaw::Inertance(_)) => (StorageLaw::Inertance, "inertance"),
+                ElementKind::C(_) | ElementKind::I(_) => {
+                    terms.push(EnergyTerm::NonlinearStorage);
+                    continue;
                 }
-                ElementKind::C(CLaw::Stiffness(_)) => {
-                    let k = self.expression(id, "stiffness");
-                    let q = own.unwrap_or_else(|| self.arena.div(e, k));
-                    let q2 = self.arena.mul(q, q);
-                    Some(Some(self.arena.product(&[half, k, q2])))
+                ElementKind::R(_) => {
+                    terms.push(EnergyTerm::Resistor { bond });
+                    continue;
                 }
-                ElementKind::I(ILaw::Inertance(_)) => {
-                    let m = self.expression(id, "inertance");
-                    let p = own.unwrap_or_else(|| self.arena.mul(m, f));
-                    let p2 = self.arena.mul(p, p);
-                    let p2 = self.arena.div(p2, m);
-                    Some(Some(self.arena.mul(half, p2)))
+                kind if kind.is_source() => {
+                    terms.push(EnergyTerm::Source { bond });
+                    continue;
                 }
-                ElementKind::C(_) | ElementKind::I(_) => Some(None),
-                _ => None,
+                _ => continue,
             };
-            match h {
-                Some(Some(h)) => {
-                    if let Some(v) = stored.as_mut() {
-                        v.push(h);
-                    }
-                }
-                Some(None) => stored = None,
-                None => {}
-            }
-            if el.kind.is_source() {
-                sources.push(self.arena.mul(e, f));
-            }
-            if let ElementKind::R(_) = el.kind {
-                dissipated.push(self.arena.mul(e, f));
-            }
+            let parameter = self.expression(id, field);
+            terms.push(EnergyTerm::Storage {
+                law,
+                parameter,
+                own,
+                bond,
+            });
         }
-        Energy {
-            stored: stored.map(|terms| self.arena.sum(&terms)),
-            sources: self.arena.sum(&sources),
-            dissipated: self.arena.sum(&dissipated),
-        }
+        terms
     }
 
     /// `ẋ = F(x, ẋ)` is linear in the ẋ symbols: `(1 − ∂F/∂ẋ)·ẋ = F(x, 0)`.

@@ -128,8 +128,10 @@ pub struct Equations {
     pub efforts: Vec<ExprId>,
     /// Flow of every bond, by bond index.
     pub flows: Vec<ExprId>,
-    /// Stored energy and power of sources and resistors.
-    pub energy: Energy,
+    /// What [`Equations::energy`] is built from, element by element.
+    energy_terms: Vec<energy::EnergyTerm>,
+    /// The energy expressions once built.
+    energy: Option<Energy>,
 }
 
 impl Equations {
