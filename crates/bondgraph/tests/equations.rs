@@ -685,3 +685,22 @@ fn external_functions_with_partials() {
         })
     ));
 }
+
+#[test]
+fn a_state_named_like_a_parameter_is_an_error() {
+    // The spring's state is `q_spring`, which the parameter already is.
+    let mut g = model("clash", &[("k", 2.0), ("q_spring", 1.0)], &[]);
+    add(
+        &mut g,
+        &[
+            ("j", ElementKind::Zero),
+            ("spring", ElementKind::stiffness("k")),
+            ("r", ElementKind::resistance("q_spring")),
+        ],
+        &[("j", "spring"), ("j", "r")],
+    );
+    match Equations::derive(&g) {
+        Err(bondgraph::Error::DuplicateName { name, .. }) => assert_eq!(name, "q_spring"),
+        other => panic!("expected a duplicate name, got {other:?}"),
+    }
+}

@@ -154,20 +154,9 @@ impl<'m> Deriver<'m> {
         // for twice that spares most models the growing of the arena.
         let mut arena = Arena::with_capacity(2 * (model.element_count() + model.bond_count()));
         register_functions(&mut arena, model)?;
-        let mut globals: HashMap<String, ExprId> = HashMap::default();
-        let declare = |globals: &mut HashMap<String, ExprId>, name: &str, sym: ExprId| {
-            if globals.insert(name.to_string(), sym).is_some() {
-                return Err(Error::DuplicateName {
-                    what: "name",
-                    name: name.to_string(),
-                });
-            }
-            Ok(())
-        };
         let mut parameters = Vec::new();
         for (name, value) in model.parameters() {
             let symbol = arena.symbol(SymbolKind::Parameter, name);
-            declare(&mut globals, name, symbol)?;
             parameters.push((
                 Named {
                     name: name.clone(),
@@ -186,7 +175,6 @@ impl<'m> Deriver<'m> {
             {
                 let name = format!("{prefix}_{}", el.name);
                 let symbol = arena.symbol(SymbolKind::State, &name);
-                declare(&mut globals, &name, symbol)?;
                 state_of[id.index()] = Some(states.len());
                 states.push(State {
                     name,
@@ -202,40 +190,18 @@ impl<'m> Deriver<'m> {
             }
             if el.kind.is_sensor() {
                 let symbol = arena.symbol(SymbolKind::Signal, &el.name);
-                declare(&mut globals, &el.name, symbol)?;
                 signal_symbol.insert(id, symbol);
             }
         }
-        let state_index: HashMap<&str, usize> = states
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (s.name.as_str(), i))
-            .collect();
-        let mut initial = vec![0.0; states.len()];
-        for (name, value) in model.initial_values() {
-            match state_index.get(name.as_str()) {
-                Some(&i) => initial[i] = *value,
-                None => {
-                    return Err(Error::UnknownName {
-                        what: "state",
-                        name: name.clone(),
-                    });
-                }
-            }
-        }
-        drop(state_index);
-        for (s, v) in states.iter_mut().zip(initial) {
-            s.initial = v;
-        }
+        set_initial_values(model, &mut states)?;
         // Inputs: their values may use parameters and `t` only.
-        let param_names: HashMap<String, ExprId> = parameters
+        let param_names: HashMap<&str, ExprId> = parameters
             .iter()
-            .map(|(p, _): &(Named, f64)| (p.name.clone(), p.symbol))
+            .map(|(p, _): &(Named, f64)| (p.name.as_str(), p.symbol))
             .collect();
         let mut inputs = Vec::new();
         for (name, value) in model.inputs() {
             let symbol = arena.symbol(SymbolKind::Input, name);
-            declare(&mut globals, name, symbol)?;
             let value = match value {
                 Some(text) => Some(parse_in(
                     &mut arena,
@@ -252,6 +218,15 @@ impl<'m> Deriver<'m> {
                 value,
             });
         }
+        drop(param_names);
+        let globals = global_names(
+            model,
+            &parameters,
+            &states,
+            &state_of,
+            &signal_symbol,
+            &inputs,
+        )?;
         // Locals of element laws: `q`/`p` are the element's own state, `e`/`f` its
         // bond's effort and flow (placeholders, substituted at use).
         let local_e = arena.symbol(SymbolKind::Signal, "%e");
@@ -1022,6 +997,64 @@ fn register_functions(arena: &mut Arena, model: &BondGraph) -> Result<()> {
 }
 
 /// Parses an element's expression, wrapping errors with the element and field.
+/// The initial values the model gives, by state name.
+fn set_initial_values(model: &BondGraph, states: &mut [State]) -> Result<()> {
+    if model.initial_values().is_empty() {
+        return Ok(());
+    }
+    let index: HashMap<&str, usize> = states
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.name.as_str(), i))
+        .collect();
+    let mut initial = vec![0.0; states.len()];
+    for (name, value) in model.initial_values() {
+        match index.get(name.as_str()) {
+            Some(&i) => initial[i] = *value,
+            None => {
+                return Err(Error::UnknownName {
+                    what: "state",
+                    name: name.clone(),
+                });
+            }
+        }
+    }
+    for (s, v) in states.iter_mut().zip(initial) {
+        s.initial = v;
+    }
+    Ok(())
+}
+
+/// Every name an element law may use (parameters, states, signals, inputs),
+/// with its symbol; the first name given twice is an error.
+fn global_names<'a>(
+    model: &'a BondGraph,
+    parameters: &'a [(Named, f64)],
+    states: &'a [State],
+    state_of: &[Option<usize>],
+    signal_symbol: &HashMap<ElementId, ExprId>,
+    inputs: &'a [Input],
+) -> Result<HashMap<&'a str, ExprId>> {
+    let mut globals = HashMap::default();
+    globals.reserve(parameters.len() + states.len() + signal_symbol.len() + inputs.len());
+    let params = parameters.iter().map(|(p, _)| (p.name.as_str(), p.symbol));
+    let elements = model.elements().flat_map(|(id, el)| {
+        let state = state_of[id.index()].map(|i| (states[i].name.as_str(), states[i].symbol));
+        let signal = signal_symbol.get(&id).map(|&s| (el.name.as_str(), s));
+        state.into_iter().chain(signal)
+    });
+    let ins = inputs.iter().map(|u| (u.name.as_str(), u.symbol));
+    for (name, symbol) in params.chain(elements).chain(ins) {
+        if globals.insert(name, symbol).is_some() {
+            return Err(Error::DuplicateName {
+                what: "name",
+                name: name.to_string(),
+            });
+        }
+    }
+    Ok(globals)
+}
+
 fn parse_in(
     arena: &mut Arena,
     text: &str,

@@ -113,6 +113,15 @@ fn lex(src: &str) -> Result<Vec<Token>> {
     Ok(toks)
 }
 
+/// Whether `src` is exactly one name token.
+fn is_name(src: &str) -> bool {
+    let mut bytes = src.bytes();
+    bytes
+        .next()
+        .is_some_and(|b| b.is_ascii_alphabetic() || b == b'_')
+        && bytes.all(|b| b.is_ascii_alphanumeric() || b == b'_')
+}
+
 struct Parser<'a, 'r> {
     src: &'a str,
     toks: Vec<Token>,
@@ -127,6 +136,12 @@ pub(super) fn parse(
     src: &str,
     resolve: &mut dyn FnMut(&mut Arena, &str) -> Option<ExprId>,
 ) -> Result<ExprId> {
+    // Most laws are a bare parameter name (`m`, `k`): resolved without lexing.
+    if is_name(src)
+        && let Some(e) = resolve(arena, src)
+    {
+        return Ok(e);
+    }
     let toks = lex(src)?;
     let mut p = Parser {
         src,
@@ -394,6 +409,8 @@ mod tests {
     #[test]
     fn errors_with_spans() {
         assert_eq!(error("x + y"), (SyntaxError::UnknownName("y".into()), 4..5));
+        // A bare name takes a shortcut when it is known, not when it is unknown.
+        assert_eq!(error("y_2"), (SyntaxError::UnknownName("y_2".into()), 0..3));
         assert_eq!(
             error("2 * foo(x)"),
             (SyntaxError::UnknownFunction("foo".into()), 4..7)
