@@ -108,7 +108,7 @@ impl Derived {
                 .iter()
                 .map(|s| StateJson {
                     name: s.name.clone(),
-                    element: eq.element_names[s.element.index()].clone(),
+                    element: eq.element_names[s.element.index()].to_string(),
                     kind: s.kind,
                     initial: s.initial,
                 })

@@ -817,8 +817,8 @@ impl<'m> Deriver<'m> {
         let energy_terms = self.energy_terms();
         Ok(Equations {
             name: model.name().to_string(),
-            element_names: model.elements().map(|(_, e)| e.name.clone()).collect(),
-            bond_names: model.bonds().map(|(_, b)| b.name.clone()).collect(),
+            element_names: model.elements().map(|(_, e)| e.name.as_str()).collect(),
+            bond_names: model.bonds().map(|(_, b)| b.name.as_str()).collect(),
             arena: self.arena,
             causality: self.causality,
             states: self.states,

@@ -20,11 +20,13 @@ mod derive;
 mod energy;
 mod linear;
 mod linsolve;
+mod names;
 mod print;
 
 pub use compiled::Compiled;
 pub use energy::Energy;
 pub use linear::LinearModel;
+pub use names::Names;
 
 use crate::causality::Causality;
 use crate::expr::{Arena, ExprId};
@@ -106,9 +108,9 @@ pub struct Equations {
     /// The causality the equations come from.
     pub causality: Causality,
     /// Names of elements, by element index (for reports).
-    pub element_names: Vec<String>,
+    pub element_names: Names,
     /// Names of bonds, by bond index.
-    pub bond_names: Vec<String>,
+    pub bond_names: Names,
     /// States, in element order.
     pub states: Vec<State>,
     /// Inputs, in the order declared.
@@ -156,7 +158,7 @@ impl Equations {
 
     fn names(&self, ids: &[ElementId]) -> Vec<&str> {
         ids.iter()
-            .map(|id| self.element_names[id.index()].as_str())
+            .map(|id| &self.element_names[id.index()])
             .collect()
     }
 

@@ -21,7 +21,7 @@ impl Equations {
         let states: Vec<String> = self
             .states
             .iter()
-            .map(|st| format!("{} ({})", st.name, self.element_names[st.element.index()]))
+            .map(|st| format!("{} ({})", st.name, &self.element_names[st.element.index()]))
             .collect();
         let _ = writeln!(
             s,

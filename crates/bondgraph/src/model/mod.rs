@@ -99,10 +99,12 @@ pub struct BondGraph {
 type Bonds = smallvec::SmallVec<[(BondId, End); 4]>;
 
 /// Handles by name, where the names live in the graph itself: the index holds
-/// only handles, so a name is stored (and allocated) once.
+/// only handles, so a name is stored (and allocated) once. Each handle carries
+/// 32 bits of its name's hash, so that growing the table and passing over
+/// entries that merely share a bucket read no names.
 #[derive(Debug, Clone)]
 struct NameIndex<Id> {
-    table: hashbrown::HashTable<Id>,
+    table: hashbrown::HashTable<(Id, u32)>,
 }
 
 impl<Id> Default for NameIndex<Id> {
@@ -113,23 +115,31 @@ impl<Id> Default for NameIndex<Id> {
     }
 }
 
-fn hash_name(name: &str) -> u64 {
+/// The 32 bits of a name's hash that the index keeps.
+fn name_key(name: &str) -> u32 {
     use std::hash::BuildHasher;
-    rustc_hash::FxBuildHasher.hash_one(name)
+    (rustc_hash::FxBuildHasher.hash_one(name) >> 32) as u32
+}
+
+/// The table's hash of a kept key, spread over all 64 bits (the table takes
+/// its buckets from the low bits and its tags from the high ones).
+fn spread(key: u32) -> u64 {
+    u64::from(key).wrapping_mul(0x9e37_79b9_7f4a_7c15)
 }
 
 impl<Id: Copy> NameIndex<Id> {
     fn get<'a>(&self, name: &str, name_of: impl Fn(Id) -> &'a String) -> Option<Id> {
+        let key = name_key(name);
         self.table
-            .find(hash_name(name), |&id| name_of(id) == name)
-            .copied()
+            .find(spread(key), |&(id, k)| k == key && name_of(id) == name)
+            .map(|&(id, _)| id)
     }
 
     /// Adds `id`, whose name is not in the index yet.
-    fn insert<'a>(&mut self, id: Id, name_of: impl Fn(Id) -> &'a String) {
-        let hash = hash_name(name_of(id));
+    fn insert(&mut self, id: Id, name: &str) {
+        let key = name_key(name);
         self.table
-            .insert_unique(hash, id, |&id| hash_name(name_of(id)));
+            .insert_unique(spread(key), (id, key), |&(_, k)| spread(k));
     }
 }
 
@@ -164,8 +174,7 @@ impl BondGraph {
             name: name.to_string(),
             kind,
         });
-        let graph = &self.graph;
-        self.by_name.insert(id, |id| &graph[id].name);
+        self.by_name.insert(id, name);
         self.adjacency.push(Bonds::new());
         Ok(id)
     }
@@ -207,8 +216,7 @@ impl BondGraph {
                 effort_by: None,
             },
         );
-        let graph = &self.graph;
-        self.bond_by_name.insert(id, |b| &graph[b].name);
+        self.bond_by_name.insert(id, name);
         self.adjacency[a.index()].push((id, End::From));
         self.adjacency[b.index()].push((id, End::To));
         Ok(id)
