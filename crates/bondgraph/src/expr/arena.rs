@@ -47,11 +47,19 @@ pub(crate) struct ExternalDef {
 /// and the fast Fx hash replaces SipHash (keys come from this program, not from
 /// an adversary). Each node's hash is kept beside it, so that growing the table
 /// does not read every node (and its operands) again.
+///
+/// The table is split by region: a node is looked up among the nodes whose
+/// newest operand lies in the same run of [`REGION`] handles (leaves have a
+/// table of their own). A derivation builds each node from recent ones, so
+/// its lookups stay in the few small tables of the latest regions, which stay
+/// in cache; one table over a large model's nodes would cost a cache miss at
+/// nearly every lookup.
 #[derive(Clone, Default)]
 pub(crate) struct Store {
     pub(crate) nodes: Vec<Node>,
     hashes: Vec<u64>,
-    index: hashbrown::HashTable<ExprId>,
+    /// The interning tables: leaves, then one per region.
+    index: Vec<hashbrown::HashTable<ExprId>>,
     pub(crate) externals: Vec<ExternalDef>,
     pub(crate) external_names: HashMap<String, ExternalId>,
 }
@@ -70,12 +78,23 @@ impl Hash for KeyRef<'_> {
     }
 }
 
+/// Handles per region of the interning table (see [`Store`]).
+const REGION: u32 = 4096;
+
+/// The interning table of a node: 0 for leaves, else 1 + the region of its
+/// newest operand.
+fn table_of(node: &Node) -> usize {
+    children(node)
+        .map(|c| c.0 / REGION)
+        .max()
+        .map_or(0, |r| r as usize + 1)
+}
+
 impl Store {
     pub(crate) fn with_capacity(nodes: usize) -> Self {
         Self {
             nodes: Vec::with_capacity(nodes),
             hashes: Vec::with_capacity(nodes),
-            index: hashbrown::HashTable::with_capacity(nodes),
             ..Self::default()
         }
     }
@@ -83,17 +102,20 @@ impl Store {
     /// The handle of `node`, adding it when new. Callers pass canonical nodes only.
     pub(crate) fn intern(&mut self, node: Node) -> ExprId {
         let hash = hash_of(&node);
+        let table = table_of(&node);
+        if table >= self.index.len() {
+            self.index.resize_with(table + 1, hashbrown::HashTable::new);
+        }
         let nodes = &self.nodes;
         let same = |id: &ExprId| same_node(&nodes[id.0 as usize], &node);
-        if let Some(&id) = self.index.find(hash, same) {
+        if let Some(&id) = self.index[table].find(hash, same) {
             return id;
         }
         let id = ExprId(u32::try_from(self.nodes.len()).expect("arena exceeds u32::MAX nodes"));
         self.nodes.push(node);
         self.hashes.push(hash);
         let hashes = &self.hashes;
-        self.index
-            .insert_unique(hash, id, |id| hashes[id.0 as usize]);
+        self.index[table].insert_unique(hash, id, |id| hashes[id.0 as usize]);
         id
     }
 
