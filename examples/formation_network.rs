@@ -155,12 +155,18 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// CPU time of one evaluation of the compiled right-hand side at the start.
+/// CPU time of one evaluation of the compiled right-hand side at the start,
+/// once its straight-line code has been generated (the first evaluations run
+/// on looped code while a thread generates it).
 fn rhs_time(formation: &Formation) -> f64 {
     let mut eq = Equations::derive(&bond_graph(formation).unwrap()).unwrap();
     let mut c = eq.compile_with(&HashMap::new(), false).unwrap();
     let x0 = eq.initial_state();
     let mut dx = vec![0.0; x0.len()];
+    let warm_up = Instant::now();
+    while warm_up.elapsed().as_secs_f64() < 1.5 {
+        c.rhs(0.0, &x0, &mut dx).unwrap();
+    }
     let reps = 2000;
     let samples = (0..7)
         .map(|_| {

@@ -59,9 +59,10 @@
 //! - [`expr`]: the symbolic expressions everything is written in, and the tapes
 //!   that evaluate them: native machine code generated with Cranelift (feature
 //!   `native`, on by default) or a register interpreter, bit-identical to each
-//!   other and to tree evaluation. Compiled right-hand sides start on the
-//!   interpreter and move to native code once a thread of their own has
-//!   generated it ([`expr::Backend::Tiered`]).
+//!   other and to tree evaluation. Compiled right-hand sides start on code
+//!   that is quick to make (the interpreter, or looped native code for large
+//!   ones) and move to straight-line native code once a thread of their own
+//!   has generated it ([`expr::Backend::Tiered`]).
 //! - [`dot`]: Graphviz output with causal strokes.
 //! - `simulation` (feature `solver`): the derived equations as a system for the
 //!   `solver` crate's integrators.

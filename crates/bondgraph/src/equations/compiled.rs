@@ -149,7 +149,7 @@ impl Equations {
         // What runs at every step is factored (fewer operations; the printed
         // equations keep their canonical form).
         let rhs = self.arena.factor_sums(&rhs);
-        // Simulations start on the interpreter while native code is generated.
+        // Simulations start on quickly made code while native code is generated.
         let rhs_tape = Tape::compile_with(&self.arena, &rhs, &leaves, Backend::Tiered)?;
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
         let outputs = numeric(self, &outputs);

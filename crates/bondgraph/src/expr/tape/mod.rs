@@ -37,6 +37,12 @@ fn check_lengths(got: [usize; 3], want: [usize; 3]) {
     }
 }
 
+/// Operations from which a tiered tape runs looped native code, rather than
+/// the interpreter, until its straight-line code is ready (tests take the
+/// looped path with small tapes).
+#[cfg(feature = "native")]
+const LOOPED_FIRST: usize = if cfg!(test) { 16 } else { 20_000 };
+
 /// A compiled tape on one of the backends.
 #[derive(Clone)]
 pub(crate) enum Code {
@@ -67,8 +73,8 @@ impl Code {
                 // Looped code is for large tapes, whose evaluations would cost
                 // more on the interpreter than waiting for the code does.
                 Ok(plan) if backend == Backend::Tiered && !plan.is_looped() => {
-                    let program = alloc::allocate(&lowered, n_inputs, funcs.clone());
-                    let tiered = tiered::Tiered::start(program, lowered, plan, funcs);
+                    let first = Code::first_tier(&lowered, n_inputs, &funcs, plan.operations());
+                    let tiered = tiered::Tiered::start(first, lowered, plan, funcs);
                     return Ok(Code::Tiered(Box::new(tiered)));
                 }
                 Ok(plan) => plan.generate(&lowered, funcs.clone(), 0, &|| true),
@@ -96,6 +102,38 @@ impl Code {
         ))))
     }
 
+    /// What a tiered tape runs until its straight-line code is ready: looped
+    /// code from [`LOOPED_FIRST`] operations (when it can be generated), the
+    /// interpreter below.
+    #[cfg(feature = "native")]
+    fn first_tier(
+        lowered: &lower::Lowered,
+        n_inputs: usize,
+        funcs: &[ExternalEval],
+        operations: usize,
+    ) -> Code {
+        let looped = (operations >= LOOPED_FIRST)
+            .then(|| {
+                native::Blueprint::new(lowered, n_inputs, Some(true))
+                    .and_then(|plan| plan.generate(lowered, funcs.to_vec(), 0, &|| true))
+                    .ok()
+            })
+            .flatten();
+        match looped {
+            Some(code) => Code::Native(Arc::new(code)),
+            None => Code::Interpreted(Box::new(alloc::allocate(lowered, n_inputs, funcs.to_vec()))),
+        }
+    }
+
+    /// False while a tiered tape waits for its straight-line code.
+    #[cfg(all(test, feature = "native"))]
+    fn settled(&self) -> bool {
+        match self {
+            Code::Tiered(t) => t.ready().is_some(),
+            _ => true,
+        }
+    }
+
     pub(crate) fn backend(&self) -> Backend {
         match self {
             Code::Interpreted(_) => Backend::Interpreter,
@@ -104,7 +142,7 @@ impl Code {
             #[cfg(feature = "native")]
             Code::Tiered(t) => match t.ready() {
                 Some(_) => Backend::Native,
-                None => Backend::Interpreter,
+                None => t.first().backend(),
             },
         }
     }
@@ -115,7 +153,7 @@ impl Code {
             #[cfg(feature = "native")]
             Code::Native(n) => n.n_inputs(),
             #[cfg(feature = "native")]
-            Code::Tiered(t) => t.program().n_inputs,
+            Code::Tiered(t) => t.first().n_inputs(),
         }
     }
 
@@ -125,7 +163,7 @@ impl Code {
             #[cfg(feature = "native")]
             Code::Native(n) => n.n_outputs(),
             #[cfg(feature = "native")]
-            Code::Tiered(t) => t.program().n_outputs,
+            Code::Tiered(t) => t.first().n_outputs(),
         }
     }
 
@@ -145,7 +183,7 @@ impl Code {
             #[cfg(feature = "native")]
             Code::Native(n) => n.operations(),
             #[cfg(feature = "native")]
-            Code::Tiered(t) => t.program().instruction_count(),
+            Code::Tiered(t) => t.first().instruction_count(),
         }
     }
 
@@ -483,28 +521,39 @@ mod tests {
         ];
         let roots: Vec<ExprId> = srcs.iter().map(|s| parse(&mut a, &leaves, s)).collect();
         let point = [1.3, 0.7, 2.1, 0.25];
-        let tree: Vec<u64> = roots
-            .iter()
-            .map(|&r| {
-                let value = |id| leaves.iter().position(|&l| l == id).map(|k| point[k]);
-                a.eval(r, &value).expect("bound").to_bits()
-            })
-            .collect();
         let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
-        let tape = Tape::compile_with(&a, &roots, &leaves, Backend::Tiered).expect("bound");
-        // Most likely still interpreted.
-        assert_eq!(bits(run(&tape, &point)), tree);
-        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-        while tape.backend() != Backend::Native {
-            assert!(
-                std::time::Instant::now() < deadline,
-                "the code is generated"
-            );
-            std::thread::sleep(std::time::Duration::from_millis(1));
+        // One small tape (the interpreter runs first) and one of LOOPED_FIRST
+        // operations or more (looped code runs first).
+        for (roots, first) in [
+            (&roots[2..3], Backend::Interpreter),
+            (&roots[..], Backend::Native),
+        ] {
+            let tree: Vec<u64> = roots
+                .iter()
+                .map(|&r| {
+                    let value = |id| leaves.iter().position(|&l| l == id).map(|k| point[k]);
+                    a.eval(r, &value).expect("bound").to_bits()
+                })
+                .collect();
+            let tape = Tape::compile_with(&a, roots, &leaves, Backend::Tiered).expect("bound");
+            let Code::Tiered(tiered) = &tape.code else {
+                panic!("a tiered tape")
+            };
+            assert_eq!(tiered.first().backend(), first);
+            assert_eq!(bits(run(&tape, &point)), tree);
+            let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+            while !tape.code.settled() {
+                assert!(
+                    std::time::Instant::now() < deadline,
+                    "the code is generated"
+                );
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+            assert_eq!(tape.backend(), Backend::Native);
+            assert_eq!(bits(run(&tape, &point)), tree);
+            // A clone shares the generated code.
+            assert!(tape.clone().code.settled());
         }
-        assert_eq!(bits(run(&tape, &point)), tree);
-        // A clone shares the generated code.
-        assert_eq!(tape.clone().backend(), Backend::Native);
     }
 
     #[test]

@@ -1,20 +1,25 @@
-//! A tape that runs on the interpreter until its native code, generated on a
-//! thread of its own, is ready, and on the native code from then on.
+//! A tape that runs on code that is quick to make until its straight-line
+//! native code, generated on a thread of its own, is ready, and on the native
+//! code from then on.
 //!
-//! Generating machine code for a model of a few hundred operations takes a few
-//! milliseconds, as long as a short simulation itself. The two backends compute
-//! the same bits, so the switch cannot show in any result: it only keeps the
-//! first evaluations from waiting for the code generator.
+//! Generating straight-line machine code takes a few milliseconds for a model
+//! of a few hundred operations, and a fifth of a second for one of 100 000: as
+//! long as a short simulation itself. Until it is ready, small tapes run on the
+//! interpreter, and larger ones on looped native code, which is generated many
+//! times faster and runs several times faster than the interpreter. All
+//! backends compute the same bits, so the switch cannot show in any result: it
+//! only keeps the first evaluations from waiting for the code generator.
 
 use std::sync::{Arc, OnceLock};
 
 use super::lower::Lowered;
 use super::native::{Blueprint, Native};
-use super::{ExternalEval, Program, check_lengths};
+use super::{Code, ExternalEval, check_lengths};
 
 #[derive(Clone)]
 pub(crate) struct Tiered {
-    interpreted: Program,
+    /// What runs until the code is ready: the interpreter or looped code.
+    first: Code,
     /// Set once by the generating thread: the code, or `None` when generation
     /// failed (the interpreter then runs for good).
     native: Arc<OnceLock<Option<Arc<Native>>>>,
@@ -29,13 +34,13 @@ impl Tiered {
     /// weakly: once every copy of the tape is gone it stops at the next
     /// function.
     pub(super) fn start(
-        interpreted: Program,
+        first: Code,
         lowered: Lowered,
         blueprint: Blueprint,
         funcs: Vec<ExternalEval>,
     ) -> Tiered {
-        let work_len = interpreted.work_len.max(blueprint.work_len());
-        let frame_len = interpreted.work_len.max(blueprint.frame_len());
+        let work_len = first.work_len().max(blueprint.work_len());
+        let frame_len = first.frame_len().max(blueprint.frame_len());
         let native = Arc::new(OnceLock::new());
         let slot = Arc::downgrade(&native);
         let generate = move || {
@@ -52,7 +57,7 @@ impl Tiered {
             .name("bondkit-codegen".into())
             .spawn(generate);
         Tiered {
-            interpreted,
+            first,
             native,
             work_len,
             frame_len,
@@ -64,8 +69,9 @@ impl Tiered {
         self.native.get().and_then(|n| n.as_deref())
     }
 
-    pub(super) fn program(&self) -> &Program {
-        &self.interpreted
+    /// The code that runs until the native code is ready.
+    pub(super) fn first(&self) -> &Code {
+        &self.first
     }
 
     pub(super) fn work_len(&self) -> usize {
@@ -77,36 +83,33 @@ impl Tiered {
     }
 
     pub(super) fn eval(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
-        let p = &self.interpreted;
+        let f = &self.first;
         check_lengths(
             [inputs.len(), outputs.len(), work.len()],
-            [p.n_inputs, p.n_outputs, self.work_len],
+            [f.n_inputs(), f.n_outputs(), self.work_len],
         );
         match self.ready() {
             Some(n) => n.eval(inputs, outputs, &mut work[..n.work_len()]),
-            None => p.eval(inputs, outputs, &mut work[..p.work_len]),
+            None => f.eval(inputs, outputs, &mut work[..f.work_len()]),
         }
     }
 
     pub(super) fn eval_frame(&self, frame: &mut [f64], outputs: &mut [f64]) {
-        let p = &self.interpreted;
+        let f = &self.first;
         check_lengths(
-            [p.n_inputs, outputs.len(), frame.len()],
-            [p.n_inputs, p.n_outputs, self.frame_len],
+            [f.n_inputs(), outputs.len(), frame.len()],
+            [f.n_inputs(), f.n_outputs(), self.frame_len],
         );
         match self.ready() {
             Some(n) => n.eval_frame(&mut frame[..n.frame_len()], outputs),
-            None => p.eval_frame(&mut frame[..p.work_len], outputs),
+            None => f.eval_frame(&mut frame[..f.frame_len()], outputs),
         }
     }
 
     pub(super) fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
         match self.ready() {
             Some(n) => n.in_halves(half),
-            None => {
-                half(0);
-                half(1);
-            }
+            None => self.first.in_halves(half),
         }
     }
 }

@@ -673,6 +673,11 @@ impl Blueprint {
         })
     }
 
+    /// How many arithmetic operations the code will do.
+    pub(super) fn operations(&self) -> usize {
+        self.operations
+    }
+
     /// Whether the code will be looped, which takes long enough to generate
     /// that it runs at once rather than behind the interpreter.
     pub(super) fn is_looped(&self) -> bool {
