@@ -3,7 +3,7 @@
 //! last use (vector batches take fresh consecutive ones instead). Batches whose
 //! triples step evenly become strided runs.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::super::ExternalEval;
 use super::lower::{Bin, Ir, Lowered, Op, Un};
@@ -185,7 +185,7 @@ pub(super) fn allocate(lowered: &Lowered, n_inputs: usize, funcs: Vec<ExternalEv
         }
     }
     let out_base = n_inputs + consts.len();
-    let mut out_slot: HashMap<Ir, usize> = HashMap::new();
+    let mut out_slot: HashMap<Ir, usize> = HashMap::default();
     for (j, &r) in roots.iter().enumerate() {
         if !is_leaf(r as usize) {
             out_slot.entry(r).or_insert(j);

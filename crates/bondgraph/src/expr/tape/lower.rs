@@ -6,7 +6,7 @@
 //! uses (see `eval`), with `Mul[-1, b]` terms as subtraction and `b^-n` factors as
 //! division, so the tape reproduces tree evaluation bit for bit.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::super::arena::post_order;
 use super::super::eval::{ProductPlan, Term, product_plan, sum_plan};
@@ -213,14 +213,14 @@ pub(super) fn lower(arena: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> Resul
     let mut lower = Lower {
         arena,
         ops: Vec::new(),
-        index: HashMap::new(),
+        index: HashMap::default(),
         funcs: Vec::new(),
     };
-    let mut slot: HashMap<ExprId, u32> = HashMap::new();
+    let mut slot: HashMap<ExprId, u32> = HashMap::default();
     for (i, &e) in inputs.iter().enumerate() {
         slot.entry(e).or_insert(i as u32);
     }
-    let mut ir: HashMap<ExprId, Ir> = HashMap::new();
+    let mut ir: HashMap<ExprId, Ir> = HashMap::default();
     // Inputs need not be leaves: whatever is listed is taken as given.
     for id in post_order(&arena.store, roots, |id| !slot.contains_key(&id)) {
         let v = match slot.get(&id) {

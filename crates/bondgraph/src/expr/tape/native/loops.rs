@@ -13,7 +13,7 @@
 //! operation is still performed exactly as the interpreter does, so the results
 //! stay bit-identical.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use cranelift_codegen::ir::condcodes::IntCC;
 use cranelift_codegen::ir::{BlockArg, InstBuilder, MemFlagsData, Value, types};
@@ -168,7 +168,7 @@ impl Plan {
         // Level of each tree (one more than the deepest tree it reads), its key
         // and its leaves, grouped by (level, where it goes, key).
         let mut level = vec![0usize; ops.len()];
-        let mut groups: HashMap<(usize, bool, Vec<Key>), Vec<usize>> = HashMap::new();
+        let mut groups: HashMap<(usize, bool, Vec<Key>), Vec<usize>> = HashMap::default();
         let mut order: Vec<(usize, bool, Vec<Key>)> = Vec::new();
         let mut visits = Vec::new();
         for i in (0..ops.len()).filter(|&i| is_tree(i)) {
