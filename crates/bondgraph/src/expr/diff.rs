@@ -4,7 +4,7 @@
 use rustc_hash::FxHashMap;
 
 use super::arena::children;
-use super::{Arena, ExprId, Func1, Func2, Node};
+use super::{Arena, ExprId, Func1, Func2, Node, Operands};
 use crate::error::{Error, Result};
 
 impl Arena {
@@ -19,7 +19,7 @@ impl Arena {
                 // Also covers leaves and numbers.
                 zero
             } else {
-                let kids: Vec<ExprId> = children(self.node(id)).map(|c| d[&c]).collect();
+                let kids: Operands = children(self.node(id)).map(|c| d[&c]).collect();
                 self.derive_node(id, &kids)?
             };
             d.insert(id, r);

@@ -12,7 +12,7 @@ use rustc_hash::FxHashMap;
 
 use super::arena::children;
 use super::num::same;
-use super::{Arena, ExprId, Node};
+use super::{Arena, ExprId, Node, Operands};
 
 /// A term of a sum: coefficient × factors.
 struct Part {
@@ -33,7 +33,7 @@ impl Arena {
     pub fn factor_sums(&mut self, roots: &[ExprId]) -> Vec<ExprId> {
         let mut new: FxHashMap<ExprId, ExprId> = FxHashMap::default();
         for id in self.post_order(roots) {
-            let kids: Vec<ExprId> = children(self.node(id)).map(|c| new[&c]).collect();
+            let kids: Operands = children(self.node(id)).map(|c| new[&c]).collect();
             let r = match self.node(id) {
                 Node::Add(_) => self.factored_sum(&kids),
                 _ if children(self.node(id)).zip(&kids).any(|(a, &b)| a != b) => {

@@ -4,7 +4,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::HashMap;
 
 use super::arena::{children, post_order};
-use super::{Arena, ExprId, Node};
+use super::{Arena, ExprId, Node, Operands};
 
 impl Arena {
     /// Every node below (and including) `roots`, children first.
@@ -52,7 +52,7 @@ impl Arena {
             let r = if let Some(&r) = map.get(&id) {
                 r
             } else {
-                let kids: Vec<ExprId> = children(self.node(id)).map(|c| new[&c]).collect();
+                let kids: Operands = children(self.node(id)).map(|c| new[&c]).collect();
                 let changed = children(self.node(id)).zip(&kids).any(|(a, &b)| a != b);
                 if changed { self.rebuild(id, &kids) } else { id }
             };
@@ -64,7 +64,7 @@ impl Arena {
     pub(super) fn rebuild_all(&mut self, e: ExprId) -> ExprId {
         let mut new: FxHashMap<ExprId, ExprId> = FxHashMap::default();
         for id in self.post_order(&[e]) {
-            let kids: Vec<ExprId> = children(self.node(id)).map(|c| new[&c]).collect();
+            let kids: Operands = children(self.node(id)).map(|c| new[&c]).collect();
             let r = self.rebuild(id, &kids);
             new.insert(id, r);
         }
