@@ -147,8 +147,10 @@ pub(crate) fn post_order(
     roots: &[ExprId],
     mut descend: impl FnMut(ExprId) -> bool,
 ) -> Vec<ExprId> {
-    let mut seen = FxHashSet::default();
-    let mut order = Vec::new();
+    // Room for the tens of nodes of a typical law: most traversals then never
+    // grow their set.
+    let mut seen = FxHashSet::with_capacity_and_hasher(64, Default::default());
+    let mut order = Vec::with_capacity(64);
     // (node, children already pushed)
     let mut stack: Vec<(ExprId, bool)> = roots.iter().rev().map(|&r| (r, false)).collect();
     while let Some((id, expanded)) = stack.pop() {
