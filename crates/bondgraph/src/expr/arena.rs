@@ -171,3 +171,35 @@ pub(crate) fn post_order(
     }
     order
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Arena, Func1, SymbolKind};
+    use super::REGION;
+
+    #[test]
+    fn equal_nodes_share_a_handle_across_regions() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let early = a.call1(Func1::Sin, x);
+        // Enough new nodes to fill several regions of handles.
+        let mut last = x;
+        for i in 0..3 * REGION {
+            let c = a.num(f64::from(i) + 2.0);
+            last = a.mul(c, last);
+        }
+        assert!(a.len() > 3 * REGION as usize);
+        // Leaves, nodes of an early region and nodes of the latest are found
+        // again, whatever region the lookup starts from.
+        assert_eq!(a.symbol(SymbolKind::State, "x"), x);
+        assert_eq!(a.call1(Func1::Sin, x), early);
+        let two = a.num(2.0);
+        let first = a.mul(two, x);
+        assert!(first.0 < REGION, "made in the first region");
+        let n = a.len();
+        assert_eq!(a.mul(x, two), first);
+        let mixed = a.add(early, last);
+        assert_eq!(a.add(last, early), mixed);
+        assert_eq!(a.len(), n + 1, "only the new sum was added");
+    }
+}
