@@ -31,8 +31,10 @@ enum Common {
 impl Arena {
     /// `roots` with common factors pulled out of every sum below them.
     pub fn factor_sums(&mut self, roots: &[ExprId]) -> Vec<ExprId> {
-        let mut new: FxHashMap<ExprId, ExprId> = FxHashMap::default();
-        for id in self.post_order(roots) {
+        let order = self.post_order(roots);
+        let mut new: FxHashMap<ExprId, ExprId> =
+            FxHashMap::with_capacity_and_hasher(order.len(), Default::default());
+        for id in order {
             let kids: Operands = children(self.node(id)).map(|c| new[&c]).collect();
             let r = match self.node(id) {
                 Node::Add(_) => self.factored_sum(&kids),
