@@ -160,6 +160,8 @@ fn product_view(arena: &Arena, ops: &[ExprId], negate: bool) -> View {
 enum Piece {
     Lit(&'static str),
     Owned(String),
+    /// A symbol's name (or `t`), as it is.
+    Name(ExprId),
     /// An item, parenthesised when its precedence is below the given one.
     Item(Item, u8),
 }
@@ -173,13 +175,16 @@ trait Style {
 }
 
 fn render(arena: &Arena, style: &dyn Style, e: ExprId) -> String {
-    let mut s = String::new();
-    let mut stack = vec![Piece::Item(Item::Node(e), 0)];
-    let mut buf = Vec::new();
+    // Room for a typical law, so that most renderings never grow a buffer.
+    let mut s = String::with_capacity(128);
+    let mut stack = Vec::with_capacity(32);
+    stack.push(Piece::Item(Item::Node(e), 0));
+    let mut buf = Vec::with_capacity(16);
     while let Some(p) = stack.pop() {
         match p {
             Piece::Lit(l) => s.push_str(l),
             Piece::Owned(o) => s.push_str(&o),
+            Piece::Name(id) => s.push_str(arena.leaf_name(id)),
             Piece::Item(item, min) => {
                 let v = view(arena, item);
                 let wrap = style.prec(&v) < min;
@@ -306,7 +311,7 @@ impl Style for Text {
             } else {
                 number(x)
             })),
-            View::Leaf(id) => out.push(Piece::Owned(arena.leaf_name(id).to_owned())),
+            View::Leaf(id) => out.push(Piece::Name(id)),
             View::Sum(terms) => expand_sum(out, terms),
             View::Product {
                 neg,
@@ -599,7 +604,7 @@ impl Style for Rust {
         };
         match v {
             View::Num(x) => out.push(Piece::Owned(rust_literal(x))),
-            View::Leaf(id) => out.push(Piece::Owned(arena.leaf_name(id).to_owned())),
+            View::Leaf(id) => out.push(Piece::Name(id)),
             View::Sum(terms) => expand_sum(out, terms),
             View::Product {
                 neg,
