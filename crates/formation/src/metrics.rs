@@ -1,6 +1,8 @@
 //! What a run is judged by: tracking and goal errors, clearance to obstacles,
 //! formation shape error, closest approach between robots.
 
+use std::collections::BTreeSet;
+
 use serde::Serialize;
 
 use crate::error::Result;
@@ -45,6 +47,44 @@ fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
+/// A key that orders finite floats as numbers (for a `BTreeSet`).
+fn ordered(y: f64) -> u64 {
+    let bits = y.to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
+}
+
+/// The least distance between two of `points` (infinity for fewer than two).
+///
+/// A plane sweep in x keeps the points within the best distance so far behind
+/// the sweep line, ordered by y, and compares each new point only with those
+/// within that distance in y: O(n log n), where comparing every pair would make
+/// the metrics of a 5 000-robot run cost more than its simulation.
+fn closest_pair(points: &[[f64; 2]]) -> f64 {
+    let mut by_x: Vec<usize> = (0..points.len()).collect();
+    by_x.sort_by(|&a, &b| points[a][0].total_cmp(&points[b][0]));
+    let mut near: BTreeSet<(u64, usize)> = BTreeSet::new();
+    let mut best = f64::INFINITY;
+    let mut behind = 0;
+    for (ahead, &i) in by_x.iter().enumerate() {
+        let [x, y] = points[i];
+        while behind < ahead && points[by_x[behind]][0] < x - best {
+            let j = by_x[behind];
+            near.remove(&(ordered(points[j][1]), j));
+            behind += 1;
+        }
+        let window = (ordered(y - best), 0)..=(ordered(y + best), usize::MAX);
+        for &(_, j) in near.range(window) {
+            best = best.min(distance(points[i], points[j]));
+        }
+        near.insert((ordered(y), i));
+    }
+    best
+}
+
 impl Metrics {
     /// Computes the metrics of a run.
     ///
@@ -81,15 +121,6 @@ impl Metrics {
                     .fold(0.0, f64::max)
             })
             .collect();
-        let closest = |p: &Vec<[f64; 2]>| {
-            let mut least = f64::INFINITY;
-            for i in 0..p.len() {
-                for j in 0..i {
-                    least = least.min(distance(p[i], p[j]));
-                }
-            }
-            least
-        };
         let min_clearance_per_robot: Vec<Option<f64>> = (0..run.robots.len())
             .map(|r| {
                 s.obstacles
@@ -131,11 +162,54 @@ impl Metrics {
             min_pair_distance: run
                 .positions
                 .iter()
-                .map(closest)
+                .map(|p| closest_pair(p))
                 .fold(f64::INFINITY, f64::min),
-            final_min_pair_distance: closest(last),
+            final_min_pair_distance: closest_pair(last),
             tracking_error,
             shape_error,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{closest_pair, distance};
+
+    /// Every pair compared: the reference for the sweep.
+    fn every_pair(p: &[[f64; 2]]) -> f64 {
+        let mut least = f64::INFINITY;
+        for i in 0..p.len() {
+            for j in 0..i {
+                least = least.min(distance(p[i], p[j]));
+            }
+        }
+        least
+    }
+
+    #[test]
+    #[allow(
+        clippy::float_cmp,
+        reason = "both sides measure the same pair with the same function"
+    )]
+    fn the_sweep_finds_the_closest_pair() {
+        // A small linear congruential generator keeps the test reproducible.
+        let mut seed = 12_345_u64;
+        let mut uniform = move || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (seed >> 11) as f64 / (1_u64 << 53) as f64 * 20.0 - 10.0
+        };
+        for n in [0, 1, 2, 3, 10, 200] {
+            let p: Vec<[f64; 2]> = (0..n).map(|_| [uniform(), uniform()]).collect();
+            assert_eq!(closest_pair(&p), every_pair(&p), "{n} random points");
+        }
+        // All on one vertical line, and with a repeated point.
+        let line: Vec<[f64; 2]> = (0..50).map(|i| [1.0, f64::from(i * i) * 0.1]).collect();
+        assert_eq!(closest_pair(&line), every_pair(&line));
+        let mut twice = line.clone();
+        twice.push(line[7]);
+        assert_eq!(closest_pair(&twice), 0.0);
+        // Negative and positive coordinates on either side of zero.
+        let signs = [[-0.5, -0.25], [0.5, 0.25], [-0.1, 0.3], [0.2, -0.3]];
+        assert_eq!(closest_pair(&signs), every_pair(&signs));
     }
 }
