@@ -1,14 +1,31 @@
 //! How the whole path grows with the formation: pyramids of 10, 30 and 100 levels
-//! (55, 465 and 5 050 robots) under strategy 1 (the paper's gains, the obstacle
-//! spring on every robot, the leader tracking its minimum-jerk path), 30 s each.
-//! Dormand–Prince at rtol = atol = 1e-6 (the paper runs use 1e-9; at this size the
-//! looser tolerance keeps the run short without changing what is measured).
+//! (55, 465 and 5 050 robots) under strategy 1 (the paper's link gains, the
+//! obstacle spring on every robot, the leader tracking its minimum-jerk path),
+//! 30 s each. Dormand–Prince at rtol = atol = 1e-6 (the paper runs use 1e-9; at
+//! this size the looser tolerance keeps the run short).
+//!
+//! Each size runs twice: with the scenario's friction b_r = 1 N·s/m, and with
+//! b_r = 12 N·s/m. A unidirectional link passes its partner's motion on through
+//! (b·s + k) / (m·s² + (b + b_r)·s + k), whose gain exceeds 1 near resonance
+//! unless b_r·(2b + b_r) ≥ 2·k·m; for the level-2 gains (k = 200, b = 20,
+//! m = 1.5) that needs b_r ≥ 11.6. With b_r = 1 the peak gain is 1.32 per level,
+//! so a deep pyramid amplifies the leader's manoeuvre level by level and its last
+//! levels fly apart: the column `shape` (largest |l − l₀| at the end) shows it,
+//! and the step count of such a run is the cost of following that blow-up. With
+//! b_r = 12 the cascade is string-stable and the formation stays whole.
 //!
 //!     cargo run --release --example formation_scaling [-- LEVELS...]
 
 #![allow(clippy::print_stdout)] // an example that reports its measurements
 
+use formation::metrics::Metrics;
 use formation::scenario::{FormationSpec, Scenario};
+
+/// The scenario's own friction, and one that makes the cascade string-stable.
+const FRICTIONS: [(f64, &str); 2] = [
+    (1.0, "the scenario's friction"),
+    (12.0, "string-stable friction"),
+];
 
 fn main() {
     let levels: Vec<u32> = std::env::args()
@@ -26,47 +43,52 @@ fn main() {
     ))
     .unwrap();
     let base = Scenario::from_ron(&text).unwrap();
-    println!(
-        "levels robots  links  states   build(s)  derive(s) compile(s) simulate(s) total(s)  steps rejected"
-    );
-    let mut previous: Option<(usize, f64)> = None;
-    for l in levels {
-        let mut s = base.clone();
-        if let FormationSpec::Pyramid { levels, .. } = &mut s.formation {
-            *levels = l;
-        }
-        s.solver.rtol = 1e-6;
-        s.solver.atol = 1e-6;
-        s.output_step = 1.0;
-        let links = s.topology().unwrap().links.len();
-        let run = match formation::run::run(&s) {
-            Ok(r) => r,
-            Err(e) => {
-                println!("{l:>6}: {e}");
-                continue;
-            }
-        };
-        let t = run.timings;
-        let total = t.build + t.derive + t.compile + t.simulate;
+    for (friction, why) in FRICTIONS {
+        println!("b_r = {friction} N·s/m ({why})");
         println!(
-            "{l:>6} {:>6} {links:>6} {:>7} {:>10.4} {:>10.4} {:>10.4} {:>11.4} {:>8.3} {:>6} {:>8}",
-            run.robots.len(),
-            run.states,
-            t.build,
-            t.derive,
-            t.compile,
-            t.simulate,
-            total,
-            run.stats.steps,
-            run.stats.rejected
+            "levels robots  links  states   build(s)  derive(s) compile(s) simulate(s) total(s)  steps rejected  shape(m)"
         );
-        if let Some((links0, total0)) = previous {
+        let mut previous: Option<(usize, f64)> = None;
+        for &l in &levels {
+            let mut s = base.clone();
+            if let FormationSpec::Pyramid { levels, .. } = &mut s.formation {
+                *levels = l;
+            }
+            s.friction = friction;
+            s.solver.rtol = 1e-6;
+            s.solver.atol = 1e-6;
+            s.output_step = 1.0;
+            let links = s.topology().unwrap().links.len();
+            let run = match formation::run::run(&s) {
+                Ok(r) => r,
+                Err(e) => {
+                    println!("{l:>6}: {e}");
+                    continue;
+                }
+            };
+            let shape = Metrics::of(&run).unwrap().final_shape_error;
+            let t = run.timings;
+            let total = t.build + t.derive + t.compile + t.simulate;
             println!(
-                "       links x{:.1} -> total time x{:.1}",
-                links as f64 / links0 as f64,
-                total / total0
+                "{l:>6} {:>6} {links:>6} {:>7} {:>10.4} {:>10.4} {:>10.4} {:>11.4} {:>8.3} {:>6} {:>8} {shape:>9.3e}",
+                run.robots.len(),
+                run.states,
+                t.build,
+                t.derive,
+                t.compile,
+                t.simulate,
+                total,
+                run.stats.steps,
+                run.stats.rejected
             );
+            if let Some((links0, total0)) = previous {
+                println!(
+                    "       links x{:.1} -> total time x{:.1}",
+                    links as f64 / links0 as f64,
+                    total / total0
+                );
+            }
+            previous = Some((links, total));
         }
-        previous = Some((links, total));
     }
 }

@@ -203,3 +203,29 @@ fn the_fold_puts_two_robots_on_one_point_with_every_link_at_rest() {
         m.final_shape_error
     );
 }
+
+#[test]
+fn a_deep_pyramid_holds_together_only_with_string_stable_friction() {
+    // Each unidirectional level passes its partners' motion on through
+    // (b·s + k) / (m·s² + (b + b_r)·s + k), whose gain stays at or below 1 only
+    // when b_r·(2b + b_r) ≥ 2·k·m: b_r ≥ 11.6 for the level-2 links. Below it the
+    // gains multiply down the cascade (docs/paper-reproduction.md).
+    let shape_after_30_s = |friction: f64| {
+        let mut s = load("s1.ron");
+        if let formation::scenario::FormationSpec::Pyramid { levels, .. } = &mut s.formation {
+            *levels = 25;
+        }
+        s.friction = friction;
+        s.solver.rtol = 1e-6;
+        s.solver.atol = 1e-6;
+        s.output_step = 1.0;
+        Metrics::of(&run(&s).unwrap()).unwrap().final_shape_error
+    };
+    let paper = shape_after_30_s(1.0);
+    assert!(paper > 1e3, "b_r = 1: the far levels fly apart ({paper} m)");
+    let stable = shape_after_30_s(12.0);
+    assert!(
+        stable < 2.0,
+        "b_r = 12: the pyramid stays whole ({stable} m)"
+    );
+}
