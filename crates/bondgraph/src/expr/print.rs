@@ -240,22 +240,26 @@ fn expand_sum(out: &mut Vec<Piece>, terms: Vec<(bool, Item)>) {
 }
 
 /// The numerator of a product: coefficient and factors joined by `times`, or
-/// `one` when there are none.
+/// `one` when there are none. A numerator of one factor is printed at
+/// precedence `alone` (0 where braces group it already, as in `\frac`).
 fn expand_numer(
     out: &mut Vec<Piece>,
     coef: Option<f64>,
     numer: Vec<Item>,
     times: &'static str,
     one: &'static str,
+    alone: u8,
 ) {
-    if coef.is_none() && numer.is_empty() {
+    let count = usize::from(coef.is_some()) + numer.len();
+    if count == 0 {
         out.push(Piece::Lit(one));
     }
+    let min = if count == 1 { alone } else { NEG };
     join(
         out,
         coef.map(Item::Num).into_iter().chain(numer),
         times,
-        NEG,
+        min,
     );
 }
 
@@ -273,7 +277,7 @@ fn expand_quotient(
     if neg {
         out.push(Piece::Lit("-"));
     }
-    expand_numer(out, coef, numer, " * ", one);
+    expand_numer(out, coef, numer, " * ", one, NEG);
     for d in denom {
         out.push(Piece::Lit(" / "));
         out.push(Piece::Item(d, divisor));
@@ -478,12 +482,15 @@ impl Style for Latex {
                     out.push(Piece::Lit("-"));
                 }
                 if denom.is_empty() {
-                    expand_numer(out, coef, numer, " \\cdot ", "1");
+                    expand_numer(out, coef, numer, " \\cdot ", "1", NEG);
                 } else {
+                    // The braces of \\frac group already: a lone numerator or
+                    // denominator needs no parentheses.
                     out.push(Piece::Lit("\\frac{"));
-                    expand_numer(out, coef, numer, " \\cdot ", "1");
+                    expand_numer(out, coef, numer, " \\cdot ", "1", 0);
                     out.push(Piece::Lit("}{"));
-                    join(out, denom, " \\cdot ", NEG);
+                    let min = if denom.len() == 1 { 0 } else { NEG };
+                    join(out, denom, " \\cdot ", min);
                     out.push(Piece::Lit("}"));
                 }
             }
@@ -711,6 +718,18 @@ mod tests {
             "2.5 * x / y",
             "\\frac{2.5 \\cdot x}{y}",
             "2.5 * x / y",
+        ),
+        (
+            "(x+y)/(z+k)",
+            "(x + y) / (z + k)",
+            "\\frac{x + y}{z + k}",
+            "(x + y) / (z + k)",
+        ),
+        (
+            "(x+y)*x/(z*(z+k))",
+            "x * (x + y) / z / (z + k)",
+            "\\frac{x \\cdot \\left(x + y\\right)}{z \\cdot \\left(z + k\\right)}",
+            "x * (x + y) / z / (z + k)",
         ),
         (
             "(x+y)^2",
