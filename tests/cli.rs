@@ -155,6 +155,32 @@ fn dot_draws_strokes_at_the_receiving_end() {
 }
 
 #[test]
+fn dot_renders_an_svg_with_every_element_and_bond() {
+    // Graphviz is one of the packages `.ci/run` installs.
+    let out = std::env::temp_dir().join(format!("bondkit-lever-{}.svg", std::process::id()));
+    let o = bondkit(&[
+        "dot",
+        "examples/models/lever.ron",
+        "--svg",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(&out).unwrap();
+    assert!(svg.contains("<svg"), "{svg}");
+    let labels = ["Se:push", "TF:lever", "I:load", "C:spring", "R:damper"];
+    for label in labels
+        .into_iter()
+        .chain(["b1", "b2", "b3", "b4", "b5", "b6"])
+    {
+        assert!(
+            svg.contains(&format!(">{label}</text>")),
+            "{label} missing: {svg}"
+        );
+    }
+    std::fs::remove_file(out).unwrap();
+}
+
+#[test]
 fn usage_errors_exit_2_and_missing_files_exit_1() {
     assert_eq!(bondkit(&["derive"]).status.code(), Some(2));
     assert_eq!(bondkit(&["frobnicate"]).status.code(), Some(2));
