@@ -124,7 +124,9 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
             println!("  least clearance       {c:.4} m");
         }
         println!("  final shape error     {:.4} m", metrics.final_shape_error);
-        println!("  closest approach      {:.4} m", metrics.min_pair_distance);
+        if let Some(d) = metrics.min_pair_distance {
+            println!("  closest approach      {d:.4} m");
+        }
         for f in files {
             println!("  wrote {}", f.display());
         }

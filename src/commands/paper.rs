@@ -109,11 +109,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         for e in &entries {
             let m = &e.metrics;
             println!(
-                "{:<10} goal error {:.4} m, least clearance {}, closest approach {:.3} m, final shape error {:.3} m",
+                "{:<10} goal error {:.4} m, least clearance {}, closest approach {}, final shape error {:.3} m",
                 e.run.scenario.name,
                 m.final_goal_error,
                 m.min_clearance.map_or("–".into(), |c| format!("{c:.3} m")),
-                m.min_pair_distance,
+                m.min_pair_distance
+                    .map_or("–".into(), |d| format!("{d:.3} m")),
                 m.final_shape_error
             );
         }

@@ -37,10 +37,10 @@ pub struct Metrics {
     pub final_shape_error: f64,
     /// Largest shape error.
     pub max_shape_error: f64,
-    /// Closest approach between any two robots over the run.
-    pub min_pair_distance: f64,
+    /// Closest approach between any two robots over the run (none for one robot).
+    pub min_pair_distance: Option<f64>,
     /// Closest approach between any two robots at the end.
-    pub final_min_pair_distance: f64,
+    pub final_min_pair_distance: Option<f64>,
 }
 
 fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -57,13 +57,13 @@ fn ordered(y: f64) -> u64 {
     }
 }
 
-/// The least distance between two of `points` (infinity for fewer than two).
+/// The least distance between two of `points` (none for fewer than two).
 ///
 /// A plane sweep in x keeps the points within the best distance so far behind
 /// the sweep line, ordered by y, and compares each new point only with those
 /// within that distance in y: O(n log n), where comparing every pair would make
 /// the metrics of a 5 000-robot run cost more than its simulation.
-fn closest_pair(points: &[[f64; 2]]) -> f64 {
+fn closest_pair(points: &[[f64; 2]]) -> Option<f64> {
     let mut by_x: Vec<usize> = (0..points.len()).collect();
     by_x.sort_by(|&a, &b| points[a][0].total_cmp(&points[b][0]));
     let mut near: BTreeSet<(u64, usize)> = BTreeSet::new();
@@ -82,7 +82,7 @@ fn closest_pair(points: &[[f64; 2]]) -> f64 {
         }
         near.insert((ordered(y), i));
     }
-    best
+    (points.len() > 1).then_some(best)
 }
 
 impl Metrics {
@@ -162,8 +162,8 @@ impl Metrics {
             min_pair_distance: run
                 .positions
                 .iter()
-                .map(|p| closest_pair(p))
-                .fold(f64::INFINITY, f64::min),
+                .filter_map(|p| closest_pair(p))
+                .reduce(f64::min),
             final_min_pair_distance: closest_pair(last),
             tracking_error,
             shape_error,
@@ -176,11 +176,12 @@ mod tests {
     use super::{closest_pair, distance};
 
     /// Every pair compared: the reference for the sweep.
-    fn every_pair(p: &[[f64; 2]]) -> f64 {
-        let mut least = f64::INFINITY;
+    fn every_pair(p: &[[f64; 2]]) -> Option<f64> {
+        let mut least = None;
         for i in 0..p.len() {
             for j in 0..i {
-                least = least.min(distance(p[i], p[j]));
+                let d = distance(p[i], p[j]);
+                least = Some(least.map_or(d, |l: f64| l.min(d)));
             }
         }
         least
@@ -207,7 +208,7 @@ mod tests {
         assert_eq!(closest_pair(&line), every_pair(&line));
         let mut twice = line.clone();
         twice.push(line[7]);
-        assert_eq!(closest_pair(&twice), 0.0);
+        assert_eq!(closest_pair(&twice), Some(0.0));
         // Negative and positive coordinates on either side of zero.
         let signs = [[-0.5, -0.25], [0.5, 0.25], [-0.1, 0.3], [0.2, -0.3]];
         assert_eq!(closest_pair(&signs), every_pair(&signs));

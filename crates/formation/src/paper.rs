@@ -107,11 +107,7 @@ pub fn report_markdown(
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     for e in entries {
         let m = &e.metrics;
-        let closest = if e.run.robots.len() > 1 {
-            format!("{:.3}", m.min_pair_distance)
-        } else {
-            "–".into()
-        };
+        let closest = or_dash(m.min_pair_distance, 3);
         let _ = writeln!(
             s,
             "| [{}]({}/) | {} | {:.4} | {} | {} | {} | {closest} | {:.3} / {:.3} | {} |",
@@ -258,13 +254,13 @@ pub fn report_markdown(
         let _ = writeln!(
             s,
             "- Figure 21 (all links soft): the paper reports that the formation loses its shape. In our run the soft formation deforms \
-             more while passing the obstacle (largest shape error {:.3} m against {:.3} m, closest approach {:.3} m against {:.3} m) but \
+             more while passing the obstacle (largest shape error {:.3} m against {:.3} m, closest approach {} m against {} m) but \
              recovers its shape by the end (final shape error {:.4} m against {:.4} m). With the values of scenarios.md we do not \
              reproduce a lasting loss of shape; the eigenvalues above say whether either gain set is unstable.",
             soft.max_shape_error,
             stiff.max_shape_error,
-            soft.min_pair_distance,
-            stiff.min_pair_distance,
+            or_dash(soft.min_pair_distance, 3),
+            or_dash(stiff.min_pair_distance, 3),
             soft.final_shape_error,
             stiff.final_shape_error
         );
@@ -273,8 +269,9 @@ pub fn report_markdown(
         let _ = writeln!(
             s,
             "- The fold: from a compressed start every link reaches its natural length (final shape error {:.4} m) while two robots \
-             end {:.3} m apart — the shape error alone does not see it, the closest approach does.",
-            fold.final_shape_error, fold.final_min_pair_distance
+             end {} m apart — the shape error alone does not see it, the closest approach does.",
+            fold.final_shape_error,
+            or_dash(fold.final_min_pair_distance, 3)
         );
     }
     let _ = writeln!(s, "\n## Figures\n");

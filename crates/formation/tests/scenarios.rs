@@ -34,11 +34,8 @@ fn s1_keeps_every_robot_out_and_ends_near_but_not_on_the_goal() {
         "but the obstacle spring still pushes it off: {}",
         m.final_goal_error
     );
-    assert!(
-        m.min_pair_distance > 1.0,
-        "no two robots come close: {}",
-        m.min_pair_distance
-    );
+    let closest = m.min_pair_distance.unwrap();
+    assert!(closest > 1.0, "no two robots come close: {closest}");
     // Outputs every 0.01 s from 0 to the horizon.
     assert_eq!(r.times.len(), 3001);
     assert!((r.times[1] - 0.01).abs() < 1e-12 && (r.times[3000] - 30.0).abs() < 1e-12);
@@ -185,18 +182,16 @@ fn s3_ends_on_the_goal_in_shape_and_out_of_the_square() {
     assert!(m.min_clearance.unwrap() > 0.0, "{m:?}");
     assert!(m.final_goal_error < 0.01, "{}", m.final_goal_error);
     assert!(m.final_shape_error < 0.05, "{}", m.final_shape_error);
-    assert!(m.min_pair_distance > 1.0, "{}", m.min_pair_distance);
+    let closest = m.min_pair_distance.unwrap();
+    assert!(closest > 1.0, "{closest}");
 }
 
 #[test]
 fn the_fold_puts_two_robots_on_one_point_with_every_link_at_rest() {
     let r = run(&load("fold.ron")).unwrap();
     let m = Metrics::of(&r).unwrap();
-    assert!(
-        m.final_min_pair_distance < 0.1,
-        "{}",
-        m.final_min_pair_distance
-    );
+    let closest = m.final_min_pair_distance.unwrap();
+    assert!(closest < 0.1, "{closest}");
     assert!(
         m.final_shape_error < 0.05,
         "the shape error does not see it: {}",
