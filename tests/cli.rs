@@ -331,6 +331,60 @@ fn simulate_blow_up_exits_3_with_the_time() {
     assert!((t - 1.0).abs() < 1e-2, "{err}");
 }
 
+/// Two robots: the leader tracks a path 100 m long in 2 s, and its follower is
+/// tied to it by a link far too soft to keep up.
+const LEFT_BEHIND: &str = r#"Scenario(
+    name: "left behind",
+    formation: Explicit(
+        robots: [
+            (name: "A", level: 0, position: (0.0, 0.0), velocity: (0.0, 0.0)),
+            (name: "B", level: 1, position: (-2.0, 0.0), velocity: (0.0, 0.0)),
+        ],
+        links: [(follower: "B", partner: "A", coupling: Unidirectional, k: 0.01, b: 0.01, length: 2.0)],
+    ),
+    mass: 1.0,
+    friction: 1.0,
+    leader: Tracking(
+        trajectory: MinimumJerk(from: (0.0, 0.0), to: (100.0, 0.0), durations: (2.0, 2.0)),
+        kp: 100.0,
+        kd: 20.0,
+    ),
+    goal: (100.0, 0.0),
+    horizon: 3.0,
+    output_step: 0.1,
+)"#;
+
+#[test]
+fn a_formation_run_warns_when_the_formation_came_apart() {
+    let dir = std::env::temp_dir().join(format!("bondkit-apart-{}", std::process::id()));
+    let path = temp_file("left-behind.ron", LEFT_BEHIND);
+    let out = dir.join("left-behind");
+    let o = bondkit(&[
+        "formation",
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the formation came apart"),
+        "{}",
+        stderr(&o)
+    );
+    // A formation that holds together gets no warning.
+    let out = dir.join("s1");
+    let o = bondkit(&[
+        "formation",
+        "run",
+        "scenarios/paper/s1.ron",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("came apart"), "{}", stderr(&o));
+}
+
 #[test]
 fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
     let out = std::env::temp_dir().join(format!("bondkit-paper-{}", std::process::id()));

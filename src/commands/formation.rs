@@ -87,6 +87,19 @@ pub fn load(path: &Path) -> Result<Scenario, Failure> {
     })
 }
 
+/// A link stretched by more than this many natural lengths means the formation
+/// has come apart, which the report warns of.
+const COME_APART: f64 = 10.0;
+
+/// A distance for the report: fixed-point, or scientific when it is huge.
+fn metres(x: f64) -> String {
+    if x.abs() < 1e4 {
+        format!("{x:.4} m")
+    } else {
+        format!("{x:.3e} m")
+    }
+}
+
 fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     let scenario = load(path)?;
     let bar = ProgressBar::new(1000);
@@ -116,20 +129,39 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
             run.states,
             run.stats.steps
         );
-        println!("  final goal error      {:.4} m", metrics.final_goal_error);
+        println!(
+            "  final goal error      {}",
+            metres(metrics.final_goal_error)
+        );
         if let Some(e) = metrics.max_tracking_error {
-            println!("  max tracking error    {e:.4} m");
+            println!("  max tracking error    {}", metres(e));
         }
         if let Some(c) = metrics.min_clearance {
-            println!("  least clearance       {c:.4} m");
+            println!("  least clearance       {}", metres(c));
         }
-        println!("  final shape error     {:.4} m", metrics.final_shape_error);
+        println!(
+            "  final shape error     {}",
+            metres(metrics.final_shape_error)
+        );
         if let Some(d) = metrics.min_pair_distance {
-            println!("  closest approach      {d:.4} m");
+            println!("  closest approach      {}", metres(d));
         }
         for f in files {
             println!("  wrote {}", f.display());
         }
+    }
+    let longest = run.scenario.topology().map_or(0.0, |t| {
+        t.links.iter().map(|l| l.length).fold(0.0, f64::max)
+    });
+    #[allow(clippy::print_stderr)] // a warning for the user
+    if longest > 0.0 && metrics.max_shape_error > COME_APART * longest {
+        eprintln!(
+            "warning: {}: the formation came apart (a link stretched by {}, over {COME_APART} times \
+             its natural length): its links are too soft, or a deep cascade of unidirectional \
+             links amplifies motion level by level (see docs/paper-reproduction.md)",
+            path.display(),
+            metres(metrics.max_shape_error)
+        );
     }
     Ok(())
 }
