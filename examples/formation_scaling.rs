@@ -5,19 +5,17 @@
 //! this size the looser tolerance keeps the run short).
 //!
 //! Each size runs twice: with the scenario's friction b_r = 1 N·s/m, and with
-//! b_r = 12 N·s/m. A unidirectional link passes its partner's motion on through
-//! (b·s + k) / (m·s² + (b + b_r)·s + k), whose gain exceeds 1 near resonance
-//! unless b_r·(2b + b_r) ≥ 2·k·m; for the level-2 gains (k = 200, b = 20,
-//! m = 1.5) that needs b_r ≥ 11.6. With b_r = 1 the peak gain is 1.32 per level,
-//! so a deep pyramid amplifies the leader's manoeuvre level by level and its last
-//! levels fly apart: the column `shape` (largest |l − l₀| at the end) shows it,
-//! and the step count of such a run is the cost of following that blow-up. With
-//! b_r = 12 the cascade is string-stable and the formation stays whole.
+//! b_r = 12 N·s/m, just above the least friction at which a unidirectional link
+//! amplifies no frequency of its partner's motion (`formation::cascade`). With
+//! b_r = 1 every level amplifies the one before it, so the far levels of a deep
+//! pyramid fly apart: the column `shape` (largest |l − l₀| at the end) shows it,
+//! and the step count of such a run is the cost of following that blow-up.
 //!
 //!     cargo run --release --example formation_scaling [-- LEVELS...]
 
 #![allow(clippy::print_stdout)] // an example that reports its measurements
 
+use formation::cascade;
 use formation::metrics::Metrics;
 use formation::scenario::{FormationSpec, Scenario};
 
@@ -43,8 +41,22 @@ fn main() {
     ))
     .unwrap();
     let base = Scenario::from_ron(&text).unwrap();
+    let deepest = match &base.formation {
+        FormationSpec::Pyramid { gains, .. } => gains.last().copied(),
+        FormationSpec::Explicit { .. } => None,
+    }
+    .expect("the S1 pyramid has gains");
+    println!(
+        "least string-stable friction for the deepest links (k = {}, b = {}): {:.2} N·s/m",
+        deepest.k,
+        deepest.b,
+        cascade::string_stable_friction(base.mass, deepest.k, deepest.b)
+    );
     for (friction, why) in FRICTIONS {
-        println!("b_r = {friction} N·s/m ({why})");
+        println!(
+            "b_r = {friction} N·s/m ({why}): each level amplifies by up to {:.3}",
+            cascade::peak_gain(base.mass, deepest.k, deepest.b, friction)
+        );
         println!(
             "levels robots  links  states   build(s)  derive(s) compile(s) simulate(s) total(s)  steps rejected  shape(m)"
         );

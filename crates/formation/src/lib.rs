@@ -28,6 +28,8 @@
 //!
 //! - [`topology`]: robots, levels, links; the paper's pyramid (scheme A on the
 //!   periphery and B inside, found from the links), lines, V, diamond.
+//! - [`cascade`]: how much a unidirectional link amplifies its partner's motion,
+//!   and the friction that keeps a deep pyramid whole.
 //! - [`formation`]: a topology with masses, friction, the leader's control,
 //!   obstacles, expression force laws and field forces.
 //! - [`virtual_graph`]: the bond graph of a formation (the heart of the crate).
@@ -46,6 +48,7 @@
 //! states `q_R_x`, `q_R_y` (positions, from displacement sensors) and `p_R_mx`,
 //! `p_R_my` (momenta); a link's spring state `q_L_F_P_k` is its elongation l − l₀.
 
+pub mod cascade;
 pub mod error;
 pub mod field_spec;
 pub mod formation;

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use bondgraph::equations::Equations;
 
+use crate::cascade;
 use crate::error::{Error, Result};
 use crate::field_spec::FieldLaw;
 use crate::formation::LeaderControl;
@@ -124,6 +125,11 @@ pub fn report_markdown(
         );
     }
     let get = |stem: &str| by_stem.get(stem).map(|e| &e.metrics);
+    let cascade_gain = |stem: &str| {
+        by_stem
+            .get(stem)
+            .and_then(|e| cascade::largest_peak_gain(&e.run.scenario).ok().flatten())
+    };
     let _ = writeln!(s, "\n## The strategies against the paper's criteria\n");
     let _ = writeln!(
         s,
@@ -256,13 +262,18 @@ pub fn report_markdown(
             "- Figure 21 (all links soft): the paper reports that the formation loses its shape. In our run the soft formation deforms \
              more while passing the obstacle (largest shape error {:.3} m against {:.3} m, closest approach {} m against {} m) but \
              recovers its shape by the end (final shape error {:.4} m against {:.4} m). With the values of scenarios.md we do not \
-             reproduce a lasting loss of shape; the eigenvalues above say whether either gain set is unstable.",
+             reproduce a lasting loss of shape; the eigenvalues above say whether either gain set is unstable. Per level, a \
+             unidirectional link passes its partner's motion on amplified by up to {} in S3 and {} in S3-soft (the peak of \
+             its transfer function, `formation::cascade`): the soft gains amplify less, so string instability does not \
+             explain a loss of shape at three levels, though it takes deeper pyramids apart (docs/paper-reproduction.md).",
             soft.max_shape_error,
             stiff.max_shape_error,
             or_dash(soft.min_pair_distance, 3),
             or_dash(stiff.min_pair_distance, 3),
             soft.final_shape_error,
-            stiff.final_shape_error
+            stiff.final_shape_error,
+            or_dash(cascade_gain("s3"), 3),
+            or_dash(cascade_gain("s3-soft"), 3)
         );
     }
     if let Some(fold) = get("fold") {
