@@ -201,12 +201,13 @@ fn the_fold_puts_two_robots_on_one_point_with_every_link_at_rest() {
 
 #[test]
 fn a_deep_pyramid_holds_together_only_with_string_stable_friction() {
-    // Each unidirectional level passes its partners' motion on through
-    // (b·s + k) / (m·s² + (b + b_r)·s + k), whose gain stays at or below 1 only
-    // when b_r·(2b + b_r) ≥ 2·k·m: b_r ≥ 11.6 for the level-2 links. Below it the
-    // gains multiply down the cascade (docs/paper-reproduction.md).
+    // Below the least string-stable friction (formation::cascade), every
+    // unidirectional level amplifies the motion of the one before it.
+    let s1 = load("s1.ron");
+    let least = formation::cascade::string_stable_friction(s1.mass, 200.0, 20.0);
+    assert!(s1.friction < least && least < 12.0, "{least}");
     let shape_after_30_s = |friction: f64| {
-        let mut s = load("s1.ron");
+        let mut s = s1.clone();
         if let formation::scenario::FormationSpec::Pyramid { levels, .. } = &mut s.formation {
             *levels = 25;
         }
@@ -216,7 +217,7 @@ fn a_deep_pyramid_holds_together_only_with_string_stable_friction() {
         s.output_step = 1.0;
         Metrics::of(&run(&s).unwrap()).unwrap().final_shape_error
     };
-    let paper = shape_after_30_s(1.0);
+    let paper = shape_after_30_s(s1.friction);
     assert!(paper > 1e3, "b_r = 1: the far levels fly apart ({paper} m)");
     let stable = shape_after_30_s(12.0);
     assert!(
