@@ -39,11 +39,18 @@ impl Failure {
             } => (*line, *column, error.to_string()),
             other => return Failure::input(format!("{shown}: error: {other}")),
         };
+        Failure::at(path, text, line, column, &inner)
+    }
+
+    /// Bad input at a place in a file: `file:line:column: message`, the line and
+    /// a caret under the column.
+    pub fn at(path: &Path, text: &str, line: usize, column: usize, message: &str) -> Self {
+        let shown = path.display();
         let source_line = text.lines().nth(line.saturating_sub(1)).unwrap_or("");
         let gutter = line.to_string().len();
         let caret = format!("{}^", " ".repeat(column.saturating_sub(1)));
         Failure::input(format!(
-            "{shown}:{line}:{column}: error: {inner}\n{pad} |\n{line} | {source_line}\n{pad} | {caret}",
+            "{shown}:{line}:{column}: error: {message}\n{pad} |\n{line} | {source_line}\n{pad} | {caret}",
             pad = " ".repeat(gutter)
         ))
     }

@@ -386,6 +386,30 @@ fn a_formation_run_warns_when_the_formation_came_apart() {
 }
 
 #[test]
+fn a_bad_value_in_a_scenario_is_shown_at_its_place() {
+    let text = LEFT_BEHIND.replace("horizon: 3.0", "horizon: -3.0");
+    let path = temp_file("negative-horizon.ron", &text);
+    let o = bondkit(&["formation", "run", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("negative-horizon.ron:18:14: error: horizon must be positive, got -3"),
+        "{err}"
+    );
+    assert!(err.contains("18 |     horizon: -3.0,"), "{err}");
+    // A robot the links name but nobody defines: shown where the link names it.
+    let text = LEFT_BEHIND.replace("partner: \"A\"", "partner: \"Z\"");
+    let path = temp_file("unknown-partner.ron", &text);
+    let o = bondkit(&["formation", "model", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("unknown-partner.ron:8:43: error: unknown robot `Z`"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
     let out = std::env::temp_dir().join(format!("bondkit-paper-{}", std::process::id()));
     let o = bondkit(&["paper", "--out", out.to_str().unwrap()]);

@@ -69,22 +69,23 @@ fn write_model(path: &Path, out: Option<&Path>) -> Result<(), Failure> {
 pub fn load(path: &Path) -> Result<Scenario, Failure> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
-    Scenario::from_ron(&text).map_err(|e| match e {
+    let scenario = Scenario::from_ron(&text).map_err(|e| match e {
         formation::Error::Ron {
             line,
             column,
             message,
-        } => Failure::model(
-            path,
-            &text,
-            bondgraph::Error::Ron {
-                line,
-                column,
-                message,
-            },
-        ),
+        } => Failure::at(path, &text, line, column, &message),
         other => Failure::input(format!("{}: {other}", path.display())),
-    })
+    })?;
+    // Bad values and names are reported at their place in the file, before any
+    // work is done.
+    scenario
+        .formation()
+        .map_err(|e| match formation::source::locate(&text, &e) {
+            Some((line, column)) => Failure::at(path, &text, line, column, &e.to_string()),
+            None => Failure::input(format!("{}: error: {e}", path.display())),
+        })?;
+    Ok(scenario)
 }
 
 /// A link stretched by more than this many natural lengths means the formation

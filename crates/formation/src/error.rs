@@ -51,6 +51,8 @@ pub enum Error {
     BadValue {
         /// What the value is for (`mass of R1`, `k of R1 <- R0`, `horizon`).
         what: String,
+        /// The scenario-file field that holds it (`mass`, `k`, `horizon`).
+        field: &'static str,
         /// What it must be.
         expected: &'static str,
         /// The value given.

@@ -126,13 +126,13 @@ impl Formation {
     /// The topology's errors, [`Error::BadValue`], [`Error::StartsInsideObstacle`].
     pub fn validate(&self) -> Result<()> {
         self.topology.validate()?;
-        positive("mass", self.mass)?;
-        non_negative("friction", self.friction)?;
-        non_negative("leader damping", self.leader_damping)?;
+        positive("mass", "mass", self.mass)?;
+        non_negative("friction", "friction", self.friction)?;
+        non_negative("leader damping", "leader_damping", self.leader_damping)?;
         if let LeaderControl::Tracking { trajectory, kp, kd } = &self.leader {
             trajectory.validate()?;
-            positive("K_P", *kp)?;
-            positive("K_D", *kd)?;
+            positive("K_P", "kp", *kp)?;
+            positive("K_D", "kd", *kd)?;
         }
         if let Some(a) = &self.avoidance {
             a.validate()?;

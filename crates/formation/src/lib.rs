@@ -59,6 +59,7 @@ pub mod potential;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod source;
 pub mod topology;
 pub mod trajectory;
 pub mod virtual_graph;

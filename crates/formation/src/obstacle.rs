@@ -72,9 +72,9 @@ impl SpringDamper {
     /// # Errors
     /// [`crate::Error::BadValue`] for a non-positive k_o or a negative μ_F or b_o.
     pub fn validate(&self) -> Result<()> {
-        positive("k of the obstacle spring", self.k)?;
-        non_negative("mu of the obstacle spring", self.mu)?;
-        non_negative("b of the obstacle damper", self.b)
+        positive("k of the obstacle spring", "k", self.k)?;
+        non_negative("mu of the obstacle spring", "mu", self.mu)?;
+        non_negative("b of the obstacle damper", "b", self.b)
     }
 }
 
@@ -125,8 +125,8 @@ impl Obstacle {
     /// [`crate::Error::BadValue`] for a non-positive side or radius.
     pub fn validate(&self) -> Result<()> {
         match self.shape {
-            Shape::Square { side } => positive("side of an obstacle", side),
-            Shape::Disc { radius } => positive("radius of an obstacle", radius),
+            Shape::Square { side } => positive("side of an obstacle", "side", side),
+            Shape::Disc { radius } => positive("radius of an obstacle", "radius", radius),
         }
     }
 }

@@ -179,15 +179,16 @@ impl Scenario {
                 side,
                 gains,
             } => {
-                positive("number of pyramid levels", f64::from(*levels))?;
+                positive("number of pyramid levels", "levels", f64::from(*levels))?;
                 let last = *gains.last().ok_or_else(|| Error::BadValue {
                     what: "pyramid gains".into(),
+                    field: "gains",
                     expected: "at least one entry",
                     value: 0.0,
                 })?;
                 let of_level = |j: u32| gains.get(j as usize - 1).copied().unwrap_or(last);
                 let side = side.unwrap_or(last.length);
-                positive("pyramid side", side)?;
+                positive("pyramid side", "side", side)?;
                 Ok(pyramid(
                     *levels,
                     *apex,
@@ -205,8 +206,8 @@ impl Scenario {
     /// As [`Scenario::topology`], and [`Error::BadValue`] for a horizon or output
     /// step that is not positive.
     pub fn formation(&self) -> Result<Formation> {
-        positive("horizon", self.horizon)?;
-        positive("output step", self.output_step)?;
+        positive("horizon", "horizon", self.horizon)?;
+        positive("output step", "output_step", self.output_step)?;
         let f = Formation {
             topology: self.topology()?,
             mass: self.mass,

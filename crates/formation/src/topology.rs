@@ -110,9 +110,9 @@ impl Topology {
                 });
             }
             let name = format!("{} <- {}", l.follower, l.partner);
-            positive(&format!("k of {name}"), l.k)?;
-            positive(&format!("length of {name}"), l.length)?;
-            non_negative(&format!("b of {name}"), l.b)?;
+            positive(&format!("k of {name}"), "k", l.k)?;
+            positive(&format!("length of {name}"), "length", l.length)?;
+            non_negative(&format!("b of {name}"), "b", l.b)?;
         }
         let mut linked = vec![false; self.robots.len()];
         for (l, (f, p)) in self.links.iter().zip(self.link_indices()?) {
@@ -246,24 +246,28 @@ impl Topology {
     }
 }
 
-pub(crate) fn positive(what: &str, value: f64) -> Result<()> {
+/// `value`, the scenario field `field` of `what`, must be positive.
+pub(crate) fn positive(what: &str, field: &'static str, value: f64) -> Result<()> {
     if value > 0.0 && value.is_finite() {
         Ok(())
     } else {
         Err(Error::BadValue {
             what: what.to_string(),
+            field,
             expected: "positive",
             value,
         })
     }
 }
 
-pub(crate) fn non_negative(what: &str, value: f64) -> Result<()> {
+/// `value`, the scenario field `field` of `what`, must be zero or positive.
+pub(crate) fn non_negative(what: &str, field: &'static str, value: f64) -> Result<()> {
     if value >= 0.0 && value.is_finite() {
         Ok(())
     } else {
         Err(Error::BadValue {
             what: what.to_string(),
+            field,
             expected: "zero or positive",
             value,
         })

@@ -77,20 +77,21 @@ impl Trajectory {
         match self {
             Trajectory::Constant { .. } => Ok(()),
             Trajectory::MinimumJerk { durations, .. } => {
-                positive("duration of the x axis", durations[0])?;
-                positive("duration of the y axis", durations[1])
+                positive("duration of the x axis", "durations", durations[0])?;
+                positive("duration of the y axis", "durations", durations[1])
             }
             Trajectory::Polyline { points, durations } => {
                 if points.len() < 2 || durations.len() != points.len() - 1 {
                     return Err(Error::BadValue {
                         what: "number of polyline segments".into(),
+                        field: "durations",
                         expected: "one duration per pair of consecutive points",
                         value: durations.len() as f64,
                     });
                 }
                 durations
                     .iter()
-                    .try_for_each(|&d| positive("segment duration", d))
+                    .try_for_each(|&d| positive("segment duration", "durations", d))
             }
         }
     }

@@ -218,7 +218,7 @@ pub fn locate(text: &str, error: Error) -> Error {
 }
 
 /// Byte offset of the first `"needle"` at or after `from`.
-fn find_quoted(text: &str, needle: &str, from: usize) -> Option<usize> {
+pub fn find_quoted(text: &str, needle: &str, from: usize) -> Option<usize> {
     let quoted = format!("\"{needle}\"");
     text.get(from..)?.find(&quoted).map(|i| i + from)
 }
