@@ -38,7 +38,8 @@
 //! - [`potential`], [`field_spec`]: harmonic potential fields on grids (Gauss–Seidel,
 //!   SOR, multigrid), gradients, field lines, the force laws of strategies 2 and 3.
 //! - [`scenario`], [`run`], [`metrics`], [`report`]: scenario files, runs, what a run
-//!   is judged by, and its CSV, JSON and figures; [`paper`]: the whole reproduction.
+//!   is judged by, and its CSV, JSON and figures; [`paper`]: the whole reproduction;
+//!   [`source`]: the line and column in a scenario file that an error is about.
 //!
 //! # Conventions
 //!
