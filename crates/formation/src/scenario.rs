@@ -138,6 +138,11 @@ fn default_output_step() -> f64 {
     0.01
 }
 
+/// The most levels a scenario's pyramid may have: 500 500 robots, far beyond
+/// what a run can derive in memory, so that a slip of the keyboard (`levels:
+/// 30000`) is an error rather than an exhausted machine.
+pub const MAX_PYRAMID_LEVELS: u32 = 1000;
+
 impl Scenario {
     /// Reads a scenario from RON text.
     ///
@@ -165,7 +170,8 @@ impl Scenario {
     /// The topology the formation spec stands for.
     ///
     /// # Errors
-    /// [`Error::BadValue`] for a pyramid with no levels or no gains.
+    /// [`Error::BadValue`] for a pyramid with no gains, or with no levels or more
+    /// than [`MAX_PYRAMID_LEVELS`].
     pub fn topology(&self) -> Result<Topology> {
         match &self.formation {
             FormationSpec::Explicit { robots, links } => Ok(Topology {
@@ -179,7 +185,14 @@ impl Scenario {
                 side,
                 gains,
             } => {
-                positive("number of pyramid levels", "levels", f64::from(*levels))?;
+                if !(1..=MAX_PYRAMID_LEVELS).contains(levels) {
+                    return Err(Error::BadValue {
+                        what: "number of pyramid levels".into(),
+                        field: "levels",
+                        expected: "between 1 and 1000",
+                        value: f64::from(*levels),
+                    });
+                }
                 let last = *gains.last().ok_or_else(|| Error::BadValue {
                     what: "pyramid gains".into(),
                     field: "gains",

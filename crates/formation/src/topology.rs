@@ -303,7 +303,10 @@ pub fn pyramid(
 ) -> Topology {
     let mut robots = Vec::new();
     let mut links = Vec::new();
-    let name = |j: u32, i: u32| format!("R{}", j * (j + 1) / 2 + i);
+    let name = |j: u32, i: u32| {
+        let (j, i) = (u64::from(j), u64::from(i));
+        format!("R{}", j * (j + 1) / 2 + i)
+    };
     for j in 0..levels {
         let g = gains(j.max(1));
         // Row j sits j·h along the axis, h the height of an equilateral triangle.

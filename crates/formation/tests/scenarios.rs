@@ -131,6 +131,17 @@ fn bad_scenarios_are_rejected_with_reasons() {
     assert!(matches!(run(&s), Err(Error::BadValue { what, .. }) if what == "horizon"));
     let s = Scenario::from_ron(&text.replace("k: 20.0", "k: 0.0")).unwrap();
     assert!(matches!(run(&s), Err(Error::BadValue { .. })));
+    // A pyramid with no levels, or more than a run could hold.
+    for levels in [0, formation::scenario::MAX_PYRAMID_LEVELS + 1] {
+        let s =
+            Scenario::from_ron(&text.replace("levels: 3", &format!("levels: {levels}"))).unwrap();
+        let message = run(&s).unwrap_err().to_string();
+        let limit = formation::scenario::MAX_PYRAMID_LEVELS.to_string();
+        assert!(
+            message.contains(&limit) && message.contains(&format!("got {levels}")),
+            "{message}"
+        );
+    }
     // Malformed RON gives line and column.
     match Scenario::from_ron(&text.replace("mass: 1.5,", "mass: 1.5")) {
         Err(Error::Ron { line, .. }) => assert!(line > 10),
