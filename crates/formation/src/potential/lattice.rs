@@ -3,6 +3,10 @@
 
 use crate::{Error, Result};
 
+/// The most nodes a grid may have: 10⁸ values take 0.8 GB per field, and a
+/// solver keeps a few; far larger grids would exhaust the machine, not solve.
+pub const MAX_NODES: usize = 100_000_000;
+
 /// The nodes of a rectangular workspace `[x0, x1] × [y0, y1]`: `nx × ny` equally spaced
 /// nodes per axis, node `(i, j)` at `(x0 + i·h_x, y0 + j·h_y)` with
 /// `h_x = (x1 − x0)/(nx − 1)`, `h_y = (y1 − y0)/(ny − 1)`.
@@ -49,8 +53,8 @@ impl Lattice {
     ///
     /// # Errors
     /// [`Error::BadFieldSetting`] when a bound is not finite, a range is empty
-    /// (`x[1] ≤ x[0]`), or there are fewer than 3 nodes on an axis (a grid needs an
-    /// interior node to hold a free value).
+    /// (`x[1] ≤ x[0]`), there are fewer than 3 nodes on an axis (a grid needs an
+    /// interior node to hold a free value), or more than [`MAX_NODES`] in all.
     pub fn new(x: [f64; 2], y: [f64; 2], nx: usize, ny: usize) -> Result<Self> {
         for (name, n) in [("nx", nx), ("ny", ny)] {
             if n < 3 {
@@ -59,6 +63,12 @@ impl Lattice {
                     value: n as f64,
                 });
             }
+        }
+        if nx.checked_mul(ny).is_none_or(|n| n > MAX_NODES) {
+            return Err(Error::BadFieldSetting {
+                name: "nodes (nx · ny, at most 10⁸)",
+                value: nx as f64 * ny as f64,
+            });
         }
         for (name, v) in [("x0", x[0]), ("x1", x[1]), ("y0", y[0]), ("y1", y[1])] {
             if !v.is_finite() {
@@ -206,6 +216,10 @@ mod tests {
         assert!(Lattice::new([1.0, 1.0], [0.0, 1.0], 5, 5).is_err());
         assert!(Lattice::new([0.0, f64::NAN], [0.0, 1.0], 5, 5).is_err());
         assert!(Lattice::new([0.0, 1.0], [0.0, f64::INFINITY], 5, 5).is_err());
+        // Grids too large to hold, and node counts whose product overflows.
+        assert!(Lattice::new([0.0, 1.0], [0.0, 1.0], 10_000, 10_000).is_ok());
+        assert!(Lattice::new([0.0, 1.0], [0.0, 1.0], 10_000, 10_001).is_err());
+        assert!(Lattice::new([0.0, 1.0], [0.0, 1.0], usize::MAX, 3).is_err());
     }
 
     #[test]
