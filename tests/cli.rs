@@ -397,6 +397,16 @@ fn a_bad_value_in_a_scenario_is_shown_at_its_place() {
         "{err}"
     );
     assert!(err.contains("18 |     horizon: -3.0,"), "{err}");
+    // More output rows than can be held: shown at the output step.
+    let text = LEFT_BEHIND.replace("horizon: 3.0", "horizon: 3e9");
+    let path = temp_file("endless.ron", &text);
+    let o = bondkit(&["formation", "run", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("endless.ron:19:18: error: output step must be at least horizon"),
+        "{}",
+        stderr(&o)
+    );
     // A robot the links name but nobody defines: shown where the link names it.
     let text = LEFT_BEHIND.replace("partner: \"A\"", "partner: \"Z\"");
     let path = temp_file("unknown-partner.ron", &text);

@@ -81,6 +81,7 @@ pub fn load(path: &Path) -> Result<Scenario, Failure> {
     // work is done.
     scenario
         .formation()
+        .and_then(|_| scenario.output_times())
         .map_err(|e| match formation::source::locate(&text, &e) {
             Some((line, column)) => Failure::at(path, &text, line, column, &e.to_string()),
             None => Failure::input(format!("{}: error: {e}", path.display())),

@@ -115,14 +115,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let sys = ModelSystem::new(&mut eq, &overrides, stiff)
         .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
     let every = args.every.unwrap_or(args.t_end / 500.0);
-    if every.is_nan() || every <= 0.0 {
-        return Err(Failure::input("--every must be positive".into()));
-    }
-    let mut times: Vec<f64> = (0..)
-        .map(|i| i as f64 * every)
-        .take_while(|&t| t < args.t_end)
-        .collect();
-    times.push(args.t_end);
+    let times = solver::output_times(args.t_end, every)
+        .map_err(|e| Failure::input(format!("--every {every}: {e}")))?;
     let opts = match args.method {
         MethodArg::Rk4 => {
             Options::new(Method::Rk4).fixed_step(args.dt.unwrap_or(args.t_end / 10_000.0))

@@ -86,6 +86,7 @@ pub fn run(scenario: &Scenario) -> Result<Run> {
 pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Result<Run> {
     let clock = Instant::now();
     let mut formation = scenario.formation()?;
+    let times = scenario.output_times()?;
     let field = match &scenario.field {
         Some(spec) => {
             let solved = spec.solve()?;
@@ -112,11 +113,6 @@ pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Resu
     let sys = ModelSystem::new(&mut eq, &HashMap::new(), stiff)?;
     let compile = seconds(clock.elapsed());
     let clock = Instant::now();
-    let mut times: Vec<f64> = (0..)
-        .map(|i| i as f64 * scenario.output_step)
-        .take_while(|&t| t < scenario.horizon - 1e-9 * scenario.output_step)
-        .collect();
-    times.push(scenario.horizon);
     let x0 = eq.initial_state();
     let integrator = Integrator::new(&sys, 0.0, &x0, scenario.horizon, scenario.solver.options())?;
     let solution = integrator

@@ -213,14 +213,28 @@ impl Scenario {
         }
     }
 
+    /// The output times of a run: every `output_step` from 0, and the horizon.
+    ///
+    /// # Errors
+    /// [`Error::BadValue`] when the horizon or output step is not positive, or
+    /// there would be more than [`solver::MAX_OUTPUT_TIMES`] of them.
+    pub fn output_times(&self) -> Result<Vec<f64>> {
+        positive("horizon", "horizon", self.horizon)?;
+        positive("output step", "output_step", self.output_step)?;
+        solver::output_times(self.horizon, self.output_step).map_err(|_| Error::BadValue {
+            what: "output step".into(),
+            field: "output_step",
+            expected: "at least horizon / 10⁷",
+            value: self.output_step,
+        })
+    }
+
     /// The formation, without field forces (the caller adds those).
     ///
     /// # Errors
-    /// As [`Scenario::topology`], and [`Error::BadValue`] for a horizon or output
-    /// step that is not positive.
+    /// As [`Scenario::topology`], and the formation's own checks (masses, gains,
+    /// obstacles; [`Formation::validate`]).
     pub fn formation(&self) -> Result<Formation> {
-        positive("horizon", "horizon", self.horizon)?;
-        positive("output step", "output_step", self.output_step)?;
         let f = Formation {
             topology: self.topology()?,
             mass: self.mass,

@@ -46,6 +46,38 @@ pub fn solve<S: System + ?Sized>(
     Integrator::new(sys, t0, x0, t_end, opts)?.solve()
 }
 
+/// The most output times [`output_times`] makes: ten million rows of a state,
+/// beyond which a horizon or interval is a slip, not a wish.
+pub const MAX_OUTPUT_TIMES: usize = 10_000_000;
+
+/// Output times `0, every, 2·every, …` up to and including `end` (a last
+/// interval shorter than a billionth of `every` is merged into the end, so that
+/// rounding does not add a near-duplicate time).
+///
+/// # Errors
+/// [`Error::BadOption`] when `end` or `every` is not positive and finite, or
+/// when there would be more than [`MAX_OUTPUT_TIMES`] of them.
+pub fn output_times(end: f64, every: f64) -> Result<Vec<f64>, Error> {
+    for (name, value) in [("t_end", end), ("output interval", every)] {
+        if !(value > 0.0 && value.is_finite()) {
+            return Err(Error::BadOption { name, value });
+        }
+    }
+    let count = end / every;
+    if count >= MAX_OUTPUT_TIMES as f64 {
+        return Err(Error::BadOption {
+            name: "output times (t_end / interval, at most 10⁷)",
+            value: count,
+        });
+    }
+    let mut times: Vec<f64> = (0..)
+        .map(|i| f64::from(i) * every)
+        .take_while(|&t| t < end - 1e-9 * every)
+        .collect();
+    times.push(end);
+    Ok(times)
+}
+
 /// Integrate from `(t0, x0)` and return the states at `times` (ascending,
 /// `≥ t0`; the last one is the end time), interpolated from the dense output.
 pub fn solve_at<S: System + ?Sized>(

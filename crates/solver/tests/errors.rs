@@ -189,3 +189,37 @@ fn errors_display_their_context() {
     let msg = Error::StepSizeUnderflow { t: 0.999, h: 1e-16 }.to_string();
     assert!(msg.contains("0.999") && msg.contains("1e-16"), "{msg}");
 }
+
+#[test]
+fn output_times_step_to_the_end_and_refuse_what_cannot_be_held() {
+    assert_eq!(
+        solver::output_times(1.0, 0.25).unwrap(),
+        [0.0, 0.25, 0.5, 0.75, 1.0]
+    );
+    // A last interval shorter than the step ends at the end itself.
+    assert_eq!(
+        solver::output_times(1.0, 0.375).unwrap(),
+        [0.0, 0.375, 0.75, 1.0]
+    );
+    // 3 · 0.3 rounds to just below 0.9: no near-duplicate of the end.
+    assert_eq!(
+        solver::output_times(0.9, 0.3).unwrap(),
+        [0.0, 0.3, 0.6, 0.9]
+    );
+    for (end, every) in [
+        (0.0, 0.1),
+        (1.0, 0.0),
+        (f64::NAN, 0.1),
+        (1.0, f64::INFINITY),
+    ] {
+        assert!(matches!(
+            solver::output_times(end, every),
+            Err(Error::BadOption { .. })
+        ));
+    }
+    let too_many = solver::output_times(1e6, 1e-3);
+    assert!(
+        matches!(too_many, Err(Error::BadOption { value, .. }) if value > solver::MAX_OUTPUT_TIMES as f64),
+        "{too_many:?}"
+    );
+}

@@ -114,7 +114,7 @@ mod streamline;
 pub use field::Field;
 pub use force::{EnergyGradient, ForceJet, ForceLaw, SaturatedGradient};
 pub use grid::Grid;
-pub use lattice::{Jet, Lattice};
+pub use lattice::{Jet, Lattice, MAX_NODES};
 pub use multigrid::{Cycle, Multigrid};
 pub use shape::Shape;
 pub use solve::{SolveReport, Solver, Stop};
