@@ -39,6 +39,8 @@ pub fn time_series(
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
+        .x_label_formatter(&formation::report::tick_label)
+        .y_label_formatter(&formation::report::tick_label)
         .x_desc("t")
         .draw()
         .map_err(|e| e.to_string())?;

@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use serde::Serialize;
@@ -52,6 +53,16 @@ fn write_file(path: &Path, contents: &[u8]) -> Result<()> {
         path: path.display().to_string(),
         message: e.to_string(),
     })
+}
+
+/// An axis label as plotters writes it, but never `-0.0`: a key point a
+/// rounding error below zero is labelled zero.
+pub fn tick_label(v: &f64) -> String {
+    let label = <RangedCoordf64 as ValueFormatter<f64>>::format(v);
+    match label.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => label,
+    }
 }
 
 /// The trajectory as CSV: `t`, then `NAME_x, NAME_y, NAME_vx, NAME_vy` per robot.
@@ -222,6 +233,8 @@ fn plane_chart<'a, DB: DrawingBackend>(
         .map_err(err)?;
     chart
         .configure_mesh()
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .x_desc("x (m)")
         .y_desc("y (m)")
         .draw()
@@ -361,6 +374,8 @@ fn draw<DB: DrawingBackend>(
                 .map_err(err)?;
             chart
                 .configure_mesh()
+                .x_label_formatter(&tick_label)
+                .y_label_formatter(&tick_label)
                 .x_desc("t (s)")
                 .y_desc("|q_d - q| (m)")
                 .draw()
@@ -590,7 +605,13 @@ fn animate(run: &Run, path: &Path) -> std::result::Result<(), String> {
             .y_label_area_size(32)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
-        chart.configure_mesh().disable_mesh().draw().map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_label_formatter(&tick_label)
+            .y_label_formatter(&tick_label)
+            .draw()
+            .map_err(err)?;
         for o in &run.scenario.obstacles {
             chart
                 .draw_series(std::iter::once(Polygon::new(
@@ -650,4 +671,18 @@ fn contour(l: &crate::potential::Lattice, v: &[f64], level: f64) -> Vec<((f64, f
         }
     }
     segments
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_label;
+
+    #[test]
+    fn axis_labels_never_read_minus_zero() {
+        assert_eq!(tick_label(&-1e-17), "0.0");
+        assert_eq!(tick_label(&-0.0), "0.0");
+        assert_eq!(tick_label(&-0.5), "-0.5");
+        assert_eq!(tick_label(&-20.0), "-20.0");
+        assert_eq!(tick_label(&2.25), "2.25");
+    }
 }
