@@ -150,6 +150,16 @@ fn scenario(n: usize, (y0, links, obstacles, goal): &Network) -> Scenario {
     }
 }
 
+/// CPU seconds this process has used, all threads together (Linux: the
+/// `utime` and `stime` fields of `/proc/self/stat`, in ticks of 1/100 s).
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name, which is in parentheses.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -195,7 +205,11 @@ fn main() {
     };
     let s = scenario(n, &net);
     let formation = s.formation().unwrap();
+    let cpu_before = process_cpu_seconds();
     let runs: Vec<formation::run::Run> = (0..3).map(|_| formation::run::run(&s).unwrap()).collect();
+    let cpu_per_run = cpu_before
+        .zip(process_cpu_seconds())
+        .map(|(a, b)| (b - a) / 3.0);
     let total = |r: &formation::run::Run| {
         r.timings.build + r.timings.derive + r.timings.compile + r.timings.simulate
     };
@@ -217,6 +231,9 @@ fn main() {
         "  build {:.4} s, derive {:.4} s, compile {:.4} s, simulate {:.4} s, total {ours:.4} s (median of 3)",
         run.timings.build, run.timings.derive, run.timings.compile, run.timings.simulate
     );
+    if let Some(cpu) = cpu_per_run {
+        println!("  CPU time of all threads {cpu:.4} s per run (mean of 3)");
+    }
     println!(
         "  one right-hand side {:.1} µs = {:.1} ns per agent",
         per_rhs * 1e6,
