@@ -89,8 +89,8 @@ pub fn load(path: &Path) -> Result<Scenario, Failure> {
     Ok(scenario)
 }
 
-/// A link stretched by more than this many natural lengths means the formation
-/// has come apart, which the report warns of.
+/// A link stretched by more than this many times the longest natural length
+/// means the formation has come apart, which the report warns of.
 const COME_APART: f64 = 10.0;
 
 /// A distance for the report: fixed-point, or scientific when it is huge.
@@ -159,7 +159,7 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     if longest > 0.0 && metrics.max_shape_error > COME_APART * longest {
         eprintln!(
             "warning: {}: the formation came apart (a link stretched by {}, over {COME_APART} times \
-             its natural length): its links are too soft, or a deep cascade of unidirectional \
+             the longest natural length): its links are too soft, or a deep cascade of unidirectional \
              links amplifies motion level by level (see docs/paper-reproduction.md)",
             path.display(),
             metres(metrics.max_shape_error)
