@@ -387,35 +387,41 @@ fn a_formation_run_warns_when_the_formation_came_apart() {
 
 #[test]
 fn a_bad_value_in_a_scenario_is_shown_at_its_place() {
-    let text = LEFT_BEHIND.replace("horizon: 3.0", "horizon: -3.0");
-    let path = temp_file("negative-horizon.ron", &text);
-    let o = bondkit(&["formation", "run", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
-    let err = stderr(&o);
+    // The scenario with `from` replaced by `to`, run through `command`: it must
+    // fail with exit code 1, and its message is returned.
+    let refused = |file: &str, from: &str, to: &str, command: &str| {
+        let path = temp_file(file, &LEFT_BEHIND.replace(from, to));
+        let o = bondkit(&["formation", command, path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let err = refused(
+        "negative-horizon.ron",
+        "horizon: 3.0",
+        "horizon: -3.0",
+        "run",
+    );
     assert!(
         err.contains("negative-horizon.ron:18:14: error: horizon must be positive, got -3"),
         "{err}"
     );
     assert!(err.contains("18 |     horizon: -3.0,"), "{err}");
     // More output rows than can be held: shown at the output step.
-    let text = LEFT_BEHIND.replace("horizon: 3.0", "horizon: 3e9");
-    let path = temp_file("endless.ron", &text);
-    let o = bondkit(&["formation", "run", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
+    let err = refused("endless.ron", "horizon: 3.0", "horizon: 3e9", "run");
     assert!(
-        stderr(&o).contains("endless.ron:19:18: error: output step must be at least horizon"),
-        "{}",
-        stderr(&o)
+        err.contains("endless.ron:19:18: error: output step must be at least horizon"),
+        "{err}"
     );
     // A robot the links name but nobody defines: shown where the link names it.
-    let text = LEFT_BEHIND.replace("partner: \"A\"", "partner: \"Z\"");
-    let path = temp_file("unknown-partner.ron", &text);
-    let o = bondkit(&["formation", "model", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
+    let err = refused(
+        "unknown-partner.ron",
+        "partner: \"A\"",
+        "partner: \"Z\"",
+        "model",
+    );
     assert!(
-        stderr(&o).contains("unknown-partner.ron:8:43: error: unknown robot `Z`"),
-        "{}",
-        stderr(&o)
+        err.contains("unknown-partner.ron:8:43: error: unknown robot `Z`"),
+        "{err}"
     );
 }
 

@@ -32,8 +32,10 @@ fn definitions<'a>(text: &'a str, name: &'a str) -> impl Iterator<Item = usize> 
     key(text, "name").filter_map(move |at| {
         let after = at + text[at..].find(':')? + 1;
         let quote = after + text[after..].find('"')?;
-        (text[after..quote].trim().is_empty() && find_quoted(text, name, quote) == Some(quote))
-            .then_some(quote + 1)
+        let named = text[quote + 1..]
+            .strip_prefix(name)
+            .is_some_and(|rest| rest.starts_with('"'));
+        (text[after..quote].trim().is_empty() && named).then_some(quote + 1)
     })
 }
 
