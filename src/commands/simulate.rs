@@ -5,8 +5,8 @@ use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use bondgraph::expr::ExprId;
 use bondgraph::simulation::ModelSystem;
+use bondgraph::symbolic::ExprId;
 use indicatif::{ProgressBar, ProgressStyle};
 use solver::{Integrator, Method, Options};
 

@@ -47,22 +47,7 @@ impl Var {
     }
 }
 
-/// Why causality could not be assigned consistently.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ConflictKind {
-    /// Two efforts imposed on one 0-junction.
-    TwoEfforts,
-    /// Two flows imposed on one 1-junction.
-    TwoFlows,
-    /// Nothing imposes the effort of a 0-junction (every bond takes it).
-    NoEffort,
-    /// Nothing imposes the flow of a 1-junction.
-    NoFlow,
-    /// A transformer or gyrator whose two bonds disagree.
-    TwoPort,
-    /// A source, sensor or user-fixed bond forced against its causality.
-    Forced,
-}
+pub use crate::error::ConflictKind;
 
 /// One causal conflict.
 #[derive(Debug, Clone, PartialEq, Eq)]

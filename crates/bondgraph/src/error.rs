@@ -1,61 +1,14 @@
 //! The one error type of the crate.
 
-use std::ops::Range;
-
 /// Everything that can go wrong while building, parsing, analysing or evaluating a
 /// bond graph. Variants carry the names and positions a user needs to find the cause.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
     // ----- expressions -------------------------------------------------------------
-    /// An expression string could not be parsed. `span` is a byte range into the
-    /// string that was parsed.
-    #[error("{kind}")]
-    Syntax {
-        /// What is wrong.
-        kind: SyntaxError,
-        /// Byte range of the offending text in the parsed string.
-        span: Range<usize>,
-    },
-    /// A symbol (or `t`) had no value when an expression was evaluated or compiled.
-    #[error("symbol `{name}` has no value here")]
-    UnboundSymbol {
-        /// Name of the symbol.
-        name: String,
-    },
-    /// Native code was asked for ([`crate::expr::Backend::Native`]) but cannot be
-    /// generated here.
-    #[error("native code generation is unavailable: {reason}")]
-    NativeUnavailable {
-        /// What stopped it (built without the `native` feature, unsupported host,
-        /// a code generator error).
-        reason: String,
-    },
-    /// A function has no derivative with respect to one of its arguments.
-    #[error("`{function}` has no derivative with respect to argument {argument}")]
-    NotDifferentiable {
-        /// Function name.
-        function: String,
-        /// Zero-based argument index.
-        argument: usize,
-    },
-    /// An external function was called with the wrong number of arguments.
-    #[error("`{function}` takes {expected} argument(s), got {found}")]
-    Arity {
-        /// Function name.
-        function: String,
-        /// Arguments it takes.
-        expected: usize,
-        /// Arguments it was given.
-        found: usize,
-    },
-    /// Two external functions were registered under one name, or a name clashes
-    /// with a built-in function.
-    #[error("a function named `{name}` exists already")]
-    DuplicateFunction {
-        /// The clashing name.
-        name: String,
-    },
+    /// An error of the expression engine outside any one element's law.
+    #[error(transparent)]
+    Expression(#[from] symbolic::Error),
 
     // ----- model ---------------------------------------------------------------------
     /// A name that is not an identifier (or is `t`, which means time).
@@ -137,7 +90,7 @@ pub enum Error {
         /// The expression text.
         text: String,
         /// What went wrong.
-        error: Box<Error>,
+        error: Box<symbolic::Error>,
     },
     /// A model or scenario file that is not valid RON or does not fit the format.
     #[error("{line}:{column}: {message}")]
@@ -194,56 +147,49 @@ pub enum Error {
         /// The element in derivative causality.
         element: String,
     },
-}
-
-/// What is wrong with an expression string.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum SyntaxError {
-    /// A character that starts no token.
-    #[error("unexpected character `{0}`")]
-    UnexpectedChar(char),
-    /// The text ended where more was needed.
-    #[error("unexpected end of expression")]
-    UnexpectedEnd,
-    /// A token that does not fit here.
-    #[error("expected {expected}, found `{found}`")]
-    UnexpectedToken {
-        /// What the parser was looking for.
-        expected: &'static str,
-        /// The text it found.
-        found: String,
+    /// An input that has no expression of `t`, when the equations are compiled
+    /// for evaluation.
+    #[error(
+        "input `{input}` has no value: give it an expression of t in the model, or one when simulating (`--input {input}=EXPR`)"
+    )]
+    InputWithoutValue {
+        /// The input.
+        input: String,
     },
-    /// A name that is not a known symbol.
-    #[error("unknown name `{0}`")]
-    UnknownName(String),
-    /// A call to a function that does not exist.
-    #[error("unknown function `{0}`")]
-    UnknownFunction(String),
-    /// A call with the wrong number of arguments.
-    #[error("`{function}` takes {expected} argument(s), got {found}")]
-    WrongArity {
-        /// Function name.
-        function: String,
-        /// Arguments it takes.
+    /// A list of values with the wrong number of entries.
+    #[error("{what}: expected {expected} value(s), got {found}")]
+    WrongLength {
+        /// What the values are (`states`, `inputs`, `partial derivatives of f`).
+        what: String,
+        /// How many were expected.
         expected: usize,
-        /// Arguments it was given.
+        /// How many were given.
         found: usize,
     },
-    /// A malformed number literal.
-    #[error("malformed number `{0}`")]
-    BadNumber(String),
-    /// Parentheses, unary minus or powers nested deeper than the parser allows
-    /// (a guard against stack overflow on hostile input).
-    #[error("expression nested deeper than {0} levels")]
-    TooDeep(usize),
+}
+
+/// Why causality could not be assigned consistently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConflictKind {
+    /// Two efforts imposed on one 0-junction.
+    TwoEfforts,
+    /// Two flows imposed on one 1-junction.
+    TwoFlows,
+    /// Nothing imposes the effort of a 0-junction (every bond takes it).
+    NoEffort,
+    /// Nothing imposes the flow of a 1-junction.
+    NoFlow,
+    /// A transformer or gyrator whose two bonds disagree.
+    TwoPort,
+    /// A source, sensor or user-fixed bond forced against its causality.
+    Forced,
 }
 
 /// One causal conflict, by name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConflictReport {
     /// What went wrong.
-    pub kind: crate::causality::ConflictKind,
+    pub kind: ConflictKind,
     /// The element where the demands met.
     pub at: String,
     /// Its type (`0`, `1`, `TF`, …).
@@ -256,7 +202,7 @@ pub struct ConflictReport {
 
 impl std::fmt::Display for ConflictReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        use crate::causality::ConflictKind as K;
+        use ConflictKind as K;
         let what = match self.kind {
             K::TwoEfforts => "two efforts imposed",
             K::TwoFlows => "two flows imposed",

@@ -49,6 +49,12 @@
 //! - Causality: a bond's *effort-setting end* computes its effort; the causal
 //!   stroke is drawn at the other end. States are named `q_NAME` and `p_NAME`.
 //!
+//! Everything is written in the expressions of the [`symbolic`] crate (re-exported
+//! here as [`symbolic`]): laws, efforts, flows and the derived right-hand sides
+//! share one hash-consed arena, and compile to native machine code (feature
+//! `native`, on by default) or to a register interpreter, bit-identical to each
+//! other and to tree evaluation.
+//!
 //! # Modules
 //!
 //! - [`model`]: the graph, its builder API, and RON model files ([`model::file`]).
@@ -56,13 +62,6 @@
 //!   reported as data.
 //! - [`equations`]: derivation, printing (text, LaTeX), linear models, energy,
 //!   and compilation to tapes for fast evaluation.
-//! - [`expr`]: the symbolic expressions everything is written in, and the tapes
-//!   that evaluate them: native machine code generated with Cranelift (feature
-//!   `native`, on by default) or a register interpreter, bit-identical to each
-//!   other and to tree evaluation. Compiled right-hand sides start on code
-//!   that is quick to make (the interpreter, or looped native code for large
-//!   ones) and move to straight-line native code once a thread of their own
-//!   has generated it ([`expr::Backend::Tiered`]).
 //! - [`dot`]: Graphviz output with causal strokes.
 //! - `simulation` (feature `solver`): the derived equations as a system for the
 //!   `solver` crate's integrators.
@@ -71,9 +70,9 @@ pub mod causality;
 pub mod dot;
 pub mod equations;
 pub mod error;
-pub mod expr;
 pub mod model;
 #[cfg(feature = "solver")]
 pub mod simulation;
 
 pub use error::{Error, Result};
+pub use symbolic;

@@ -11,7 +11,7 @@ use solver::{Mass, System};
 
 use crate::equations::{Compiled, Equations};
 use crate::error::{Error, Result};
-use crate::expr::ExprId;
+use symbolic::ExprId;
 
 /// A bond graph's equations as a system for the integrators.
 #[derive(Debug)]
@@ -93,7 +93,7 @@ impl System for ModelSystem {
     }
 
     fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
-        self.compiled.borrow().in_halves(half);
+        self.compiled.borrow().halves().run(half);
     }
 
     fn jacobian(&self, t: f64, x: &[f64], jac: &mut DMatrix<f64>) -> bool {

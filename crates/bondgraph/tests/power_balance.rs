@@ -8,8 +8,8 @@ mod common;
 use std::collections::HashMap;
 
 use bondgraph::equations::Equations;
-use bondgraph::expr::ExprId;
 use bondgraph::model::{BondGraph, ElementKind};
+use bondgraph::symbolic::ExprId;
 use common::Rng;
 
 fn pick(rng: &mut Rng, n: usize) -> usize {
@@ -103,10 +103,10 @@ fn random_graph(seed: u64) -> BondGraph {
 }
 
 fn evaluate(eq: &Equations, e: ExprId, values: &HashMap<ExprId, f64>, t: f64) -> f64 {
-    let time = eq.arena.clone().time();
+    let time = eq.arena.lookup_time();
     eq.arena
         .eval(e, &|s| {
-            if s == time {
+            if Some(s) == time {
                 Some(t)
             } else {
                 values.get(&s).copied()

@@ -80,6 +80,9 @@ pub enum Error {
     /// An error from the bond-graph core while building or deriving the formation.
     #[error(transparent)]
     BondGraph(#[from] bondgraph::Error),
+    /// An expression (a force law, a desired path) that does not parse or evaluate.
+    #[error(transparent)]
+    Expression(#[from] bondgraph::symbolic::Error),
     /// The integrator failed.
     #[error("simulation failed: {0}")]
     Solver(#[from] solver::Error),

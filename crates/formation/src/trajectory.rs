@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bondgraph::expr::{Arena, Backend, ExprId, Tape};
+use bondgraph::symbolic::{Arena, Backend, ExprId, Tape};
 
 use crate::error::{Error, Result};
 use crate::topology::positive;
@@ -137,9 +137,7 @@ impl Trajectory {
         let mut roots: Vec<ExprId> = Vec::new();
         for law in &laws {
             for text in [&law.position, &law.velocity, &law.acceleration] {
-                let e = arena
-                    .parse(text, &mut |a, n| (n == "t").then(|| a.time()))
-                    .map_err(Error::BondGraph)?;
+                let e = arena.parse(text, &mut |a, n| (n == "t").then(|| a.time()))?;
                 roots.push(e);
             }
         }

@@ -30,8 +30,8 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use bondgraph::expr::{Arena, ExprId, SymbolKind};
 use bondgraph::model::{BondGraph, CLaw, ElementKind, ExternalFunction};
+use bondgraph::symbolic::{Arena, ExprId, SymbolKind};
 
 use crate::error::Result;
 use crate::formation::{FieldForce, Formation, LeaderControl};
@@ -284,10 +284,7 @@ fn targets(f: &Formation, on: crate::formation::Targets) -> impl Iterator<Item =
 fn add_force_law(g: &mut BondGraph, f: &Formation, law: &crate::formation::ForceLaw) -> Result<()> {
     let mut arena = Arena::new();
     let locals = ["x", "y", "vx", "vy"];
-    let placeholders: Vec<ExprId> = locals
-        .iter()
-        .map(|n| arena.symbol(SymbolKind::Signal, &format!("%{n}")))
-        .collect();
+    let placeholders: Vec<ExprId> = locals.iter().map(|n| arena.placeholder(n)).collect();
     let params: Vec<String> = g.parameters().iter().map(|(n, _)| n.clone()).collect();
     let mut parse = |text: &str| {
         arena.parse(text, &mut |a, n| {

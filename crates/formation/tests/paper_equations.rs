@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use bondgraph::equations::Equations;
-use bondgraph::expr::ExprId;
+use bondgraph::symbolic::ExprId;
 use formation::formation::{Formation, LeaderControl};
 use formation::obstacle::{Motion, Obstacle, Shape, SpringDamper};
 use formation::topology::{Coupling, Gains, Robot, Topology, pyramid};
@@ -191,7 +191,7 @@ fn check(obstacle: Obstacle, seed: u64) {
     let eq = Equations::derive(&bond_graph(&f).unwrap()).unwrap();
     assert!(eq.is_explicit());
     let topo = &f.topology;
-    let time = eq.arena.clone().time();
+    let time = eq.arena.lookup_time();
     let mut rng = Rng(seed);
     let mut worst = 0.0f64;
     for _ in 0..120 {
@@ -208,7 +208,7 @@ fn check(obstacle: Obstacle, seed: u64) {
                 let derived = eq
                     .arena
                     .eval(eq.rhs[state], &|e| {
-                        if e == time {
+                        if Some(e) == time {
                             Some(s.t)
                         } else {
                             vals.get(&e).copied()

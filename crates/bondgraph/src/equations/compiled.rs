@@ -10,7 +10,7 @@ use std::collections::HashMap;
 
 use super::Equations;
 use crate::error::{Error, Result};
-use crate::expr::{Backend, ExprId, Tape};
+use symbolic::{Backend, ExprId, Tape};
 
 /// Newton iterations allowed for the algebraic unknowns at one evaluation.
 const NEWTON_ITERATIONS: usize = 50;
@@ -54,7 +54,7 @@ impl Equations {
     /// name → expression of `t`, which wins).
     ///
     /// # Errors
-    /// [`Error::UnboundSymbol`] for an input with no expression; differentiation
+    /// [`Error::InputWithoutValue`] for an input with no expression; differentiation
     /// errors for the Jacobians.
     pub fn compile(&mut self, overrides: &HashMap<String, ExprId>) -> Result<Compiled> {
         self.compile_with(overrides, true)
@@ -80,8 +80,8 @@ impl Equations {
                     map.insert(u.symbol, v);
                 }
                 None => {
-                    return Err(Error::UnboundSymbol {
-                        name: u.name.clone(),
+                    return Err(Error::InputWithoutValue {
+                        input: u.name.clone(),
                     });
                 }
             }
@@ -266,12 +266,10 @@ impl Compiled {
         Err(Error::AlgebraicFailure { t })
     }
 
-    /// Runs `half(0)` and `half(1)`, which touch disjoint data, on the
-    /// right-hand side's helper thread and this one when it has one (a large
-    /// model on a machine with two processors), else in turn: what
-    /// the `solver` crate's `System::in_halves` asks for.
-    pub fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
-        self.rhs.in_halves(half);
+    /// The right-hand side's helper thread, for the integrator's vector work
+    /// (what the `solver` crate's `System::in_halves` asks for).
+    pub fn halves(&self) -> symbolic::Halves<'_> {
+        self.rhs.halves()
     }
 
     /// f(x, t) into `dx`.

@@ -6,12 +6,12 @@ use petgraph::algo::{TarjanScc, tarjan_scc};
 use petgraph::graph::{DiGraph, NodeIndex};
 
 use super::energy::{EnergyTerm, StorageLaw};
-use super::linsolve::{self, MAX_SYMBOLIC};
 use super::{Algebraic, Equations, Input, Named, Output, State, StateKind};
 use crate::causality::{Causality, Var};
 use crate::error::{ConflictReport, Error, Result};
-use crate::expr::{Arena, ExprId, SymbolKind};
 use crate::model::{BondGraph, CLaw, ElementId, ElementKind, End, ILaw, RLaw};
+use symbolic::linsolve::{self, MAX_SYMBOLIC};
+use symbolic::{Arena, ExprId, SymbolKind};
 
 impl Equations {
     /// Assigns causality and derives the equations of a model.
@@ -229,8 +229,8 @@ impl<'m> Deriver<'m> {
         )?;
         // Locals of element laws: `q`/`p` are the element's own state, `e`/`f` its
         // bond's effort and flow (placeholders, substituted at use).
-        let local_e = arena.symbol(SymbolKind::Signal, "%e");
-        let local_f = arena.symbol(SymbolKind::Signal, "%f");
+        let local_e = arena.placeholder("e");
+        let local_f = arena.placeholder("f");
         let mut parsed = Parsed::default();
         for (id, el) in model.elements() {
             parsed.start(id);
@@ -613,10 +613,10 @@ impl<'m> Deriver<'m> {
             let syms: Vec<ExprId> = self
                 .states
                 .iter()
-                .map(|s| format!("%d_{}", s.name))
+                .map(|s| format!("d_{}", s.name))
                 .collect::<Vec<_>>()
                 .iter()
-                .map(|n| self.arena.symbol(SymbolKind::Signal, n))
+                .map(|n| self.arena.placeholder(n))
                 .collect();
             self.state_derivative = syms;
         }

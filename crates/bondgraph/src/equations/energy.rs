@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use super::Equations;
 use crate::error::Result;
-use crate::expr::ExprId;
+use symbolic::ExprId;
 
 /// Energy bookkeeping of a model, as expressions.
 #[derive(Debug, Clone, Copy, PartialEq)]

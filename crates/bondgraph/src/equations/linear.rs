@@ -6,7 +6,7 @@ use nalgebra::DMatrix;
 
 use super::Equations;
 use crate::error::{Error, Result};
-use crate::expr::ExprId;
+use symbolic::ExprId;
 
 /// `ẋ = A·x + B·u`, `y = C·x + D·u` with numbers (parameter values substituted).
 #[derive(Debug, Clone, PartialEq)]
@@ -22,17 +22,6 @@ pub struct LinearModel {
 }
 
 impl Equations {
-    /// Symbolic Jacobian ∂exprs/∂wrt, row per expression.
-    ///
-    /// # Errors
-    /// When an expression cannot be differentiated.
-    pub fn jacobian(&mut self, exprs: &[ExprId], wrt: &[ExprId]) -> Result<Vec<Vec<ExprId>>> {
-        exprs
-            .iter()
-            .map(|&e| wrt.iter().map(|&w| self.arena.diff(e, w)).collect())
-            .collect()
-    }
-
     /// The state and input symbols, in order.
     fn state_and_input_symbols(&self) -> (Vec<ExprId>, Vec<ExprId>) {
         (
@@ -71,7 +60,7 @@ impl Equations {
     /// `x0`, inputs `u0` and time `t0`.
     ///
     /// # Errors
-    /// [`Error::Arity`] when `x0` or `u0` has the wrong length, an error for
+    /// [`Error::WrongLength`] when `x0` or `u0` has the wrong length, an error for
     /// implicit models ([`Error::NotExplicit`]), or when evaluation fails.
     pub fn linearize(&mut self, x0: &[f64], u0: &[f64], t0: f64) -> Result<LinearModel> {
         if !self.is_explicit() {
@@ -82,8 +71,8 @@ impl Equations {
             ("inputs", u0.len(), self.inputs.len()),
         ] {
             if given != expected {
-                return Err(Error::Arity {
-                    function: what.to_string(),
+                return Err(Error::WrongLength {
+                    what: what.to_string(),
                     expected,
                     found: given,
                 });
@@ -105,7 +94,8 @@ impl Equations {
                 values.get(&s).copied()
             }
         };
-        let model = self.jacobian_blocks(&params, &mut |arena, e| arena.eval(e, &at).map(Some))?;
+        let model =
+            self.jacobian_blocks(&params, &mut |arena, e| Ok(arena.eval(e, &at).map(Some)?))?;
         Ok(model.expect("evaluation gives every entry a value"))
     }
 
@@ -114,14 +104,14 @@ impl Equations {
     fn jacobian_blocks(
         &mut self,
         params: &HashMap<ExprId, ExprId>,
-        value: &mut dyn FnMut(&mut crate::expr::Arena, ExprId) -> Result<Option<f64>>,
+        value: &mut dyn FnMut(&mut symbolic::Arena, ExprId) -> Result<Option<f64>>,
     ) -> Result<Option<LinearModel>> {
         let (xs, us) = self.state_and_input_symbols();
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
         let rhs = self.rhs.clone();
         let mut blocks = Vec::new();
         for (exprs, wrt) in [(&rhs, &xs), (&rhs, &us), (&outputs, &xs), (&outputs, &us)] {
-            let jac = self.jacobian(exprs, wrt)?;
+            let jac = self.arena.jacobian(exprs, wrt)?;
             let mut m = DMatrix::zeros(exprs.len(), wrt.len());
             for (i, row) in jac.iter().enumerate() {
                 for (j, &entry) in row.iter().enumerate() {

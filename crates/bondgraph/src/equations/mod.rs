@@ -19,7 +19,6 @@ mod compiled;
 mod derive;
 mod energy;
 mod linear;
-mod linsolve;
 mod names;
 mod print;
 
@@ -29,8 +28,8 @@ pub use linear::LinearModel;
 pub use names::Names;
 
 use crate::causality::Causality;
-use crate::expr::{Arena, ExprId};
 use crate::model::ElementId;
+use symbolic::{Arena, ExprId};
 
 /// Whether a state is a displacement (C, displacement sensor) or a momentum (I,
 /// momentum sensor).

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use super::Equations;
-use crate::expr::ExprId;
+use symbolic::ExprId;
 
 impl Equations {
     /// A readable summary: states, causality findings and the equations.

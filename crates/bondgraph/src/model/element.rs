@@ -1,6 +1,6 @@
 //! Elements: what sits at the ends of bonds, and their constitutive laws.
 //!
-//! Laws are written as expression text (see [`crate::expr::Arena::parse`]); they are
+//! Laws are written as expression text (see [`symbolic::Arena::parse`]); they are
 //! resolved when the model is analysed, so a model can name parameters, inputs and
 //! signals in any order.
 

@@ -181,7 +181,7 @@ pub fn locate(text: &str, error: Error) -> Error {
                 .or_else(|| find_quoted(text, expr, 0))
                 .map(|at| {
                     let within = match inner.as_ref() {
-                        Error::Syntax { span, .. } => span.start,
+                        symbolic::Error::Syntax { span, .. } => span.start,
                         _ => 0,
                     };
                     at + 1 + within

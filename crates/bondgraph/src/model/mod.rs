@@ -38,7 +38,7 @@ pub struct ExternalFunction {
     /// Number of arguments.
     pub arity: usize,
     /// The numeric body.
-    pub eval: crate::expr::ExternalEval,
+    pub eval: symbolic::ExternalEval,
     /// For each argument, the name of the function giving the partial derivative
     /// with respect to it (`None`: not differentiable there).
     pub partials: Vec<Option<String>>,
@@ -296,7 +296,7 @@ impl BondGraph {
     /// is derived.
     ///
     /// # Errors
-    /// [`Error::InvalidName`], [`Error::DuplicateName`], or [`Error::Arity`] when
+    /// [`Error::InvalidName`], [`Error::DuplicateName`], or [`Error::WrongLength`] when
     /// `partials` does not have one entry per argument.
     pub fn function(&mut self, function: ExternalFunction) -> Result<()> {
         check_identifier(&function.name)?;
@@ -307,8 +307,8 @@ impl BondGraph {
             });
         }
         if function.partials.len() != function.arity {
-            return Err(Error::Arity {
-                function: function.name,
+            return Err(Error::WrongLength {
+                what: format!("partial derivatives of `{}`", function.name),
                 expected: function.arity,
                 found: function.partials.len(),
             });

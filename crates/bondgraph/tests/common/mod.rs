@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 
 use bondgraph::equations::Equations;
-use bondgraph::expr::ExprId;
+use bondgraph::symbolic::ExprId;
 
 /// Values for one evaluation: states and inputs by name, and the time.
 pub struct Point<'a> {
@@ -31,10 +31,10 @@ pub fn eval(eq: &Equations, e: ExprId, at: &Point) -> f64 {
             .expect("input exists");
         values.insert(u.symbol, *v);
     }
-    let t = eq.arena.clone().time();
+    let t = eq.arena.lookup_time();
     eq.arena
         .eval(e, &|s| {
-            if s == t {
+            if Some(s) == t {
                 Some(at.t)
             } else {
                 values.get(&s).copied()

@@ -10,6 +10,18 @@ pub(crate) fn same(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits()
 }
 
+/// The value a number node stores: one key per value, so -0.0 is 0.0 and
+/// every NaN is the same NaN.
+pub(crate) fn canonical(v: f64) -> f64 {
+    if v == 0.0 {
+        0.0
+    } else if v.is_nan() {
+        f64::NAN
+    } else {
+        v
+    }
+}
+
 /// The number as an `i32` exponent when it is an integer in range.
 pub(crate) fn as_int(v: f64) -> Option<i32> {
     let in_range = v.abs() <= f64::from(i32::MAX);

@@ -2,20 +2,23 @@
 //! loops and derivative causality.
 
 use crate::error::Result;
-use crate::expr::{Arena, ExprId};
+use crate::{Arena, ExprId};
 
 /// Largest system solved symbolically. Beyond it, Gaussian elimination on
 /// expressions grows them quickly; larger systems stay implicit and are solved
 /// numerically at evaluation.
-pub(crate) const MAX_SYMBOLIC: usize = 4;
+pub const MAX_SYMBOLIC: usize = 4;
 
 /// `J·z + r₀`: the coefficient rows J and the constant terms r₀.
-pub(crate) type LinearForm = (Vec<Vec<ExprId>>, Vec<ExprId>);
+pub type LinearForm = (Vec<Vec<ExprId>>, Vec<ExprId>);
 
 /// Splits `residuals` (expressions in the `unknowns`, among others) into `J·z + r₀`
 /// when they are linear in the unknowns; `None` when some coefficient depends on
 /// an unknown.
-pub(crate) fn linear_form(
+///
+/// # Errors
+/// As [`Arena::diff`].
+pub fn linear_form(
     arena: &mut Arena,
     residuals: &[ExprId],
     unknowns: &[ExprId],
@@ -43,7 +46,7 @@ pub(crate) fn linear_form(
 /// Solves `a·z = b` by Gaussian elimination on expressions. Pivots are the first
 /// entry that is not the number zero; `None` when the matrix is structurally
 /// singular (a column with no such entry).
-pub(crate) fn solve(
+pub fn solve(
     arena: &mut Arena,
     mut a: Vec<Vec<ExprId>>,
     mut b: Vec<ExprId>,

@@ -119,6 +119,15 @@ impl Store {
         id
     }
 
+    /// The handle of `node` when it is stored, adding nothing.
+    pub(crate) fn lookup(&self, node: &Node) -> Option<ExprId> {
+        let table = self.index.get(table_of(node))?;
+        let nodes = &self.nodes;
+        table
+            .find(hash_of(node), |id| same_node(&nodes[id.0 as usize], node))
+            .copied()
+    }
+
     pub(crate) fn node(&self, e: ExprId) -> &Node {
         &self.nodes[e.0 as usize]
     }

@@ -56,15 +56,7 @@ impl Scratch {
 
 impl Arena {
     pub(super) fn make_num(&mut self, v: f64) -> ExprId {
-        // One key per value: -0.0 is 0.0, and every NaN is the same NaN.
-        let v = if v == 0.0 {
-            0.0
-        } else if v.is_nan() {
-            f64::NAN
-        } else {
-            v
-        };
-        self.store.intern(Node::Num(v))
+        self.store.intern(Node::Num(super::num::canonical(v)))
     }
 
     /// Splits a term into coefficient × rest (`rest` is never a number).

@@ -1,18 +1,61 @@
-//! Symbolic expressions: a hash-consed arena, canonicalising constructors,
-//! differentiation, substitution, printing, parsing and compilation to a tape.
+//! Symbolic expressions, and the compiled tapes that evaluate them fast.
 //!
-//! Layout: `arena` stores and interns nodes, `build` holds the canonicalising
+//! Everything is a node in an [`Arena`]: numbers, time `t`, named symbols,
+//! sums, products, powers, built-in functions and registered external
+//! functions. The arena hash-conses (an expression built twice is stored
+//! once and gets the same [`ExprId`]), and its constructors keep every node
+//! canonical (`a - b` is `a + (-1)·b`, sums are flat and sorted, like terms
+//! combine, numbers fold), so structurally equal expressions compare equal
+//! by handle. On top of that: substitution, differentiation, parsing infix
+//! text with error spans, printing as text, LaTeX or Rust, symbolic solution
+//! of small linear systems ([`linsolve`]), and compilation of many roots into
+//! one [`Tape`] that evaluates them without allocating — as native machine
+//! code generated with Cranelift (feature `native`, on by default) or on a
+//! register interpreter, bit for bit the same as [`Arena::eval`].
+//!
+//! The crate knows nothing of bond graphs; the `bondgraph` crate writes its
+//! equations in it.
+//!
+//! ```
+//! use symbolic::{Arena, SymbolKind, Tape};
+//!
+//! let mut a = Arena::new();
+//! let x = a.symbol(SymbolKind::State, "x");
+//! let k = a.symbol(SymbolKind::Parameter, "k");
+//! // Parse a law, naming the symbols it may use.
+//! let e = a.parse("k * x^2 / 2", &mut |_, n| match n {
+//!     "x" => Some(x),
+//!     "k" => Some(k),
+//!     _ => None,
+//! })?;
+//! let force = a.diff(e, x)?;
+//! assert_eq!(a.to_text(force), "x * k");
+//! // The same handle when built again: expressions are shared.
+//! assert_eq!(a.mul(k, x), force);
+//! // Compiled, with the inputs in the order given.
+//! let tape = Tape::compile(&a, &[force], &[x, k])?;
+//! let (mut out, mut work) = ([0.0], tape.new_work());
+//! tape.eval(&[3.0, 2.0], &mut out, &mut work);
+//! assert_eq!(out[0], 6.0);
+//! # Ok::<(), symbolic::Error>(())
+//! ```
+//!
+//! # Layout
+//!
+//! `arena` stores and interns nodes, `build` holds the canonicalising
 //! constructors, `num` the numeric semantics shared by folding and evaluation,
 //! `eval` tree evaluation, `transform` substitution and queries, `diff`
 //! differentiation, `factor` common factors out of sums for evaluation, `print`
-//! the three printers, `parse` the parser and `tape` the
-//! compiled evaluator.
+//! the three printers, `parse` the parser, [`linsolve`] symbolic elimination,
+//! and `tape` the compiled evaluator.
 
 mod arena;
 mod build;
 mod diff;
+mod error;
 mod eval;
 mod factor;
+pub mod linsolve;
 mod num;
 mod parse;
 mod print;
@@ -25,7 +68,7 @@ use std::collections::HashMap;
 use std::fmt;
 use std::sync::Arc;
 
-use crate::error::{Error, Result};
+pub use error::{Error, Result, SyntaxError};
 
 /// Handle of an expression node inside an [`Arena`]. Equal handles from one arena
 /// mean structurally equal (canonical) expressions.
@@ -43,6 +86,11 @@ pub enum SymbolKind {
     Input,
     /// A signal computed elsewhere (a sensor output, a modulation).
     Signal,
+    /// A stand-in that a caller substitutes before the expression is used (the
+    /// local `e` and `f` of a resistor's law, say). Made only by
+    /// [`Arena::placeholder`], never by parsing, so it cannot clash with a
+    /// name in the user's text.
+    Placeholder,
 }
 
 /// Built-in functions of one argument.
@@ -220,6 +268,32 @@ impl Arena {
     pub fn symbol(&mut self, kind: SymbolKind, name: &str) -> ExprId {
         self.store.intern(Node::Symbol(kind, name.to_owned()))
     }
+    /// A [`SymbolKind::Placeholder`] named `name`: a symbol to substitute
+    /// before use. It prints as `%name`, which no parsed name can be, so a
+    /// placeholder left in an expression by mistake shows as one.
+    pub fn placeholder(&mut self, name: &str) -> ExprId {
+        self.store
+            .intern(Node::Symbol(SymbolKind::Placeholder, format!("%{name}")))
+    }
+
+    // ----- read-only lookup -----------------------------------------------------------
+    /// The handle of `node` when the arena holds it, without adding it (the
+    /// read-only twin of interning). `node` must be canonical, as the
+    /// constructors make it: a sum written in another order is not found.
+    pub fn lookup(&self, node: &Node) -> Option<ExprId> {
+        match node {
+            Node::Num(v) => self.store.lookup(&Node::Num(num::canonical(*v))),
+            _ => self.store.lookup(node),
+        }
+    }
+    /// The handle of time `t`, when some expression uses it.
+    pub fn lookup_time(&self) -> Option<ExprId> {
+        self.store.lookup(&Node::Time)
+    }
+    /// The handle of a symbol, when the arena holds it.
+    pub fn lookup_symbol(&self, kind: SymbolKind, name: &str) -> Option<ExprId> {
+        self.store.lookup(&Node::Symbol(kind, name.to_owned()))
+    }
     /// The value when `e` is a number.
     pub fn as_num(&self, e: ExprId) -> Option<f64> {
         match self.node(e) {
@@ -390,6 +464,16 @@ impl Arena {
     pub fn diff(&mut self, e: ExprId, var: ExprId) -> Result<ExprId> {
         self.derivative(e, var)
     }
+    /// The Jacobian ∂exprs/∂wrt, one row per expression.
+    ///
+    /// # Errors
+    /// As [`Arena::diff`].
+    pub fn jacobian(&mut self, exprs: &[ExprId], wrt: &[ExprId]) -> Result<Vec<Vec<ExprId>>> {
+        exprs
+            .iter()
+            .map(|&e| wrt.iter().map(|&w| self.diff(e, w)).collect())
+            .collect()
+    }
     /// Re-canonicalises `e` (constructors already do; this is for callers that
     /// want an explicit pass, e.g. after building nodes bottom-up by hand).
     pub fn simplify(&mut self, e: ExprId) -> ExprId {
@@ -449,7 +533,7 @@ impl Arena {
 /// [`Arena::eval`].
 ///
 /// ```
-/// use bondgraph::expr::{Arena, SymbolKind, Tape};
+/// use symbolic::{Arena, SymbolKind, Tape};
 ///
 /// let mut a = Arena::new();
 /// let x = a.symbol(SymbolKind::State, "x");
@@ -458,7 +542,7 @@ impl Arena {
 /// let (mut out, mut work) = ([0.0], tape.new_work());
 /// tape.eval(&[2.0], &mut out, &mut work);
 /// assert_eq!(out[0], 12.0 + 2f64.sin());
-/// # Ok::<(), bondgraph::Error>(())
+/// # Ok::<(), symbolic::Error>(())
 /// ```
 #[derive(Clone)]
 pub struct Tape {
@@ -470,6 +554,47 @@ impl fmt::Debug for Tape {
         f.debug_struct("Tape")
             .field("backend", &self.backend())
             .finish_non_exhaustive()
+    }
+}
+
+/// A handle on a [`Tape`]'s helper thread, for work of the caller's own.
+///
+/// Large looped native tapes, on a machine with two processors, keep a second
+/// thread that takes a share of every evaluation. Between evaluations it is
+/// idle, and an integrator can use it for its vector work (forming stages,
+/// error norms): [`Halves::run`] splits such work in two. Tapes without a
+/// helper run both halves on the calling thread, so callers need no second
+/// code path.
+///
+/// ```
+/// use std::sync::atomic::{AtomicUsize, Ordering};
+/// use symbolic::{Arena, Tape};
+///
+/// let a = Arena::new();
+/// let tape = Tape::compile(&a, &[], &[])?;
+/// let done = [AtomicUsize::new(0), AtomicUsize::new(0)];
+/// tape.halves().run(&|half| {
+///     done[half].fetch_add(1, Ordering::Relaxed);
+/// });
+/// assert_eq!(done.map(|d| d.into_inner()), [1, 1]);
+/// # Ok::<(), symbolic::Error>(())
+/// ```
+#[derive(Clone, Copy)]
+pub struct Halves<'a>(&'a tape::Code);
+
+impl fmt::Debug for Halves<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Halves").finish_non_exhaustive()
+    }
+}
+
+impl Halves<'_> {
+    /// Runs `half(0)` and `half(1)`, which must touch disjoint data: at the
+    /// same time when the tape has a helper thread and it is free (`half(0)`
+    /// then always on the helper), else one after the other on this thread.
+    /// A panic in either half reaches the caller.
+    pub fn run(&self, half: &(dyn Fn(usize) + Sync)) {
+        self.0.in_halves(half);
     }
 }
 
@@ -573,12 +698,10 @@ impl Tape {
     pub fn eval_frame(&self, frame: &mut [f64], outputs: &mut [f64]) {
         self.code.eval_frame(frame, outputs);
     }
-    /// Runs `half(0)` and `half(1)`, which touch disjoint data: at the same
-    /// time when the tape has a helper thread (large looped native tapes on a
-    /// machine with two processors) and it is free, `half(0)` always on the
-    /// helper; else one after the other.
-    pub(crate) fn in_halves(&self, half: &(dyn Fn(usize) + Sync)) {
-        self.code.in_halves(half);
+    /// The tape's helper thread, lent out for other work between evaluations
+    /// (see [`Halves`]).
+    pub fn halves(&self) -> Halves<'_> {
+        Halves(&self.code)
     }
     /// Number of arithmetic operations and calls one evaluation performs (a
     /// measure of its cost; a shared sub-expression counts once, and each operation

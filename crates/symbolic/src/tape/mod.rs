@@ -92,7 +92,7 @@ impl Code {
         #[cfg(not(feature = "native"))]
         if backend == Backend::Native {
             return Err(Error::NativeUnavailable {
-                reason: "bondgraph was built without its `native` feature".into(),
+                reason: "symbolic was built without its `native` feature".into(),
             });
         }
         Ok(Code::Interpreted(Box::new(alloc::allocate(
