@@ -7,7 +7,6 @@
 // The counts printed to stderr are part of what this benchmark reports.
 #![allow(clippy::print_stderr)]
 
-use std::collections::HashMap;
 use std::hint::black_box;
 
 use bondgraph::equations::Equations;
@@ -39,7 +38,7 @@ fn motor() -> (Equations, ModelSystem) {
         model.set_parameter(name, value).unwrap();
     }
     let mut eq = Equations::derive(&model).unwrap();
-    let sys = ModelSystem::new(&mut eq, &HashMap::new(), true).unwrap();
+    let sys = ModelSystem::new(eq.compile().unwrap());
     (eq, sys)
 }
 

@@ -17,11 +17,10 @@
 
 #![allow(clippy::print_stdout)] // an example that reports its measurements
 
-use std::collections::HashMap;
 use std::process::Command;
 use std::time::Instant;
 
-use bondgraph::equations::Equations;
+use bondgraph::equations::{CompileOptions, Equations};
 use formation::formation::{ForceLaw, Formation, LeaderControl, Targets};
 use formation::scenario::{FormationSpec, MethodSpec, Scenario, SolverSpec};
 use formation::topology::{Coupling, Link, Robot};
@@ -170,7 +169,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// on looped code while a thread generates it).
 fn rhs_time(formation: &Formation) -> f64 {
     let mut eq = Equations::derive(&bond_graph(formation).unwrap()).unwrap();
-    let mut c = eq.compile_with(&HashMap::new(), false).unwrap();
+    let mut c = eq
+        .compile_with(&CompileOptions::new().jacobian(false))
+        .unwrap();
     let x0 = eq.initial_state();
     let mut dx = vec![0.0; x0.len()];
     let warm_up = Instant::now();

@@ -483,9 +483,9 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
 
 #[test]
 fn formation_model_writes_the_virtual_bond_graph_for_the_other_commands() {
+    use bondgraph::equations::CompileOptions;
     use bondgraph::{equations::Equations, model::BondGraph};
     use formation::{scenario::Scenario, virtual_graph::bond_graph};
-    use std::collections::HashMap;
 
     let path = temp_file("s1-model.ron", "");
     let file = path.to_str().unwrap();
@@ -514,8 +514,12 @@ fn formation_model_writes_the_virtual_bond_graph_for_the_other_commands() {
     let names = |e: &Equations| e.states.iter().map(|s| s.name.clone()).collect::<Vec<_>>();
     assert_eq!(names(&from_file), names(&direct));
     assert_eq!(from_file.initial_state(), direct.initial_state());
-    let mut a = from_file.compile_with(&HashMap::new(), false).unwrap();
-    let mut b = direct.compile_with(&HashMap::new(), false).unwrap();
+    let mut a = from_file
+        .compile_with(&CompileOptions::new().jacobian(false))
+        .unwrap();
+    let mut b = direct
+        .compile_with(&CompileOptions::new().jacobian(false))
+        .unwrap();
     let n = direct.states.len();
     let (mut da, mut db) = (vec![0.0; n], vec![0.0; n]);
     for k in 0..20 {

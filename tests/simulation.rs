@@ -1,8 +1,6 @@
 //! Derived bond-graph equations on the integrators: analytic solutions, and the
 //! mass-matrix path for derivative causality that stays implicit.
 
-use std::collections::HashMap;
-
 use bondgraph::equations::Equations;
 use bondgraph::model::{BondGraph, ElementKind};
 use bondgraph::simulation::ModelSystem;
@@ -28,7 +26,7 @@ fn mass_spring_damper(m: f64, k: f64, b: f64, x0: f64) -> BondGraph {
 fn damped_oscillator_matches_its_analytic_solution_on_every_method() {
     let (m, k, b, x0) = (2.0, 50.0, 3.0, 0.1);
     let mut eq = Equations::derive(&mass_spring_damper(m, k, b, x0)).unwrap();
-    let sys = ModelSystem::new(&mut eq, &HashMap::new(), true).unwrap();
+    let sys = ModelSystem::new(eq.compile().unwrap());
     let q = eq.states.iter().position(|s| s.name == "q_spring").unwrap();
     // Underdamped: x(t) = e^(−ζω t) (x0 cos ω_d t + ζω x0 / ω_d sin ω_d t).
     let w = (k / m).sqrt();
@@ -120,7 +118,7 @@ fn derivative_causality_runs_through_the_mass_matrix() {
     let mut eq = Equations::derive(&differential(&masses, k, big)).unwrap();
     assert_eq!(eq.derivative_elements(), ["body"]);
     assert!(eq.mass.is_some(), "a 5×5 coupling stays implicit");
-    let sys = ModelSystem::new(&mut eq, &HashMap::new(), true).unwrap();
+    let sys = ModelSystem::new(eq.compile().unwrap());
     assert_eq!(sys.mass(), Mass::Constant);
     let names: Vec<String> = eq.states.iter().map(|s| s.name.clone()).collect();
     let expected: Vec<String> = (0..5)
@@ -167,7 +165,7 @@ fn symbolic_jacobian_matches_finite_differences() {
     ))
     .unwrap();
     let mut eq = Equations::derive(&BondGraph::from_ron(&text).unwrap()).unwrap();
-    let sys = ModelSystem::new(&mut eq, &HashMap::new(), true).unwrap();
+    let sys = ModelSystem::new(eq.compile().unwrap());
     let x = [0.3, 0.7];
     let mut jac = nalgebra::DMatrix::zeros(2, 2);
     assert!(sys.jacobian(0.0, &x, &mut jac));

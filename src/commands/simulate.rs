@@ -1,14 +1,11 @@
 //! `bondkit simulate FILE --t-end T …`: integrate a model and write its states and
 //! outputs as CSV (and optionally an SVG plot).
 
-use std::collections::HashMap;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use bondgraph::simulation::ModelSystem;
-use bondgraph::symbolic::ExprId;
+use bondgraph::Error;
+use bondgraph::simulation::Method;
 use indicatif::{ProgressBar, ProgressStyle};
-use solver::{Integrator, Method, Options};
 
 use crate::failure::Failure;
 
@@ -69,135 +66,72 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         )));
     }
     let (_, mut eq) = super::load_and_derive(&args.file)?;
-    let mut x0 = eq.initial_state();
+    let states = state_list(&eq);
+    let method = match args.method {
+        MethodArg::Rk4 => Method::Rk4,
+        MethodArg::Dopri5 => Method::Dopri5,
+        MethodArg::Rodas4 => Method::Rodas4,
+    };
+    let mut simulation = eq
+        .simulate(args.t_end)
+        .method(method)
+        .rtol(args.rtol)
+        .atol(args.atol);
+    if let Some(h) = args.dt {
+        simulation = simulation.step(h);
+    }
+    if let Some(every) = args.every {
+        simulation = simulation.every(every);
+    }
     for pair in &args.initial {
         let (name, value) = split(pair)?;
-        let i = eq
-            .states
-            .iter()
-            .position(|s| s.name == name)
-            .ok_or_else(|| {
-                Failure::input(format!(
-                    "--initial: no state `{name}` (states: {})",
-                    state_list(&eq)
-                ))
-            })?;
-        x0[i] = value
+        let value = value
             .parse()
             .map_err(|_| Failure::input(format!("--initial {name}: `{value}` is not a number")))?;
+        simulation = simulation.initial(name, value);
     }
-    let mut overrides: HashMap<String, ExprId> = HashMap::new();
     for pair in &args.input {
         let (name, text) = split(pair)?;
-        if !eq.inputs.iter().any(|u| u.name == name) {
-            return Err(Failure::input(format!(
-                "--input: the model has no input `{name}`"
-            )));
-        }
-        let params: HashMap<String, ExprId> = eq
-            .parameters
-            .iter()
-            .map(|(p, _)| (p.name.clone(), p.symbol))
-            .collect();
-        let e = eq
-            .arena
-            .parse(text, &mut |a, n| {
-                if n == "t" {
-                    Some(a.time())
-                } else {
-                    params.get(n).copied()
-                }
-            })
-            .map_err(|e| Failure::input(format!("--input {name}: {e}")))?;
-        overrides.insert(name.to_string(), e);
+        simulation = simulation.input(name, text);
     }
-    let stiff = matches!(args.method, MethodArg::Rodas4);
-    let sys = ModelSystem::new(&mut eq, &overrides, stiff)
-        .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
-    let every = args.every.unwrap_or(args.t_end / 500.0);
-    let times = solver::output_times(args.t_end, every)
-        .map_err(|e| Failure::input(format!("--every {every}: {e}")))?;
-    let opts = match args.method {
-        MethodArg::Rk4 => {
-            Options::new(Method::Rk4).fixed_step(args.dt.unwrap_or(args.t_end / 10_000.0))
-        }
-        MethodArg::Dopri5 | MethodArg::Rodas4 => {
-            let method = if matches!(args.method, MethodArg::Rodas4) {
-                Method::Rodas4
-            } else {
-                Method::Dopri5
-            };
-            let o = Options::new(method).rtol(args.rtol).atol(args.atol);
-            match args.dt {
-                Some(h) => o.initial_step(h),
-                None => o,
-            }
-        }
-    };
-    let integrator = Integrator::new(&sys, 0.0, &x0, args.t_end, opts)
-        .map_err(|e| Failure::input(e.to_string()))?;
     let bar = ProgressBar::new(1000);
     bar.set_style(ProgressStyle::with_template("{bar:40} t = {msg}").expect("a valid template"));
-    let solution = integrator.solve_at_with_progress(&times, |t| {
+    let trajectory = simulation.run_with_progress(|t| {
         bar.set_position((1000.0 * t / args.t_end) as u64);
         bar.set_message(format!("{t:.4}"));
     });
     bar.finish_and_clear();
-    let solution = solution.map_err(|e| {
-        let cause = sys
-            .take_failure()
-            .map(|c| format!(" ({c})"))
-            .unwrap_or_default();
-        Failure::solver(format!("simulation failed: {e}{cause}"))
-    })?;
-    let mut outputs = vec![vec![0.0; sys.output_count()]; solution.t.len()];
-    for ((t, x), y) in solution.t.iter().zip(&solution.x).zip(outputs.iter_mut()) {
-        sys.outputs(*t, x, y)
-            .map_err(|e| Failure::solver(format!("outputs at t = {t}: {e}")))?;
-    }
-    let mut columns: Vec<String> = eq.states.iter().map(|s| s.name.clone()).collect();
-    columns.extend(eq.outputs.iter().map(|o| o.name.clone()));
-    let mut csv = format!("t,{}\n", columns.join(","));
-    for ((t, x), y) in solution.t.iter().zip(&solution.x).zip(&outputs) {
-        let row: Vec<String> = std::iter::once(t)
-            .chain(x)
-            .chain(y)
-            .map(|v| v.to_string())
-            .collect();
-        let _ = writeln!(csv, "{}", row.join(","));
-    }
+    let trajectory = trajectory.map_err(|e| failure(&args.file, &states, e))?;
+    let mut csv = Vec::new();
+    trajectory
+        .write_csv(&mut csv)
+        .map_err(|e| Failure::input(format!("cannot write the CSV: {e}")))?;
     match &args.out {
         Some(path) => std::fs::write(path, &csv)
             .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?,
         None => {
             #[allow(clippy::print_stdout)] // the command's output
             {
-                print!("{csv}");
+                print!("{}", String::from_utf8_lossy(&csv));
             }
         }
     }
     if let Some(path) = &args.plot {
-        let series: Vec<(String, Vec<f64>)> = columns
+        let series: Vec<(String, Vec<f64>)> = trajectory
+            .names()
             .iter()
-            .enumerate()
-            .map(|(k, name)| {
-                let n = eq.states.len();
-                let v = (0..solution.t.len())
-                    .map(|r| {
-                        if k < n {
-                            solution.x[r][k]
-                        } else {
-                            outputs[r][k - n]
-                        }
-                    })
-                    .collect();
-                (name.clone(), v)
+            .take(trajectory.state_names().len() + trajectory.output_names().len())
+            .map(|name| {
+                (
+                    name.clone(),
+                    trajectory.get(name).unwrap_or_default().to_vec(),
+                )
             })
             .collect();
-        crate::plot::time_series(path, &eq.name, &solution.t, &series)
+        crate::plot::time_series(path, &eq.name, trajectory.t(), &series)
             .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
     }
-    let s = solution.stats;
+    let s = trajectory.stats();
     #[allow(clippy::print_stderr)] // solver statistics are a report for the user
     {
         eprintln!(
@@ -206,6 +140,27 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// The command's words for a simulation error: a failure of the integration
+/// exits 3, bad settings and unknown names exit 1.
+fn failure(file: &std::path::Path, states: &str, e: Error) -> Failure {
+    match e {
+        Error::Simulation { .. } => Failure::solver(e.to_string()),
+        Error::UnknownName {
+            what: "state",
+            name,
+        } => Failure::input(format!("--initial: no state `{name}` (states: {states})")),
+        Error::UnknownName {
+            what: "input",
+            name,
+        } => Failure::input(format!("--input: the model has no input `{name}`")),
+        Error::InExpression { element, error, .. } => {
+            Failure::input(format!("--input {element}: {error}"))
+        }
+        Error::SimulationSettings(e) => Failure::input(e.to_string()),
+        other => Failure::input(format!("{}: {other}", file.display())),
+    }
 }
 
 fn state_list(eq: &bondgraph::equations::Equations) -> String {

@@ -7,7 +7,6 @@
 //! - `rhs/*`: one evaluation of the compiled right-hand side at N = 1 000 against a
 //!   hand-written Rust function of the same chain.
 
-use std::collections::HashMap;
 use std::hint::black_box;
 
 use bondgraph::equations::Equations;
@@ -127,7 +126,7 @@ fn bench_rhs(c: &mut Criterion) {
     let names: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names[0], "p_mass1");
     assert_eq!(names[1], "q_spring1");
-    let mut compiled = eq.compile(&HashMap::new()).unwrap();
+    let mut compiled = eq.compile().unwrap();
     let x: Vec<f64> = (0..2 * n)
         .map(|i| ((i * 7919) % 1000) as f64 / 500.0 - 1.0)
         .collect();
@@ -149,7 +148,7 @@ fn bench_rhs(c: &mut Criterion) {
     });
     // The same chain with its states grouped by kind, for comparison.
     let mut grouped = Equations::derive(&chain_grouped(n)).unwrap();
-    let mut grouped = grouped.compile(&HashMap::new()).unwrap();
+    let mut grouped = grouped.compile().unwrap();
     group.bench_function("compiled-grouped/1000", |bench| {
         bench.iter(|| grouped.rhs(0.0, black_box(&x), &mut a).unwrap())
     });

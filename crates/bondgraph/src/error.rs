@@ -156,6 +156,21 @@ pub enum Error {
         /// The input.
         input: String,
     },
+    /// Simulation settings the integrator refuses (a tolerance, a step, the
+    /// output times).
+    #[cfg(feature = "solver")]
+    #[error("{0}")]
+    SimulationSettings(solver::Error),
+    /// The integration failed; `cause` is the evaluation error behind it, when
+    /// there was one (Newton failing on an algebraic loop).
+    #[cfg(feature = "solver")]
+    #[error("simulation failed: {error}{}", cause.as_ref().map(|c| format!(" ({c})")).unwrap_or_default())]
+    Simulation {
+        /// What the integrator reported, with the time.
+        error: solver::Error,
+        /// The evaluation error behind it.
+        cause: Option<Box<Error>>,
+    },
     /// A list of values with the wrong number of entries.
     #[error("{what}: expected {expected} value(s), got {found}")]
     WrongLength {

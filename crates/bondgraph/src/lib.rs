@@ -63,8 +63,10 @@
 //! - [`equations`]: derivation, printing (text, LaTeX), linear models, energy,
 //!   and compilation to tapes for fast evaluation.
 //! - [`dot`]: Graphviz output with causal strokes.
-//! - `simulation` (feature `solver`): the derived equations as a system for the
-//!   `solver` crate's integrators.
+//! - [`simulation`] (feature `solver`, on by default): `Equations::simulate`,
+//!   a builder with defaults, returning a [`simulation::Trajectory`] read by name;
+//!   and the derived equations as a system for the `solver` crate's integrators.
+//! - [`prelude`]: the few types a program starts with.
 
 pub mod causality;
 pub mod dot;
@@ -76,3 +78,19 @@ pub mod simulation;
 
 pub use error::{Error, Result};
 pub use symbolic;
+
+/// The handful of types a model-building program starts with:
+/// `use bondgraph::prelude::*;`.
+pub mod prelude {
+    #[doc(no_inline)]
+    pub use crate::equations::Equations;
+    #[doc(no_inline)]
+    pub use crate::error::{Error, Result};
+    #[doc(no_inline)]
+    pub use crate::model::{BondGraph, ElementKind};
+    #[cfg(feature = "solver")]
+    #[doc(no_inline)]
+    pub use crate::simulation::{Method, Trajectory};
+    #[doc(no_inline)]
+    pub use symbolic::{Arena, ExprId};
+}

@@ -1,14 +1,11 @@
 //! Running a scenario: build the virtual bond graph, derive it, integrate it.
 
-use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use bondgraph::equations::Equations;
-use bondgraph::simulation::ModelSystem;
-use solver::Integrator;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::potential::Field;
 use crate::scenario::Scenario;
 use crate::virtual_graph::bond_graph;
@@ -108,52 +105,49 @@ pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Resu
     let clock = Instant::now();
     let mut eq = Equations::derive(&graph)?;
     let derive = seconds(clock.elapsed());
-    let clock = Instant::now();
-    let stiff = scenario.solver.method == crate::scenario::MethodSpec::Rodas4;
-    let sys = ModelSystem::new(&mut eq, &HashMap::new(), stiff)?;
-    let compile = seconds(clock.elapsed());
-    let clock = Instant::now();
-    let x0 = eq.initial_state();
-    let integrator = Integrator::new(&sys, 0.0, &x0, scenario.horizon, scenario.solver.options())?;
-    let solution = integrator
-        .solve_at_with_progress(&times, progress)
-        .map_err(|e| match sys.take_failure() {
-            Some(cause) => Error::BondGraph(cause),
-            None => Error::Solver(e),
-        })?;
-    let simulate = seconds(clock.elapsed());
-    // The sensors' outputs are the robots' positions and velocities.
-    let index: HashMap<&str, usize> = eq
-        .outputs
-        .iter()
-        .enumerate()
-        .map(|(i, o)| (o.name.as_str(), i))
-        .collect();
+    let trajectory = eq
+        .simulate(scenario.horizon)
+        .options(scenario.solver.options())
+        .at(times)
+        .run_with_progress(progress)?;
+    let [compile, simulate] = trajectory.timings().map(seconds);
     let robots: Vec<String> = formation
         .topology
         .robots
         .iter()
         .map(|r| r.name.clone())
         .collect();
-    let slot = |r: &str, what: &str| index[format!("{r}_{what}").as_str()];
-    let slots: Vec<[usize; 4]> = robots
+    // The sensors' outputs are the robots' positions and velocities.
+    let column = |r: &str, what: &str| {
+        trajectory
+            .output(&format!("{r}_{what}"))
+            .expect("every robot has its four sensors")
+    };
+    let columns: Vec<[&[f64]; 4]> = robots
         .iter()
-        .map(|r| [slot(r, "x"), slot(r, "y"), slot(r, "vx"), slot(r, "vy")])
+        .map(|r| {
+            [
+                column(r, "x"),
+                column(r, "y"),
+                column(r, "vx"),
+                column(r, "vy"),
+            ]
+        })
         .collect();
-    let mut y = vec![0.0; sys.output_count()];
-    let (mut positions, mut velocities) = (Vec::new(), Vec::new());
-    for (t, x) in solution.t.iter().zip(&solution.x) {
-        sys.outputs(*t, x, &mut y)?;
-        positions.push(slots.iter().map(|s| [y[s[0]], y[s[1]]]).collect());
-        velocities.push(slots.iter().map(|s| [y[s[2]], y[s[3]]]).collect());
-    }
+    let at = |k: usize, c: &[&[f64]; 4], from: usize| [c[from][k], c[from + 1][k]];
+    let positions = (0..trajectory.len())
+        .map(|k| columns.iter().map(|c| at(k, c, 0)).collect())
+        .collect();
+    let velocities = (0..trajectory.len())
+        .map(|k| columns.iter().map(|c| at(k, c, 2)).collect())
+        .collect();
     Ok(Run {
         scenario: scenario.clone(),
         robots,
-        times: solution.t,
+        times: trajectory.t().to_vec(),
         positions,
         velocities,
-        stats: solution.stats,
+        stats: trajectory.stats(),
         timings: Timings {
             field: field_time,
             build,
@@ -163,6 +157,6 @@ pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Resu
         },
         states: eq.states.len(),
         field,
-        final_state: solution.x.last().cloned().unwrap_or_default(),
+        final_state: trajectory.final_state().to_vec(),
     })
 }

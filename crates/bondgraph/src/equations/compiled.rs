@@ -29,8 +29,9 @@ pub struct Compiled {
     mass: Option<(Tape, Vec<(usize, usize)>)>,
     /// True when E depends on neither the states nor time.
     mass_constant: bool,
-    /// Sensor outputs, same inputs.
-    outputs: Tape,
+    /// Sensor outputs, then the inputs' values; same inputs.
+    observed: Tape,
+    output_count: usize,
     algebraic: Option<Algebraic>,
     /// Inputs `[x, z, t]` and then work space, shared by all the tapes.
     frame: Vec<f64>,
@@ -48,36 +49,68 @@ struct Algebraic {
     j: Vec<f64>,
 }
 
+/// What [`Equations::compile_with`] builds, beyond the right-hand side.
+#[derive(Debug, Clone)]
+pub struct CompileOptions {
+    inputs: HashMap<String, ExprId>,
+    jacobian: bool,
+}
+
+impl Default for CompileOptions {
+    fn default() -> Self {
+        CompileOptions {
+            inputs: HashMap::new(),
+            jacobian: true,
+        }
+    }
+}
+
+impl CompileOptions {
+    /// The model's inputs, with the symbolic Jacobian.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Gives input `name` the value `value` (an expression of `t` and the
+    /// parameters, in the equations' arena) in place of the model's.
+    pub fn input(mut self, name: &str, value: ExprId) -> Self {
+        self.inputs.insert(name.to_string(), value);
+        self
+    }
+    /// Whether to form the symbolic Jacobian (on by default). Explicit methods
+    /// never ask for it, and for large models it is most of the compile time;
+    /// without it [`Compiled::jacobian`] reports it unavailable.
+    pub fn jacobian(mut self, on: bool) -> Self {
+        self.jacobian = on;
+        self
+    }
+}
+
 impl Equations {
-    /// Compiles the equations for simulation, with the symbolic Jacobian. Inputs
-    /// take their expressions of `t` from the model, or from `overrides` (input
-    /// name → expression of `t`, which wins).
+    /// Compiles the equations for numeric evaluation, with the model's inputs
+    /// and the symbolic Jacobian.
     ///
     /// # Errors
     /// [`Error::InputWithoutValue`] for an input with no expression; differentiation
     /// errors for the Jacobians.
-    pub fn compile(&mut self, overrides: &HashMap<String, ExprId>) -> Result<Compiled> {
-        self.compile_with(overrides, true)
+    pub fn compile(&mut self) -> Result<Compiled> {
+        self.compile_with(&CompileOptions::new())
     }
 
-    /// As [`Equations::compile`]; without `jacobian` the symbolic Jacobian is not
-    /// formed (explicit methods never ask for it, and for large models it is most
-    /// of the compile time) and [`Compiled::jacobian`] reports it unavailable.
+    /// As [`Equations::compile`], with other inputs or without the Jacobian.
     ///
     /// # Errors
     /// As [`Equations::compile`].
-    pub fn compile_with(
-        &mut self,
-        overrides: &HashMap<String, ExprId>,
-        jacobian: bool,
-    ) -> Result<Compiled> {
+    pub fn compile_with(&mut self, options: &CompileOptions) -> Result<Compiled> {
+        let jacobian = options.jacobian;
         let mut map = self.parameter_values();
+        let mut input_values = Vec::with_capacity(self.inputs.len());
         for u in &self.inputs {
-            let value = overrides.get(&u.name).copied().or(u.value);
+            let value = options.inputs.get(&u.name).copied().or(u.value);
             match value {
                 Some(v) => {
                     let v = self.arena.substitute(v, &map);
                     map.insert(u.symbol, v);
+                    input_values.push(v);
                 }
                 None => {
                     return Err(Error::InputWithoutValue {
@@ -152,10 +185,11 @@ impl Equations {
         // Simulations start on quickly made code while native code is generated.
         let rhs_tape = Tape::compile_with(&self.arena, &rhs, &leaves, Backend::Tiered)?;
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
-        let outputs = numeric(self, &outputs);
-        // Sensor outputs are read at output times, not at every step: the
+        let mut observed = numeric(self, &outputs);
+        observed.extend(input_values);
+        // Outputs and inputs are read at output times, not at every step: the
         // interpreter's cheaper compile wins.
-        let outputs = Tape::compile_with(&self.arena, &outputs, &leaves, Backend::Interpreter)?;
+        let observed = Tape::compile_with(&self.arena, &observed, &leaves, Backend::Interpreter)?;
         let jacobian = match jacobian {
             true => {
                 let entries = self.arena.factor_sums(&jacobian_entries);
@@ -166,7 +200,7 @@ impl Equations {
         let frame_len = [
             Some(rhs_tape.frame_len()),
             jacobian.as_ref().map(Tape::frame_len),
-            Some(outputs.frame_len()),
+            Some(observed.frame_len()),
             mass.as_ref().map(|(m, _)| m.frame_len()),
             algebraic
                 .as_ref()
@@ -190,7 +224,8 @@ impl Equations {
             jacobian_pattern,
             mass,
             mass_constant,
-            outputs,
+            observed,
+            output_count: self.outputs.len(),
             algebraic,
             frame: vec![0.0; frame_len],
         })
@@ -205,7 +240,12 @@ impl Compiled {
 
     /// Number of sensor outputs.
     pub fn output_count(&self) -> usize {
-        self.outputs.n_outputs()
+        self.output_count
+    }
+
+    /// Number of inputs.
+    pub fn input_count(&self) -> usize {
+        self.observed.n_outputs() - self.output_count
     }
 
     /// True when the equations are `E(x)·ẋ = f` with a non-identity `E`.
@@ -218,14 +258,15 @@ impl Compiled {
         self.mass_constant
     }
 
-    /// The sensor outputs at (x, t) into `y`.
+    /// The sensor outputs at (x, t), then the inputs' values, into `y` (of
+    /// length [`Compiled::output_count`] + [`Compiled::input_count`]).
     ///
     /// # Errors
     /// As [`Compiled::rhs`].
-    pub fn outputs(&mut self, t: f64, x: &[f64], y: &mut [f64]) -> Result<()> {
+    pub fn observe(&mut self, t: f64, x: &[f64], y: &mut [f64]) -> Result<()> {
         self.prepare(t, x)?;
-        self.outputs
-            .eval_frame(&mut self.frame[..self.outputs.frame_len()], y);
+        self.observed
+            .eval_frame(&mut self.frame[..self.observed.frame_len()], y);
         Ok(())
     }
 

@@ -22,7 +22,7 @@ mod linear;
 mod names;
 mod print;
 
-pub use compiled::Compiled;
+pub use compiled::{CompileOptions, Compiled};
 pub use energy::Energy;
 pub use linear::LinearModel;
 pub use names::Names;
@@ -182,5 +182,38 @@ impl Equations {
     /// The state with this name.
     pub fn state(&self, name: &str) -> Option<&State> {
         self.states.iter().find(|s| s.name == name)
+    }
+
+    /// The right-hand side of the state with this name: `d/dt name = rhs`
+    /// (the row of `E·ẋ = rhs` when [`Equations::mass`] is set).
+    pub fn rhs_of(&self, state: &str) -> Option<ExprId> {
+        let i = self.states.iter().position(|s| s.name == state)?;
+        Some(self.rhs[i])
+    }
+
+    /// Parses `text`, an expression of `t` and the parameters, into the
+    /// equations' arena: the value of input `input` for a simulation.
+    ///
+    /// # Errors
+    /// [`crate::Error::InExpression`] (field `value` of `input`) when it does not
+    /// parse or names anything else.
+    pub fn parse_law_of_time(&mut self, input: &str, text: &str) -> crate::Result<ExprId> {
+        let parameters = &self.parameters;
+        self.arena
+            .parse(text, &mut |a, n| {
+                if n == "t" {
+                    return Some(a.time());
+                }
+                parameters
+                    .iter()
+                    .find(|(p, _)| p.name == n)
+                    .map(|(p, _)| p.symbol)
+            })
+            .map_err(|error| crate::Error::InExpression {
+                element: input.to_string(),
+                field: "value",
+                text: text.to_string(),
+                error: Box::new(error),
+            })
     }
 }

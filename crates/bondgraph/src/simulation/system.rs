@@ -1,17 +1,14 @@
-//! The adapter between derived equations and the `solver` crate (feature `solver`):
-//! [`ModelSystem`] implements [`solver::System`] with the compiled right-hand
-//! side, its symbolic Jacobian and, for derivative causality left implicit, the
-//! mass matrix `E(x)`.
+//! [`ModelSystem`]: compiled equations as a [`solver::System`], with the
+//! symbolic Jacobian and, for derivative causality left implicit, the mass
+//! matrix `E(x)`.
 
 use std::cell::RefCell;
-use std::collections::HashMap;
 
 use nalgebra::DMatrix;
 use solver::{Mass, System};
 
-use crate::equations::{Compiled, Equations};
+use crate::equations::Compiled;
 use crate::error::{Error, Result};
-use symbolic::ExprId;
 
 /// A bond graph's equations as a system for the integrators.
 #[derive(Debug)]
@@ -24,24 +21,16 @@ pub struct ModelSystem {
 }
 
 impl ModelSystem {
-    /// Compiles the equations (inputs from the model, or from `inputs`: input
-    /// name → expression of `t`), with the symbolic Jacobian when `jacobian`
-    /// (stiff methods use it; without it they fall back to finite differences).
-    ///
-    /// # Errors
-    /// As [`Equations::compile`].
-    pub fn new(
-        eq: &mut Equations,
-        inputs: &HashMap<String, ExprId>,
-        jacobian: bool,
-    ) -> Result<ModelSystem> {
-        let compiled = eq.compile_with(inputs, jacobian)?;
+    /// The system of compiled equations ([`crate::equations::Equations::compile`]).
+    /// Stiff methods use the symbolic Jacobian when it was compiled, else
+    /// finite differences.
+    pub fn new(compiled: Compiled) -> ModelSystem {
         let n = compiled.dim();
-        Ok(ModelSystem {
+        ModelSystem {
             compiled: RefCell::new(compiled),
             scratch: RefCell::new(vec![0.0; n * n]),
             failure: RefCell::new(None),
-        })
+        }
     }
 
     /// The first evaluation error met, if any (Newton failing on an algebraic
@@ -50,17 +39,9 @@ impl ModelSystem {
         self.failure.borrow_mut().take()
     }
 
-    /// Number of sensor outputs.
-    pub fn output_count(&self) -> usize {
-        self.compiled.borrow().output_count()
-    }
-
-    /// The sensor outputs at a state.
-    ///
-    /// # Errors
-    /// As [`Compiled::outputs`].
-    pub fn outputs(&self, t: f64, x: &[f64], y: &mut [f64]) -> Result<()> {
-        self.compiled.borrow_mut().outputs(t, x, y)
+    /// The compiled equations.
+    pub fn compiled(&self) -> std::cell::RefMut<'_, Compiled> {
+        self.compiled.borrow_mut()
     }
 
     fn record(&self, result: Result<()>, out: &mut [f64]) {

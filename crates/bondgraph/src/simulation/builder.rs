@@ -1,0 +1,312 @@
+//! [`Simulation`]: derive → compile → integrate → collect, with defaults for
+//! everything but the end time.
+
+use std::time::Instant;
+
+use solver::{Integrator, Method, Options};
+use symbolic::ExprId;
+
+use super::{ModelSystem, Trajectory};
+use crate::equations::{CompileOptions, Equations};
+use crate::error::{Error, Result};
+
+/// Output points when no interval is given: `t_end / DEFAULT_OUTPUT_INTERVALS`
+/// apart.
+pub const DEFAULT_OUTPUT_INTERVALS: u32 = 500;
+
+/// RK4's steps over the whole run when no step is given.
+pub const DEFAULT_RK4_STEPS: u32 = 10_000;
+
+/// The value of an input for one simulation, in place of the model's.
+#[derive(Debug, Clone, PartialEq)]
+pub enum InputLaw {
+    /// An expression of `t` and the parameters, as text (`"sin(2*t)"`).
+    Text(String),
+    /// An expression of the equations' arena.
+    Expr(ExprId),
+    /// A constant.
+    Constant(f64),
+}
+
+impl From<&str> for InputLaw {
+    fn from(text: &str) -> Self {
+        InputLaw::Text(text.to_string())
+    }
+}
+
+impl From<String> for InputLaw {
+    fn from(text: String) -> Self {
+        InputLaw::Text(text)
+    }
+}
+
+impl From<ExprId> for InputLaw {
+    fn from(e: ExprId) -> Self {
+        InputLaw::Expr(e)
+    }
+}
+
+impl From<f64> for InputLaw {
+    fn from(v: f64) -> Self {
+        InputLaw::Constant(v)
+    }
+}
+
+/// When to record the trajectory.
+#[derive(Debug, Clone, PartialEq)]
+enum Times {
+    /// Every `dt` from 0, and the end time.
+    Every(f64),
+    /// At these times (ascending, in `[0, t_end]`).
+    At(Vec<f64>),
+}
+
+/// A simulation of derived equations from `t = 0`, set up by chained calls and
+/// started by [`Simulation::run`]; made by [`Equations::simulate`].
+///
+/// Defaults: Dormand–Prince 5(4) at `rtol = 1e-6`, `atol = 1e-9`, the model's
+/// initial state and inputs, output every `t_end / 500`. RK4 takes
+/// `t_end / 10 000` as its fixed step unless given [`Simulation::step`].
+///
+/// ```
+/// use bondgraph::prelude::*;
+///
+/// let mut g = BondGraph::new("decay");
+/// g.parameter("R", 2.0)?;
+/// g.parameter("C", 0.5)?;
+/// g.add("c", ElementKind::compliance("C"))?;
+/// g.add("r", ElementKind::resistance("R"))?;
+/// g.add("node", ElementKind::Zero)?;
+/// g.bond("node", "c")?;
+/// g.bond("node", "r")?;
+/// g.initial("q_c", 1.0)?;
+///
+/// let mut eq = Equations::derive(&g)?;
+/// let run = eq.simulate(2.0).every(0.5).rtol(1e-10).atol(1e-12).run()?;
+/// // q' = -q / (R C): q(t) = exp(-t).
+/// let q = run.state("q_c").unwrap();
+/// for (t, q) in run.t().iter().zip(q) {
+///     assert!((q - (-t).exp()).abs() < 1e-8);
+/// }
+/// # Ok::<(), bondgraph::Error>(())
+/// ```
+#[derive(Debug)]
+#[must_use = "a simulation does nothing until `run` is called"]
+pub struct Simulation<'a> {
+    eq: &'a mut Equations,
+    t_end: f64,
+    options: Options,
+    step: Option<f64>,
+    times: Option<Times>,
+    inputs: Vec<(String, InputLaw)>,
+    initial: Vec<(String, f64)>,
+    state: Option<Vec<f64>>,
+}
+
+impl Equations {
+    /// A simulation of these equations from `t = 0` to `t_end`, with defaults
+    /// for everything else (see [`Simulation`]).
+    pub fn simulate(&mut self, t_end: f64) -> Simulation<'_> {
+        Simulation {
+            eq: self,
+            t_end,
+            options: Options::new(Method::Dopri5).rtol(1e-6).atol(1e-9),
+            step: None,
+            times: None,
+            inputs: Vec::new(),
+            initial: Vec::new(),
+            state: None,
+        }
+    }
+}
+
+impl Simulation<'_> {
+    /// The integration method (Dormand–Prince by default; Rodas4 for stiff
+    /// models and mass matrices, with the symbolic Jacobian).
+    pub fn method(mut self, method: Method) -> Self {
+        self.options.method = method;
+        self
+    }
+    /// Relative tolerance of the adaptive methods.
+    pub fn rtol(mut self, rtol: f64) -> Self {
+        self.options = self.options.rtol(rtol);
+        self
+    }
+    /// Absolute tolerance of the adaptive methods.
+    pub fn atol(mut self, atol: f64) -> Self {
+        self.options = self.options.atol(atol);
+        self
+    }
+    /// RK4's fixed step, or the first step of the adaptive methods.
+    pub fn step(mut self, h: f64) -> Self {
+        self.step = Some(h);
+        self
+    }
+    /// The most steps the integrator may take (100 000 by default).
+    pub fn max_steps(mut self, n: usize) -> Self {
+        self.options = self.options.max_steps(n);
+        self
+    }
+    /// Every integrator setting at once, replacing the method and tolerances
+    /// set so far.
+    pub fn options(mut self, options: Options) -> Self {
+        self.options = options;
+        self
+    }
+    /// Records the trajectory every `dt` from 0, and at the end time.
+    pub fn every(mut self, dt: f64) -> Self {
+        self.times = Some(Times::Every(dt));
+        self
+    }
+    /// Records the trajectory at these times (ascending, within `[0, t_end]`).
+    pub fn at(mut self, times: Vec<f64>) -> Self {
+        self.times = Some(Times::At(times));
+        self
+    }
+    /// Gives input `name` another value for this run.
+    pub fn input(mut self, name: &str, law: impl Into<InputLaw>) -> Self {
+        self.inputs.push((name.to_string(), law.into()));
+        self
+    }
+    /// Starts state `name` at `value` instead of the model's initial value.
+    pub fn initial(mut self, name: &str, value: f64) -> Self {
+        self.initial.push((name.to_string(), value));
+        self
+    }
+    /// Starts from this state (one value per state, in order), before the
+    /// changes of [`Simulation::initial`].
+    pub fn initial_state(mut self, x0: Vec<f64>) -> Self {
+        self.state = Some(x0);
+        self
+    }
+
+    /// Runs the simulation.
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] for an input or state the equations do not have;
+    /// [`Error::InExpression`] for an input law that does not parse;
+    /// [`Error::InputWithoutValue`] for an input left without a value;
+    /// [`Error::SimulationSettings`] for settings the integrator refuses;
+    /// [`Error::Simulation`] when the integration fails (with its time and,
+    /// when an evaluation failed, the cause).
+    pub fn run(self) -> Result<Trajectory> {
+        self.run_with_progress(|_| {})
+    }
+
+    /// As [`Simulation::run`], calling `progress` with the time reached after
+    /// every accepted step.
+    ///
+    /// # Errors
+    /// As [`Simulation::run`].
+    pub fn run_with_progress(mut self, progress: impl FnMut(f64)) -> Result<Trajectory> {
+        let times = self.output_times()?;
+        let x0 = self.initial_values()?;
+        let options = self.integrator_options();
+        let mut compile = CompileOptions::new().jacobian(options.method == Method::Rodas4);
+        for (name, law) in std::mem::take(&mut self.inputs) {
+            let value = self.input_value(&name, &law)?;
+            compile = compile.input(&name, value);
+        }
+        let eq = self.eq;
+        let clock = Instant::now();
+        let sys = ModelSystem::new(eq.compile_with(&compile)?);
+        let compiling = clock.elapsed();
+        let clock = Instant::now();
+        let integrator = Integrator::new(&sys, 0.0, &x0, self.t_end, options)
+            .map_err(Error::SimulationSettings)?;
+        let solution = integrator
+            .solve_at_with_progress(&times, progress)
+            .map_err(|error| Error::Simulation {
+                error,
+                cause: sys.take_failure().map(Box::new),
+            })?;
+        let mut compiled = sys.compiled();
+        let width = compiled.output_count() + compiled.input_count();
+        let mut observed = Vec::with_capacity(solution.t.len());
+        for (t, x) in solution.t.iter().zip(&solution.x) {
+            let mut y = vec![0.0; width];
+            compiled.observe(*t, x, &mut y)?;
+            observed.push(y);
+        }
+        let names: Vec<String> = eq
+            .states
+            .iter()
+            .map(|s| &s.name)
+            .chain(eq.outputs.iter().map(|o| &o.name))
+            .chain(eq.inputs.iter().map(|u| &u.name))
+            .cloned()
+            .collect();
+        Ok(Trajectory::from_rows(
+            solution.t,
+            names,
+            [eq.states.len(), eq.outputs.len()],
+            solution.x,
+            observed,
+            solution.stats,
+            [compiling, clock.elapsed()],
+        ))
+    }
+
+    fn output_times(&self) -> Result<Vec<f64>> {
+        let every = match &self.times {
+            Some(Times::At(times)) => return Ok(times.clone()),
+            Some(Times::Every(dt)) => *dt,
+            None => self.t_end / f64::from(DEFAULT_OUTPUT_INTERVALS),
+        };
+        solver::output_times(self.t_end, every).map_err(Error::SimulationSettings)
+    }
+
+    fn initial_values(&self) -> Result<Vec<f64>> {
+        let mut x0 = match &self.state {
+            Some(x0) => x0.clone(),
+            None => self.eq.initial_state(),
+        };
+        for (name, value) in &self.initial {
+            let i = self
+                .eq
+                .states
+                .iter()
+                .position(|s| s.name == *name)
+                .ok_or_else(|| Error::UnknownName {
+                    what: "state",
+                    name: name.clone(),
+                })?;
+            if let Some(slot) = x0.get_mut(i) {
+                *slot = *value;
+            }
+        }
+        Ok(x0)
+    }
+
+    fn integrator_options(&self) -> Options {
+        let options = self.options.clone();
+        if options.method != Method::Rk4 {
+            return match self.step {
+                Some(h) => options.initial_step(h),
+                None => options,
+            };
+        }
+        match (self.step, options.fixed_step) {
+            (Some(h), _) => options.fixed_step(h),
+            (None, Some(_)) => options,
+            (None, None) => {
+                let h = self.t_end / f64::from(DEFAULT_RK4_STEPS);
+                options.fixed_step(h)
+            }
+        }
+    }
+
+    fn input_value(&mut self, name: &str, law: &InputLaw) -> Result<ExprId> {
+        if !self.eq.inputs.iter().any(|u| u.name == name) {
+            return Err(Error::UnknownName {
+                what: "input",
+                name: name.to_string(),
+            });
+        }
+        match law {
+            InputLaw::Text(text) => self.eq.parse_law_of_time(name, text),
+            InputLaw::Expr(e) => Ok(*e),
+            InputLaw::Constant(v) => Ok(self.eq.arena.num(*v)),
+        }
+    }
+}

@@ -1,0 +1,177 @@
+//! [`Trajectory`]: what a simulation returns, read by name.
+
+use std::io::{self, Write};
+use std::time::Duration;
+
+/// A simulated trajectory: time, and every state, sensor output and input at
+/// each output time, each one reachable by name.
+///
+/// Columns are stored one per variable, in the order states, outputs, inputs
+/// (the order of the CSV that [`Trajectory::write_csv`] writes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    t: Vec<f64>,
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+    states: usize,
+    outputs: usize,
+    final_state: Vec<f64>,
+    stats: solver::Stats,
+    timings: [Duration; 2],
+}
+
+/// Which group of variables a name belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Group {
+    States,
+    Outputs,
+    Inputs,
+}
+
+impl Trajectory {
+    /// A trajectory from rows: `states[k]` and `observed[k]` (sensor outputs,
+    /// then inputs) at `t[k]`. Consumes the rows one by one, so the rows and
+    /// the columns are not both held at full size.
+    pub(crate) fn from_rows(
+        t: Vec<f64>,
+        names: Vec<String>,
+        counts: [usize; 2],
+        states: Vec<Vec<f64>>,
+        observed: Vec<Vec<f64>>,
+        stats: solver::Stats,
+        timings: [Duration; 2],
+    ) -> Trajectory {
+        let [n_states, n_outputs] = counts;
+        let mut columns: Vec<Vec<f64>> = (0..names.len())
+            .map(|_| Vec::with_capacity(t.len()))
+            .collect();
+        let mut final_state = Vec::new();
+        for (x, y) in states.into_iter().zip(observed) {
+            for (column, v) in columns.iter_mut().zip(x.iter().chain(&y)) {
+                column.push(*v);
+            }
+            final_state = x;
+        }
+        Trajectory {
+            t,
+            names,
+            columns,
+            states: n_states,
+            outputs: n_outputs,
+            final_state,
+            stats,
+            timings,
+        }
+    }
+
+    /// The output times.
+    pub fn t(&self) -> &[f64] {
+        &self.t
+    }
+
+    /// Number of output times.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when there is no output time.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// The values of a state, sensor output or input, by name.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        let i = self.names.iter().position(|n| n == name)?;
+        Some(&self.columns[i])
+    }
+
+    /// The values of a state, by name (`q_spring`, `p_mass`).
+    pub fn state(&self, name: &str) -> Option<&[f64]> {
+        self.in_group(Group::States, name)
+    }
+
+    /// The values of a sensor output, by the sensor's name.
+    pub fn output(&self, name: &str) -> Option<&[f64]> {
+        self.in_group(Group::Outputs, name)
+    }
+
+    /// The values of an input, by name.
+    pub fn input(&self, name: &str) -> Option<&[f64]> {
+        self.in_group(Group::Inputs, name)
+    }
+
+    /// Every variable's name: states, then outputs, then inputs.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The states' names, in the order of the equations.
+    pub fn state_names(&self) -> &[String] {
+        &self.names[..self.states]
+    }
+
+    /// The sensor outputs' names.
+    pub fn output_names(&self) -> &[String] {
+        &self.names[self.states..self.states + self.outputs]
+    }
+
+    /// The inputs' names.
+    pub fn input_names(&self) -> &[String] {
+        &self.names[self.states + self.outputs..]
+    }
+
+    /// Every state at the last output time (empty when there is none).
+    pub fn final_state(&self) -> &[f64] {
+        &self.final_state
+    }
+
+    /// The integrator's statistics.
+    pub fn stats(&self) -> solver::Stats {
+        self.stats
+    }
+
+    /// Wall-clock time spent compiling the equations and integrating them
+    /// (with the evaluation of outputs and inputs), in that order.
+    pub fn timings(&self) -> [Duration; 2] {
+        self.timings
+    }
+
+    /// The column range of a group.
+    fn range(&self, group: Group) -> std::ops::Range<usize> {
+        let (s, o) = (self.states, self.outputs);
+        match group {
+            Group::States => 0..s,
+            Group::Outputs => s..s + o,
+            Group::Inputs => s + o..self.names.len(),
+        }
+    }
+
+    fn in_group(&self, group: Group, name: &str) -> Option<&[f64]> {
+        let range = self.range(group);
+        let i = self.names[range.clone()].iter().position(|n| n == name)?;
+        Some(&self.columns[range.start + i])
+    }
+
+    /// Writes the trajectory as CSV: a header `t,NAME,…` (states, outputs,
+    /// inputs), then one row per output time. Numbers are written in Rust's
+    /// shortest form that reads back to the same value.
+    ///
+    /// # Errors
+    /// What the writer reports (a closed pipe, a full disk).
+    pub fn write_csv(&self, out: &mut dyn Write) -> io::Result<()> {
+        let mut w = io::BufWriter::new(out);
+        write!(w, "t")?;
+        for name in &self.names {
+            write!(w, ",{name}")?;
+        }
+        writeln!(w)?;
+        for (k, t) in self.t.iter().enumerate() {
+            write!(w, "{t}")?;
+            for column in &self.columns {
+                write!(w, ",{}", column[k])?;
+            }
+            writeln!(w)?;
+        }
+        w.flush()
+    }
+}
