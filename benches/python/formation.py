@@ -67,26 +67,27 @@ def build(n, seed=0):
 
 
 def rhs_numpy(n, links, discs, goal):
-    """Vectorised right-hand side: one array operation per term, forces gathered by bincount."""
+    """Vectorised right-hand side: whole-array operations, forces gathered by bincount."""
     a, b = links[:, 0].copy(), links[:, 1].copy()
-    cx, cy, cr = (discs[:, k].copy() for k in range(3))
+    obstacles = [tuple(float(v) for v in d) for d in discs]
     gx, gy = float(goal[0]), float(goal[1])
 
     def rhs(_t, y):
         x, yy, vx, vy = y[:n], y[n : 2 * n], y[2 * n : 3 * n], y[3 * n :]
         dx, dy = x[b] - x[a], yy[b] - yy[a]
-        length = np.hypot(dx, dy)
+        length = np.sqrt(dx * dx + dy * dy)
         ux, uy = dx / length, dy / length
         tension = K_LINK * (length - REST) + B_LINK * ((vx[b] - vx[a]) * ux + (vy[b] - vy[a]) * uy)
         tx, ty = tension * ux, tension * uy
         fx = np.bincount(a, tx, n) - np.bincount(b, tx, n) - FRICTION * vx
         fy = np.bincount(a, ty, n) - np.bincount(b, ty, n) - FRICTION * vy
-        rx, ry = x[:, None] - cx, yy[:, None] - cy  # robots x discs
-        dist = np.hypot(rx, ry)
-        gap = dist - cr
-        push = np.maximum(K_OBST / gap**3 - CUTOFF_FORCE, 0.0) / dist
-        fx += (push * rx).sum(axis=1)
-        fy += (push * ry).sum(axis=1)
+        for cx, cy, cr in obstacles:  # three discs: a loop of whole-array steps
+            rx, ry = x - cx, yy - cy
+            dist = np.sqrt(rx * rx + ry * ry)
+            gap = dist - cr
+            push = np.maximum(K_OBST / (gap * gap * gap) - CUTOFF_FORCE, 0.0) / dist
+            fx += push * rx
+            fy += push * ry
         ex, ey = gx - x[0], gy - yy[0]
         pull = GOAL_FORCE / max(math.hypot(ex, ey), 1.0)
         fx[0] += pull * ex
@@ -142,43 +143,47 @@ def rhs_numba(n, links, discs, goal):
     @numba.njit(cache=True, error_model="numpy")
     def kernel(y, a, b, discs, goal):
         n = y.shape[0] // 4
+        x, yy, vx, vy = y[:n], y[n : 2 * n], y[2 * n : 3 * n], y[3 * n :]
         out = np.empty(4 * n)
+        fx, fy = out[2 * n : 3 * n], out[3 * n :]  # views: forces first, then / m
         for i in range(n):
-            out[i] = y[2 * n + i]
-            out[n + i] = y[3 * n + i]
-            fx = -FRICTION * y[2 * n + i]
-            fy = -FRICTION * y[3 * n + i]
+            out[i] = vx[i]
+            out[n + i] = vy[i]
+            sx = -FRICTION * vx[i]
+            sy = -FRICTION * vy[i]
             for k in range(discs.shape[0]):
-                rx = y[i] - discs[k, 0]
-                ry = y[n + i] - discs[k, 1]
+                rx = x[i] - discs[k, 0]
+                ry = yy[i] - discs[k, 1]
                 dist = math.sqrt(rx * rx + ry * ry)
                 gap = dist - discs[k, 2]
                 push = K_OBST / (gap * gap * gap) - CUTOFF_FORCE
                 if push > 0.0:
-                    fx += push * rx / dist
-                    fy += push * ry / dist
-            out[2 * n + i] = fx
-            out[3 * n + i] = fy
+                    sx += push * rx / dist
+                    sy += push * ry / dist
+            fx[i] = sx
+            fy[i] = sy
         for e in range(a.shape[0]):
             p, q = a[e], b[e]
-            dx = y[q] - y[p]
-            dy = y[n + q] - y[n + p]
+            dx = x[q] - x[p]
+            dy = yy[q] - yy[p]
             length = math.sqrt(dx * dx + dy * dy)
-            ux = dx / length
-            uy = dy / length
-            rate = (y[2 * n + q] - y[2 * n + p]) * ux + (y[3 * n + q] - y[3 * n + p]) * uy
-            tension = K_LINK * (length - REST) + B_LINK * rate
-            out[2 * n + p] += tension * ux
-            out[3 * n + p] += tension * uy
-            out[2 * n + q] -= tension * ux
-            out[3 * n + q] -= tension * uy
-        ex = goal[0] - y[0]
-        ey = goal[1] - y[n]
+            inv = 1.0 / length  # one division, not two
+            ux = dx * inv
+            uy = dy * inv
+            tension = K_LINK * (length - REST) + B_LINK * ((vx[q] - vx[p]) * ux + (vy[q] - vy[p]) * uy)
+            fx[p] += tension * ux
+            fy[p] += tension * uy
+            fx[q] -= tension * ux
+            fy[q] -= tension * uy
+        ex = goal[0] - x[0]
+        ey = goal[1] - yy[0]
         pull = GOAL_FORCE / max(math.sqrt(ex * ex + ey * ey), 1.0)
-        out[2 * n] += pull * ex
-        out[3 * n] += pull * ey
-        for i in range(2 * n, 4 * n):
-            out[i] /= MASS
+        fx[0] += pull * ex
+        fy[0] += pull * ey
+        inv_mass = 1.0 / MASS
+        for i in range(n):
+            fx[i] *= inv_mass
+            fy[i] *= inv_mass
         return out
 
     a, b = links[:, 0].copy(), links[:, 1].copy()
