@@ -1,5 +1,5 @@
-//! The formation baseline of `shared/bench/formation.py`, side by side with
-//! bondkit on the same machine in the same run.
+//! The formation network of the Python baseline `benches/python/formation.py`,
+//! run by bondkit and by scipy side by side on the same machine in the same run.
 //!
 //! The network: a strip of triangles (links i–i+1 and i–i+2, power-coupled,
 //! k = 200, b = 20, l₀ = 2), friction 1 on every robot, three disc obstacles with
@@ -12,8 +12,10 @@
 //!
 //!     cargo run --release --example formation_network -- 1000
 //!
-//! Needs the baselines' Python (`$HOME/.venvs/bench/bin/python`, or
-//! `BONDKIT_PYTHON`) and the scripts (`../shared/bench`, or `BONDKIT_BENCH_DIR`).
+//! Needs a Python with the packages of `benches/python/requirements.txt` (see
+//! `benches/python/README.md`): `$HOME/.venvs/bench/bin/python`, or the one named
+//! by `BONDKIT_PYTHON`. The scripts are those of the repository's
+//! `benches/python`, or of the directory named by `BONDKIT_BENCH_DIR`.
 
 #![allow(clippy::print_stdout)] // an example that reports its measurements
 
@@ -43,7 +45,7 @@ impl Baseline {
             python: std::env::var("BONDKIT_PYTHON")
                 .unwrap_or(format!("{home}/.venvs/bench/bin/python")),
             dir: std::env::var("BONDKIT_BENCH_DIR")
-                .unwrap_or(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/bench").to_string()),
+                .unwrap_or(concat!(env!("CARGO_MANIFEST_DIR"), "/benches/python").to_string()),
         }
     }
 
