@@ -1,5 +1,5 @@
-//! The harmonic-potential benchmark: exactly the problem of
-//! `/work/shared/bench/laplace_problem.py` (n × n nodes on the unit square, u = 1 on
+//! The harmonic-potential benchmark: exactly the problem of the Python baseline
+//! `benches/python/laplace_problem.py` (n × n nodes on the unit square, u = 1 on
 //! the border, the rectangle [0.30, 0.40] × [0.15, 0.70] and the disc of radius 0.10 at
 //! (0.65, 0.60); u = 0 on the disc of radius 0.02 at (0.85, 0.20) and its nearest node;
 //! initial guess u = 1; stop when the largest scaled residual over the free nodes is

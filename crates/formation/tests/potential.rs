@@ -13,7 +13,7 @@ use proptest::prelude::*;
 
 // ----- helpers ------------------------------------------------------------------------
 
-/// The bench problem (`/work/shared/bench/laplace_problem.py`) on an n × n grid.
+/// The bench problem (`benches/python/laplace_problem.py`) on an n × n grid.
 fn bench_problem(n: usize) -> Grid {
     let mut g = Grid::new([0.0, 1.0], [0.0, 1.0], n, n).unwrap();
     g.fix_border(1.0).unwrap();
