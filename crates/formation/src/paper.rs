@@ -261,7 +261,7 @@ pub fn report_markdown(
             s,
             "- Figure 21 (all links soft): the paper reports that the formation loses its shape. In our run the soft formation deforms \
              more while passing the obstacle (largest shape error {:.3} m against {:.3} m, closest approach {} m against {} m) but \
-             recovers its shape by the end (final shape error {:.4} m against {:.4} m). With the values of scenarios.md we do not \
+             recovers its shape by the end (final shape error {:.4} m against {:.4} m). With the values of our scenario files we do not \
              reproduce a lasting loss of shape; the eigenvalues above say whether either gain set is unstable. Per level, a \
              unidirectional link passes its partner's motion on amplified by up to {} in S3 and {} in S3-soft (the peak of \
              its transfer function, `formation::cascade`): the soft gains amplify less, so string instability does not \

@@ -70,7 +70,7 @@ fn paper_formation(obstacle: Obstacle) -> Formation {
     }
 }
 
-/// q_d, q̇_d, q̈_d of one axis: 1 + 8σ(t/T), the minimum-jerk law of scenarios.md.
+/// q_d, q̇_d, q̈_d of one axis: 1 + 8σ(t/T), the minimum-jerk law of the scenario files.
 fn desired(t: f64, duration: f64) -> [f64; 3] {
     if t >= duration {
         return [9.0, 0.0, 0.0];

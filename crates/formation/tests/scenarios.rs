@@ -1,5 +1,6 @@
-//! The paper's strategy-1 scenarios run end to end, judged by the expected
-//! outcomes of scenarios.md, and bad scenarios rejected with clear errors.
+//! The paper's scenarios run end to end, judged by the outcomes its section 5
+//! reports (our own scenarios by what they are built to show), and bad scenarios
+//! rejected with clear errors.
 
 use formation::Error;
 use formation::metrics::Metrics;
