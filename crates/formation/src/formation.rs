@@ -151,3 +151,102 @@ impl Formation {
         Ok(())
     }
 }
+
+/// Building a formation in code: [`Formation::new`] gives the paper's robots
+/// (m = 1.5 kg, b_r = 1 N·s/m) with no leader control, obstacle or extra
+/// force, and each method sets one part.
+///
+/// ```
+/// use formation::prelude::*;
+///
+/// let gains = Gains { k: 200.0, b: 20.0, length: 2.0 };
+/// let topology = topology::line(3, [0.0, 0.0], 0.0, gains);
+/// let formation = Formation::new(topology).mass(2.0).friction(0.5);
+/// let mut eq = formation.equations()?;
+/// // Three robots, each with two positions and two momenta, and two springs.
+/// assert_eq!(eq.states.len(), 3 * 4 + 2);
+/// let run = eq.simulate(1.0).run()?;
+/// // Started at rest with every link at its natural length, nothing moves.
+/// assert!(run.output("R2_x").unwrap().iter().all(|x| (x - 4.0).abs() < 1e-12));
+/// # Ok::<(), formation::Error>(())
+/// ```
+impl Formation {
+    /// Mass of every robot when not set (kg), as in the paper's section 5.
+    pub const DEFAULT_MASS: f64 = 1.5;
+    /// Friction of every agent when not set (N·s/m).
+    pub const DEFAULT_FRICTION: f64 = 1.0;
+
+    /// A formation of `topology` with the defaults above.
+    pub fn new(topology: Topology) -> Formation {
+        Formation {
+            topology,
+            mass: Self::DEFAULT_MASS,
+            friction: Self::DEFAULT_FRICTION,
+            leader_damping: 0.0,
+            leader: LeaderControl::Free,
+            obstacles: Vec::new(),
+            avoidance: None,
+            forces: Vec::new(),
+            fields: Vec::new(),
+        }
+    }
+    /// Mass of every robot (kg).
+    pub fn mass(mut self, mass: f64) -> Self {
+        self.mass = mass;
+        self
+    }
+    /// Friction b_r of every agent (N·s/m).
+    pub fn friction(mut self, friction: f64) -> Self {
+        self.friction = friction;
+        self
+    }
+    /// Friction of the leader (N·s/m).
+    pub fn leader_damping(mut self, damping: f64) -> Self {
+        self.leader_damping = damping;
+        self
+    }
+    /// The leader tracks `trajectory` with the law of eq. (21).
+    pub fn tracking(mut self, trajectory: Trajectory, kp: f64, kd: f64) -> Self {
+        self.leader = LeaderControl::Tracking { trajectory, kp, kd };
+        self
+    }
+    /// Adds an obstacle.
+    pub fn obstacle(mut self, obstacle: Obstacle) -> Self {
+        self.obstacles.push(obstacle);
+        self
+    }
+    /// Robots avoid the obstacles through the spring-damper of section 4.1.
+    pub fn avoidance(mut self, law: SpringDamper) -> Self {
+        self.avoidance = Some(law);
+        self
+    }
+    /// Adds a force law written as expressions.
+    pub fn force(mut self, law: ForceLaw) -> Self {
+        self.forces.push(law);
+        self
+    }
+    /// Adds a position-dependent field force.
+    pub fn field(mut self, field: FieldForce) -> Self {
+        self.fields.push(field);
+        self
+    }
+
+    /// The formation's virtual bond graph (checked first).
+    ///
+    /// # Errors
+    /// As [`Formation::validate`] and [`crate::virtual_graph::bond_graph`].
+    pub fn bond_graph(&self) -> Result<bondgraph::model::BondGraph> {
+        self.validate()?;
+        crate::virtual_graph::bond_graph(self)
+    }
+
+    /// The derived equations of the virtual bond graph.
+    ///
+    /// # Errors
+    /// As [`Formation::bond_graph`], and the derivation's errors.
+    pub fn equations(&self) -> Result<bondgraph::equations::Equations> {
+        Ok(bondgraph::equations::Equations::derive(
+            &self.bond_graph()?,
+        )?)
+    }
+}

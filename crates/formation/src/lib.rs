@@ -66,3 +66,26 @@ pub mod trajectory;
 pub mod virtual_graph;
 
 pub use error::{Error, Result};
+pub use formation::Formation;
+pub use metrics::Metrics;
+pub use run::{Run, run};
+pub use scenario::Scenario;
+pub use topology::Topology;
+
+/// The types a formation program starts with: `use formation::prelude::*;`.
+pub mod prelude {
+    #[doc(no_inline)]
+    pub use crate::error::{Error, Result};
+    #[doc(no_inline)]
+    pub use crate::formation::{ForceLaw, Formation, LeaderControl, Targets};
+    #[doc(no_inline)]
+    pub use crate::metrics::Metrics;
+    #[doc(no_inline)]
+    pub use crate::obstacle::{Motion, Obstacle, Shape, SpringDamper};
+    #[doc(no_inline)]
+    pub use crate::run::{Run, run};
+    #[doc(no_inline)]
+    pub use crate::scenario::Scenario;
+    #[doc(no_inline)]
+    pub use crate::topology::{self, Gains, Topology};
+}
