@@ -93,6 +93,10 @@ pub struct Integrator<'a, S: System + ?Sized> {
     scratch: Vec<f64>,
     needs_start: bool,
     attempts: usize,
+    /// Fixed steps are laid on a grid, `t = origin + k·h`, so that rounding
+    /// does not pile up over many steps (and add a sliver of a last step).
+    grid_origin: f64,
+    grid_steps: u64,
     stats: Stats,
 }
 
@@ -153,6 +157,8 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
             scratch: vec![0.0; n],
             needs_start: true,
             attempts: 0,
+            grid_origin: t0,
+            grid_steps: 0,
             stats: Stats::default(),
         })
     }
@@ -254,6 +260,8 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
         self.h = preset_step(&self.opts);
         self.controller.reset();
         self.needs_start = true;
+        self.grid_origin = t;
+        self.grid_steps = 0;
         self.rearm_events();
         Ok(())
     }
@@ -285,7 +293,19 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
         self.step_start = self.t;
         self.step_size = h;
         // Land exactly on the end time, whatever the rounding of t + h.
-        self.t = if reaches_end { self.t_end } else { self.t + h };
+        self.t = match (reaches_end, self.opts.fixed_step) {
+            (true, _) => self.t_end,
+            (false, Some(step)) if h >= step => {
+                self.grid_steps += 1;
+                self.grid_origin + self.grid_steps as f64 * step
+            }
+            // A shortened step (to `max_step`) starts a new grid.
+            (false, _) => {
+                self.grid_origin = self.t + h;
+                self.grid_steps = 0;
+                self.grid_origin
+            }
+        };
         // x_start ← x ← x_new, without copying.
         std::mem::swap(&mut self.x_start, &mut self.x);
         std::mem::swap(&mut self.x, &mut self.x_new);
@@ -335,9 +355,15 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
             self.attempts += 1;
             let remaining = self.t_end - self.t;
             let mut h = self.h.min(self.opts.max_step);
-            // Stretch to the end rather than leave a sliver of a last step.
-            let stretch = if fixed { 1.0 + 1e-10 } else { 1.01 };
-            let reaches_end = h * stretch >= remaining;
+            // Stretch to the end rather than leave a sliver of a last step; on
+            // the fixed grid, by counting steps rather than comparing times.
+            let reaches_end = match self.opts.fixed_step {
+                Some(step) => {
+                    let left = (self.t_end - self.grid_origin) / step - self.grid_steps as f64;
+                    left <= 1.0 + 1e-9
+                }
+                None => h * 1.01 >= remaining,
+            };
             if reaches_end {
                 h = remaining;
             }

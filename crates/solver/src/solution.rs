@@ -46,6 +46,19 @@ pub fn solve<S: System + ?Sized>(
     Integrator::new(sys, t0, x0, t_end, opts)?.solve()
 }
 
+/// The most decimal places of an output interval that [`output_times`] rounds
+/// its times to.
+pub const DECIMALS: i32 = 9;
+
+/// The decimal places of `v` as Rust writes it in its shortest form, when it
+/// is a plain decimal of at most [`DECIMALS`] places.
+fn decimal_places(v: f64) -> Option<i32> {
+    let text = v.to_string();
+    let places = text.split_once('.').map_or(0, |(_, f)| f.len());
+    let places = i32::try_from(places).ok()?;
+    (!text.contains('e') && places <= DECIMALS).then_some(places)
+}
+
 /// The most output times [`output_times`] makes: ten million rows of a state,
 /// beyond which a horizon or interval is a slip, not a wish.
 pub const MAX_OUTPUT_TIMES: usize = 10_000_000;
@@ -53,6 +66,11 @@ pub const MAX_OUTPUT_TIMES: usize = 10_000_000;
 /// Output times `0, every, 2·every, …` up to and including `end` (a last
 /// interval shorter than a billionth of `every` is merged into the end, so that
 /// rounding does not add a near-duplicate time).
+///
+/// Each time is `k·every`, computed afresh rather than summed, and when `every`
+/// is a short decimal (at most [`DECIMALS`] places, as `0.3`) it is rounded to
+/// that many places, so that the times read as written: `3·0.3` gives `0.9`,
+/// not `0.8999999999999999`.
 ///
 /// # Errors
 /// [`Error::BadOption`] when `end` or `every` is not positive and finite, or
@@ -70,8 +88,12 @@ pub fn output_times(end: f64, every: f64) -> Result<Vec<f64>, Error> {
             value: count,
         });
     }
+    let snap = decimal_places(every).map(|d| 10f64.powi(d));
     let mut times: Vec<f64> = (0..)
-        .map(|i| f64::from(i) * every)
+        .map(|i| {
+            let t = f64::from(i) * every;
+            snap.map_or(t, |scale| (t * scale).round() / scale)
+        })
         .take_while(|&t| t < end - 1e-9 * every)
         .collect();
     times.push(end);

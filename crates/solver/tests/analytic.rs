@@ -156,3 +156,19 @@ fn fixed_steps_are_exact_and_rk4_costs_four_evaluations() {
     assert_eq!(sol.stats.steps, 11);
     assert_eq!(*sol.t.last().unwrap(), 1.05);
 }
+
+#[test]
+fn fixed_steps_lie_on_a_grid_and_count_exactly() {
+    let sys = Decay { k: 1.0 };
+    for (t_end, n) in [(1.0, 10_000u32), (7.3, 10_000), (10.0, 3_000), (0.3, 3)] {
+        let h = t_end / f64::from(n);
+        let opts = Options::new(Method::Rk4).fixed_step(h);
+        let sol = solve(&sys, 0.0, &[1.0], t_end, opts).unwrap();
+        assert_eq!(sol.stats.steps, n as usize, "t_end = {t_end}");
+        assert_eq!(*sol.t.last().unwrap(), t_end);
+        // Every step ends at k·h, not at a sum of rounded steps.
+        for (k, t) in sol.t.iter().enumerate().take(n as usize) {
+            assert_eq!(*t, k as f64 * h);
+        }
+    }
+}

@@ -206,6 +206,15 @@ fn output_times_step_to_the_end_and_refuse_what_cannot_be_held() {
         solver::output_times(0.9, 0.3).unwrap(),
         [0.0, 0.3, 0.6, 0.9]
     );
+    // Times read as written, not as sums of rounded steps.
+    let times = solver::output_times(3.0, 0.3).unwrap();
+    assert_eq!(times[3], 0.9);
+    assert_eq!(times[7], 2.1);
+    let printed: Vec<String> = times.iter().map(|t| t.to_string()).collect();
+    assert!(printed.iter().all(|t| t.len() <= 3), "{printed:?}");
+    // An interval that is no short decimal keeps k·every.
+    let third = 1.0 / 3.0;
+    assert_eq!(solver::output_times(1.0, third).unwrap()[2], 2.0 * third);
     for (end, every) in [
         (0.0, 0.1),
         (1.0, 0.0),

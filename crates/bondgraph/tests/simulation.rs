@@ -1,0 +1,193 @@
+//! `Equations::simulate` against analytic solutions, and its errors.
+
+use bondgraph::Error;
+use bondgraph::model::file::ModelFile;
+use bondgraph::prelude::*;
+
+fn model(name: &str) -> BondGraph {
+    let path = format!(
+        "{}/../../examples/models/{name}.ron",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    ModelFile::parse(&text).unwrap().build().unwrap()
+}
+
+/// The mass–spring–damper of `examples/models` (m = 2, k = 50, b = 3, the spring
+/// stretched 0.1 at rest) under a constant force `f`: the damped oscillation
+/// about f/k, q(t) = f/k + (q₀ − f/k)·e^(−ζω₀t)·(cos ω_d t + ζω₀/ω_d · sin ω_d t).
+fn spring_extension(t: f64, f: f64) -> f64 {
+    let (m, k, b, q0) = (2.0f64, 50.0, 3.0, 0.1);
+    let w0 = (k / m).sqrt();
+    let zeta = b / (2.0 * (k * m).sqrt());
+    let wd = w0 * (1.0 - zeta * zeta).sqrt();
+    let decay = (-zeta * w0 * t).exp();
+    f / k + (q0 - f / k) * decay * ((wd * t).cos() + zeta * w0 / wd * (wd * t).sin())
+}
+
+#[test]
+fn states_outputs_and_inputs_are_read_by_name() {
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let run = eq
+        .simulate(4.0)
+        .input("F", 5.0)
+        .every(0.25)
+        .rtol(1e-10)
+        .atol(1e-12)
+        .run()
+        .unwrap();
+    assert_eq!(run.len(), 17);
+    for (k, &t) in run.t().iter().enumerate() {
+        assert!((t - 0.25 * k as f64).abs() < 1e-12);
+    }
+    let q = run.state("q_spring").unwrap();
+    let x = run.output("x").unwrap();
+    let force = run.input("F").unwrap();
+    for (k, &t) in run.t().iter().enumerate() {
+        assert!((q[k] - spring_extension(t, 5.0)).abs() < 1e-8, "t = {t}");
+        // The sensor integrates the velocity from zero: the stretch gained.
+        assert!((x[k] - (q[k] - 0.1)).abs() < 1e-9);
+        assert_eq!(force[k], 5.0);
+    }
+    assert_eq!(run.get("q_spring"), Some(q));
+    assert_eq!(run.final_state()[1], *q.last().unwrap());
+    assert_eq!(run.state_names(), ["p_mass", "q_spring", "q_x"]);
+    assert_eq!(run.output_names(), ["x"]);
+    assert_eq!(run.input_names(), ["F"]);
+    assert!(run.state("x").is_none(), "an output is not a state");
+}
+
+#[test]
+fn an_input_law_given_as_text_is_a_function_of_time() {
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let run = eq
+        .simulate(1.0)
+        .input("F", "3 * cos(2 * t) + k")
+        .run()
+        .unwrap();
+    for (t, f) in run.t().iter().zip(run.input("F").unwrap()) {
+        assert!((f - (3.0 * (2.0 * t).cos() + 50.0)).abs() < 1e-12);
+    }
+    // The default output step is t_end / 500.
+    assert_eq!(run.len(), 501);
+}
+
+#[test]
+fn an_initial_value_replaces_the_models() {
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let run = eq
+        .simulate(2.0)
+        .input("F", 0.0)
+        .initial("q_spring", 0.0)
+        .run()
+        .unwrap();
+    // At rest at zero force: nothing moves.
+    assert!(
+        run.state("q_spring")
+            .unwrap()
+            .iter()
+            .all(|q| q.abs() < 1e-15)
+    );
+}
+
+#[test]
+fn rk4_takes_its_default_number_of_steps() {
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    // Steps of t_end / 10 000 that do not add up exactly to t_end in floating
+    // point once left a sliver of an extra step.
+    for t_end in [1.0, 3.0, 7.3, 10.0] {
+        let run = eq
+            .simulate(t_end)
+            .method(Method::Rk4)
+            .input("F", 5.0)
+            .run()
+            .unwrap();
+        assert_eq!(
+            run.stats().steps,
+            bondgraph::simulation::DEFAULT_RK4_STEPS as usize,
+            "t_end = {t_end}"
+        );
+        let q = *run.state("q_spring").unwrap().last().unwrap();
+        assert!((q - spring_extension(t_end, 5.0)).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn rodas4_agrees_with_the_analytic_solution() {
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let run = eq
+        .simulate(2.0)
+        .method(Method::Rodas4)
+        .input("F", 5.0)
+        .rtol(1e-9)
+        .atol(1e-12)
+        .run()
+        .unwrap();
+    let q = *run.state("q_spring").unwrap().last().unwrap();
+    assert!((q - spring_extension(2.0, 5.0)).abs() < 1e-6);
+    assert!(run.stats().jacobian_evals > 0);
+}
+
+#[test]
+fn the_rhs_of_a_state_is_found_by_name() {
+    let eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let rhs = eq.rhs_of("q_spring").unwrap();
+    // A 1-junction: the spring's flow is the mass's velocity.
+    assert_eq!(eq.arena.to_text(rhs), "p_mass / m");
+    assert!(eq.rhs_of("q_nothing").is_none());
+}
+
+#[test]
+fn unknown_names_are_errors_naming_them() {
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let e = eq.simulate(1.0).initial("q_mass", 1.0).run().unwrap_err();
+    assert_eq!(
+        e,
+        Error::UnknownName {
+            what: "state",
+            name: "q_mass".into()
+        }
+    );
+    let e = eq.simulate(1.0).input("G", 1.0).run().unwrap_err();
+    assert_eq!(
+        e,
+        Error::UnknownName {
+            what: "input",
+            name: "G".into()
+        }
+    );
+    let e = eq.simulate(1.0).input("F", "sin(").run().unwrap_err();
+    assert!(matches!(e, Error::InExpression { ref element, .. } if element == "F"));
+}
+
+#[test]
+fn bad_settings_and_failures_are_told_apart() {
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let e = eq.simulate(1.0).every(-1.0).run().unwrap_err();
+    assert!(matches!(e, Error::SimulationSettings(_)), "{e}");
+    let e = eq.simulate(1.0).rtol(-1.0).run().unwrap_err();
+    assert!(matches!(e, Error::SimulationSettings(_)), "{e}");
+    let e = eq.simulate(10.0).max_steps(5).run().unwrap_err();
+    match e {
+        Error::Simulation {
+            error: solver::Error::TooManySteps { t, max: 5 },
+            ..
+        } => assert!(t > 0.0 && t < 10.0),
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn an_input_without_a_value_says_how_to_give_one() {
+    let mut g = BondGraph::new("open");
+    g.input("u", None).unwrap();
+    g.add("source", ElementKind::se("u")).unwrap();
+    g.add("r", ElementKind::resistance("1")).unwrap();
+    g.bond("source", "r").unwrap();
+    let mut eq = Equations::derive(&g).unwrap();
+    let e = eq.simulate(1.0).run().unwrap_err();
+    assert_eq!(e, Error::InputWithoutValue { input: "u".into() });
+    assert!(e.to_string().contains("--input u=EXPR"));
+    let run = eq.simulate(1.0).input("u", "2 * t").run().unwrap();
+    assert_eq!(*run.input("u").unwrap().last().unwrap(), 2.0);
+}
