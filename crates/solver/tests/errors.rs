@@ -191,6 +191,8 @@ fn errors_display_their_context() {
 }
 
 #[test]
+// Output times are exact by construction, and checked exactly.
+#[allow(clippy::float_cmp)]
 fn output_times_step_to_the_end_and_refuse_what_cannot_be_held() {
     assert_eq!(
         solver::output_times(1.0, 0.25).unwrap(),
