@@ -1,5 +1,8 @@
 //! `Equations::simulate` against analytic solutions, and its errors.
 
+// Inputs given as constants come back as those very numbers: compared exactly.
+#![allow(clippy::float_cmp)]
+
 use bondgraph::Error;
 use bondgraph::model::file::ModelFile;
 use bondgraph::prelude::*;
