@@ -184,11 +184,55 @@ impl Equations {
         self.states.iter().find(|s| s.name == name)
     }
 
+    /// The position of the state with this name in [`Equations::states`] (and
+    /// in every state vector).
+    pub fn state_index(&self, name: &str) -> Option<usize> {
+        self.states.iter().position(|s| s.name == name)
+    }
+
+    /// The value of `e` with the parameters at their values, the states at `x`
+    /// and the inputs at `u` (both in the equations' order), at time `t`.
+    ///
+    /// # Errors
+    /// [`crate::Error::WrongLength`] when `x` or `u` has the wrong length;
+    /// [`symbolic::Error::UnboundSymbol`] (wrapped) when `e` holds another symbol
+    /// (an algebraic unknown, a placeholder).
+    pub fn evaluate(&self, e: ExprId, x: &[f64], u: &[f64], t: f64) -> crate::Result<f64> {
+        for (what, given, expected) in [
+            ("states", x.len(), self.states.len()),
+            ("inputs", u.len(), self.inputs.len()),
+        ] {
+            if given != expected {
+                return Err(crate::Error::WrongLength {
+                    what: what.to_string(),
+                    expected,
+                    found: given,
+                });
+            }
+        }
+        let values: std::collections::HashMap<ExprId, f64> = self
+            .states
+            .iter()
+            .map(|s| s.symbol)
+            .zip(x.iter().copied())
+            .chain(self.inputs.iter().map(|i| i.symbol).zip(u.iter().copied()))
+            .chain(self.parameters.iter().map(|(p, v)| (p.symbol, *v)))
+            .collect();
+        let time = self.arena.lookup_time();
+        let value = self.arena.eval(e, &|s| {
+            if Some(s) == time {
+                Some(t)
+            } else {
+                values.get(&s).copied()
+            }
+        })?;
+        Ok(value)
+    }
+
     /// The right-hand side of the state with this name: `d/dt name = rhs`
     /// (the row of `E·ẋ = rhs` when [`Equations::mass`] is set).
     pub fn rhs_of(&self, state: &str) -> Option<ExprId> {
-        let i = self.states.iter().position(|s| s.name == state)?;
-        Some(self.rhs[i])
+        Some(self.rhs[self.state_index(state)?])
     }
 
     /// Parses `text`, an expression of `t` and the parameters, into the
