@@ -527,12 +527,12 @@ fn draw_field<DB: DrawingBackend>(
         .map_err(err)?;
     for k in 1..10 {
         let level = lo + span * k as f64 / 10.0;
-        let segments = contour(l, &depth, level);
+        let segments = crate::potential::contour(l, &depth, level);
         chart
             .draw_series(
-                segments
-                    .into_iter()
-                    .map(|(a, b)| PathElement::new(vec![a, b], BLACK.mix(0.5))),
+                segments.into_iter().map(|[a, b]| {
+                    PathElement::new(vec![(a[0], a[1]), (b[0], b[1])], BLACK.mix(0.5))
+                }),
             )
             .map_err(err)?;
     }
@@ -644,33 +644,6 @@ fn animate(run: &Run, path: &Path) -> std::result::Result<(), String> {
         root.present().map_err(err)?;
     }
     Ok(())
-}
-
-/// Marching squares: the segments where the node values `v` cross `level`, cell by
-/// cell, each crossing placed by linear interpolation along the cell's edge.
-fn contour(l: &crate::potential::Lattice, v: &[f64], level: f64) -> Vec<((f64, f64), (f64, f64))> {
-    let mut segments = Vec::new();
-    for i in 0..l.nx().saturating_sub(1) {
-        for j in 0..l.ny().saturating_sub(1) {
-            // Corners counter-clockwise from (i, j).
-            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-            let mut crossings = Vec::with_capacity(4);
-            for k in 0..4 {
-                let (a, b) = (corners[k], corners[(k + 1) % 4]);
-                let (va, vb) = (v[l.index(a.0, a.1)], v[l.index(b.0, b.1)]);
-                if (va < level) != (vb < level) {
-                    let w = (level - va) / (vb - va);
-                    let (pa, pb) = (l.node(a.0, a.1), l.node(b.0, b.1));
-                    crossings.push((pa[0] + w * (pb[0] - pa[0]), pa[1] + w * (pb[1] - pa[1])));
-                }
-            }
-            // Two crossings make one segment; four (a saddle cell) make two.
-            for pair in crossings.chunks_exact(2) {
-                segments.push((pair[0], pair[1]));
-            }
-        }
-    }
-    segments
 }
 
 #[cfg(test)]

@@ -19,7 +19,8 @@
 //! below all of its neighbours. [`Grid`] holds the node values and the Dirichlet mask;
 //! [`Grid::solve`] solves; [`Field`] bundles the result with its gradient and
 //! interpolates both anywhere; [`SaturatedGradient`] and [`EnergyGradient`] turn it
-//! into the forces of strategies 2 and 3.
+//! into the forces of strategies 2 and 3; [`contour`] traces the level lines of any
+//! values on the nodes.
 //!
 //! # Why the far field is flat, and why the residual is a trap
 //!
@@ -99,6 +100,7 @@
 //! SIAM 2000 (cycles, full weighting, red-black smoothing).
 
 mod cg;
+mod contour;
 mod field;
 mod force;
 mod galerkin;
@@ -111,6 +113,7 @@ mod solve;
 mod stencil;
 mod streamline;
 
+pub use contour::contour;
 pub use field::Field;
 pub use force::{EnergyGradient, ForceJet, ForceLaw, SaturatedGradient};
 pub use grid::Grid;
