@@ -5,9 +5,10 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use crate::check::{non_negative, positive};
 use crate::error::{Error, Result};
 use crate::obstacle::{Obstacle, SpringDamper};
-use crate::topology::{Topology, non_negative, positive};
+use crate::topology::Topology;
 use crate::trajectory::Trajectory;
 
 /// How the leader is driven.

@@ -50,6 +50,7 @@
 //! `p_R_my` (momenta); a link's spring state `q_L_F_P_k` is its elongation l − l₀.
 
 pub mod cascade;
+mod check;
 pub mod error;
 pub mod field_spec;
 pub mod formation;

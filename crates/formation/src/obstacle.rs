@@ -9,8 +9,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::check::{non_negative, positive};
 use crate::error::Result;
-use crate::topology::{non_negative, positive};
 
 /// The shape of an obstacle, centred on its position.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -4,11 +4,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::check::positive;
 use crate::error::{Error, Result};
 use crate::field_spec::FieldSpec;
 use crate::formation::{ForceLaw, Formation, LeaderControl};
 use crate::obstacle::{Obstacle, SpringDamper};
-use crate::topology::{Gains, Link, Robot, Topology, positive, pyramid};
+use crate::topology::{Gains, Link, Robot, Topology, pyramid};
 
 /// How the robots and links are given.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 
 use bondgraph::expr::{Arena, Backend, ExprId, Tape};
 
+use crate::check::positive;
 use crate::error::{Error, Result};
-use crate::topology::positive;
 
 /// A desired path for the leader.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -5,7 +5,8 @@ use std::sync::Arc;
 
 use super::field::Field;
 use super::lattice::Jet;
-use crate::{Error, Result};
+use crate::Result;
+use crate::check::positive_setting;
 
 /// A force and its Jacobian at one position.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -25,14 +26,6 @@ pub struct ForceJet {
 pub trait ForceLaw: Send + Sync {
     /// Force and Jacobian at `p`.
     fn eval(&self, p: [f64; 2]) -> ForceJet;
-}
-
-fn positive(name: &'static str, v: f64) -> Result<f64> {
-    if v > 0.0 && v.is_finite() {
-        Ok(v)
-    } else {
-        Err(Error::BadFieldSetting { name, value: v })
-    }
 }
 
 /// The interpolated gradient `g` and its Jacobian `∂g_r/∂x_c`.
@@ -57,12 +50,12 @@ impl SaturatedGradient {
     /// The law on `field` with gain `k_φ` and cap `F_max`.
     ///
     /// # Errors
-    /// [`Error::BadFieldSetting`] unless both are finite and positive.
+    /// [`crate::Error::BadFieldSetting`] unless both are finite and positive.
     pub fn new(field: Arc<Field>, gain: f64, max_force: f64) -> Result<Self> {
         Ok(Self {
             field,
-            gain: positive("gain", gain)?,
-            max_force: positive("max_force", max_force)?,
+            gain: positive_setting("gain", gain)?,
+            max_force: positive_setting("max_force", max_force)?,
         })
     }
     /// The field.
@@ -120,11 +113,11 @@ impl EnergyGradient {
     /// The law on `field` with gain `k_φ`.
     ///
     /// # Errors
-    /// [`Error::BadFieldSetting`] unless the gain is finite and positive.
+    /// [`crate::Error::BadFieldSetting`] unless the gain is finite and positive.
     pub fn new(field: Arc<Field>, gain: f64) -> Result<Self> {
         Ok(Self {
             field,
-            gain: positive("gain", gain)?,
+            gain: positive_setting("gain", gain)?,
         })
     }
     /// The field.

@@ -4,6 +4,7 @@ use super::lattice::Lattice;
 use super::shape::Shape;
 use super::solve::{self, SolveReport, Solver, Stop};
 use super::stencil::{Laplace, Mesh, Zero, max_residual};
+use crate::check::finite_setting;
 use crate::{Error, Result};
 
 /// Node values on a rectangular workspace, with a per-node Dirichlet mask.
@@ -171,11 +172,7 @@ impl Grid {
             for j in 0..self.lattice.ny() {
                 let (k, p) = (self.lattice.index(i, j), self.lattice.node(i, j));
                 if select([i, j], p) {
-                    let v = value(p);
-                    if !v.is_finite() {
-                        return Err(Error::BadFieldSetting { name, value: v });
-                    }
-                    out.push((k, v));
+                    out.push((k, finite_setting(name, value(p))?));
                 }
             }
         }

@@ -1,6 +1,7 @@
 //! Node geometry of a rectangular workspace: coordinates, indexing, cell lookup and
 //! bilinear interpolation.
 
+use crate::check::{finite_setting, positive_setting};
 use crate::{Error, Result};
 
 /// The most nodes a grid may have: 10⁸ values take 0.8 GB per field, and a
@@ -71,18 +72,10 @@ impl Lattice {
             });
         }
         for (name, v) in [("x0", x[0]), ("x1", x[1]), ("y0", y[0]), ("y1", y[1])] {
-            if !v.is_finite() {
-                return Err(Error::BadFieldSetting { name, value: v });
-            }
+            finite_setting(name, v)?;
         }
-        for (name, w) in [
-            ("workspace width", x[1] - x[0]),
-            ("workspace height", y[1] - y[0]),
-        ] {
-            if !(w > 0.0 && w.is_finite()) {
-                return Err(Error::BadFieldSetting { name, value: w });
-            }
-        }
+        positive_setting("workspace width", x[1] - x[0])?;
+        positive_setting("workspace height", y[1] - y[0])?;
         Ok(Self {
             x0: x[0],
             y0: y[0],

@@ -1,5 +1,6 @@
 //! Regions of the plane that become Dirichlet nodes: rectangles, discs, polygons.
 
+use crate::check::finite_setting;
 use crate::{Error, Result};
 
 /// A closed region of the plane. A node belongs to it when it lies inside or on the
@@ -56,13 +57,7 @@ impl Shape {
     /// # Errors
     /// [`Error::BadFieldSetting`] naming the offending quantity.
     pub fn validate(&self) -> Result<()> {
-        let finite = |name, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                Err(Error::BadFieldSetting { name, value: v })
-            }
-        };
+        let finite = finite_setting;
         match self {
             Self::Rect { min, max } => {
                 for v in min.iter().chain(max) {

@@ -3,6 +3,7 @@
 use super::cg;
 use super::multigrid::{Hierarchy, Multigrid};
 use super::stencil::{Laplace, Operator, Zero, max_residual, sweep_lexicographic, sweep_red_black};
+use crate::check::positive_setting;
 use crate::{Error, Result};
 
 /// A solver for Laplace's equation on the free nodes.
@@ -73,12 +74,7 @@ impl Stop {
         }
     }
     fn validate(&self) -> Result<()> {
-        if !(self.tol > 0.0 && self.tol.is_finite()) {
-            return Err(Error::BadFieldSetting {
-                name: "tol",
-                value: self.tol,
-            });
-        }
+        positive_setting("tol", self.tol)?;
         if self.max_iterations == 0 {
             return Err(Error::BadFieldSetting {
                 name: "max_iterations",

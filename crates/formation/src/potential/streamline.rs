@@ -1,6 +1,7 @@
 //! Field lines: streamlines of −∇φ, the paths a robot on pure gradient descent takes.
 
 use super::field::Field;
+use crate::check::positive_setting;
 use crate::{Error, Result};
 
 /// Why a field line ended.
@@ -55,11 +56,8 @@ impl Field {
     /// [`Error::BadFieldSetting`] when `step` or `max_len` is not finite and positive;
     /// [`Error::PointOutsideWorkspace`] when `start` is outside the workspace.
     pub fn field_line(&self, start: [f64; 2], step: f64, max_len: f64) -> Result<FieldLine> {
-        for (name, v) in [("field-line step", step), ("field-line length", max_len)] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(Error::BadFieldSetting { name, value: v });
-            }
-        }
+        positive_setting("field-line step", step)?;
+        positive_setting("field-line length", max_len)?;
         let l = self.lattice();
         if !l.contains(start) {
             return Err(Error::PointOutsideWorkspace {
