@@ -5,7 +5,6 @@
 
 mod commands;
 mod failure;
-mod plot;
 
 use std::process::ExitCode;
 

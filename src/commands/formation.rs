@@ -120,8 +120,7 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
         other => Failure::input(format!("{}: {other}", path.display())),
     })?;
     let metrics = Metrics::of(&run).map_err(|e| Failure::input(e.to_string()))?;
-    let files =
-        formation::report::write(&run, &metrics, out).map_err(|e| Failure::input(e.to_string()))?;
+    let files = report::write(&run, &metrics, out).map_err(|e| Failure::input(e.to_string()))?;
     #[allow(clippy::print_stdout)] // the command's report
     {
         println!(

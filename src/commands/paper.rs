@@ -6,9 +6,8 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use formation::metrics::Metrics;
-use formation::paper::{Entry, final_eigenvalues, report_markdown, scenario_files};
 use indicatif::{ProgressBar, ProgressStyle};
+use report::paper::{Entry, final_eigenvalues, report_markdown, reproduce, scenario_files};
 
 use crate::failure::Failure;
 
@@ -68,17 +67,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                     let Some((stem, scenario)) = scenarios.get(i) else {
                         break;
                     };
-                    let entry = formation::run::run(scenario)
-                        .and_then(|run| Ok((Metrics::of(&run)?, run)))
-                        .and_then(|(metrics, run)| {
-                            formation::report::write(&run, &metrics, &args.out.join(stem))?;
-                            Ok(Entry {
-                                stem: stem.clone(),
-                                run,
-                                metrics,
-                            })
-                        })
-                        .map_err(|e| format!("{stem}: {e}"));
+                    let entry =
+                        reproduce(stem, scenario, &args.out).map_err(|e| format!("{stem}: {e}"));
                     bar.inc(1);
                     bar.set_message(stem.clone());
                     results.lock().expect("no worker panics").push((i, entry));

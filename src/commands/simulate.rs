@@ -194,8 +194,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 (name.clone(), v)
             })
             .collect();
-        crate::plot::time_series(path, &eq.name, &solution.t, &series)
-            .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+        report::time_series(path, &eq.name, &solution.t, &series)
+            .map_err(|e| Failure::input(e.to_string()))?;
     }
     let s = solution.stats;
     #[allow(clippy::print_stderr)] // solver statistics are a report for the user

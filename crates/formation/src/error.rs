@@ -83,22 +83,6 @@ pub enum Error {
     /// The integrator failed.
     #[error("simulation failed: {0}")]
     Solver(#[from] solver::Error),
-    /// Reading a folder or file failed.
-    #[error("cannot read `{path}`: {message}")]
-    Read {
-        /// The folder or file.
-        path: String,
-        /// What the system said.
-        message: String,
-    },
-    /// Writing a report file failed.
-    #[error("cannot write `{path}`: {message}")]
-    Write {
-        /// The file.
-        path: String,
-        /// What the system said.
-        message: String,
-    },
     // ----- potential fields ----------------------------------------------------------
     /// A grid, tolerance or solver setting that is out of range.
     #[error("bad potential-field setting `{name}` = {value}")]

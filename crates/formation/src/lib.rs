@@ -36,10 +36,14 @@
 //! - [`trajectory`], [`obstacle`]: desired paths; obstacle shapes, motion and the
 //!   spring-damper of the paper's section 4.1.
 //! - [`potential`], [`field_spec`]: harmonic potential fields on grids (Gauss–Seidel,
-//!   SOR, multigrid), gradients, field lines, the force laws of strategies 2 and 3.
-//! - [`scenario`], [`run`], [`metrics`], [`report`]: scenario files, runs, what a run
-//!   is judged by, and its CSV, JSON and figures; [`paper`]: the whole reproduction;
-//!   [`source`]: the line and column in a scenario file that an error is about.
+//!   SOR, multigrid), gradients, field lines, contours, the force laws of strategies
+//!   2 and 3.
+//! - [`scenario`], [`run`], [`metrics`]: scenario files, runs, and what a run is
+//!   judged by; [`source`]: the line and column in a scenario file that an error is
+//!   about.
+//!
+//! A run's files — its CSV and JSON, figures, animation — and the paper's report
+//! are the `report` crate's, so that this one needs no plotting library.
 //!
 //! # Conventions
 //!
@@ -56,9 +60,7 @@ pub mod field_spec;
 pub mod formation;
 pub mod metrics;
 pub mod obstacle;
-pub mod paper;
 pub mod potential;
-pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod source;

@@ -71,48 +71,6 @@ fn results_do_not_depend_on_the_step_size() {
 }
 
 #[test]
-fn written_files_have_the_documented_shape() {
-    let r = run(&load("s1.ron")).unwrap();
-    let m = Metrics::of(&r).unwrap();
-    let dir = std::env::temp_dir().join(format!("formation-report-{}", std::process::id()));
-    let files = formation::report::write(&r, &m, &dir).unwrap();
-    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
-    let header = csv.lines().next().unwrap();
-    assert!(
-        header.starts_with("t,R0_x,R0_y,R0_vx,R0_vy,R1_x"),
-        "{header}"
-    );
-    assert_eq!(header.split(',').count(), 1 + 4 * 6);
-    assert_eq!(csv.lines().count(), 3002);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    for key in [
-        "final_goal_error",
-        "max_tracking_error",
-        "final_tracking_error",
-        "min_clearance",
-        "final_shape_error",
-        "max_shape_error",
-        "min_pair_distance",
-    ] {
-        assert!(json[key].is_number(), "{key}");
-    }
-    assert!(json["solver"]["steps"].as_u64().unwrap() > 0);
-    assert_eq!(json["parameters"]["mass"], 1.5);
-    for name in ["snapshots", "tracking_error", "paths"] {
-        for ext in ["svg", "png"] {
-            let path = dir.join(format!("{name}.{ext}"));
-            assert!(files.contains(&path), "{}", path.display());
-            assert!(
-                std::fs::metadata(&path).unwrap().len() > 1000,
-                "{}",
-                path.display()
-            );
-        }
-    }
-}
-
-#[test]
 fn bad_scenarios_are_rejected_with_reasons() {
     let text = std::fs::read_to_string(format!(
         "{}/../../scenarios/paper/s1.ron",

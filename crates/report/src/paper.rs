@@ -7,15 +7,16 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use bondgraph::equations::Equations;
+use formation::cascade;
+use formation::field_spec::FieldLaw;
+use formation::formation::LeaderControl;
+use formation::metrics::Metrics;
+use formation::run::Run;
+use formation::scenario::Scenario;
+use formation::virtual_graph::bond_graph;
+use nalgebra::Complex;
 
-use crate::cascade;
 use crate::error::{Error, Result};
-use crate::field_spec::FieldLaw;
-use crate::formation::LeaderControl;
-use crate::metrics::Metrics;
-use crate::run::Run;
-use crate::scenario::Scenario;
-use crate::virtual_graph::bond_graph;
 
 /// One scenario's run and metrics, under the file stem it came from.
 pub struct Entry {
@@ -27,14 +28,30 @@ pub struct Entry {
     pub metrics: Metrics,
 }
 
+/// Runs one scenario of the reproduction and writes its report ([`crate::write`])
+/// into `out/stem/`.
+///
+/// # Errors
+/// The run's errors, and [`crate::write`]'s.
+pub fn reproduce(stem: &str, scenario: &Scenario, out: &Path) -> Result<Entry> {
+    let run = formation::run::run(scenario)?;
+    let metrics = Metrics::of(&run)?;
+    crate::write(&run, &metrics, &out.join(stem))?;
+    Ok(Entry {
+        stem: stem.to_string(),
+        run,
+        metrics,
+    })
+}
+
 /// The scenario files of a folder, sorted by name.
 ///
 /// # Errors
 /// [`Error::Read`] (with the folder) when it cannot be read.
 pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>> {
-    let read = std::fs::read_dir(dir).map_err(|e| Error::Read {
-        path: dir.display().to_string(),
-        message: e.to_string(),
+    let read = std::fs::read_dir(dir).map_err(|source| Error::Read {
+        path: dir.to_path_buf(),
+        source,
     })?;
     let mut files: Vec<PathBuf> = read
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -55,16 +72,19 @@ pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>> {
 ///
 /// # Errors
 /// The derivation's errors.
-pub fn final_eigenvalues(run: &Run) -> Result<Vec<nalgebra::Complex<f64>>> {
+pub fn final_eigenvalues(run: &Run) -> Result<Vec<Complex<f64>>> {
     let mut formation = run.scenario.formation()?;
     if let Some(spec) = &run.scenario.field {
         formation.fields.push(spec.solve()?.force);
     }
-    let mut eq = Equations::derive(&bond_graph(&formation)?)?;
-    let t = *run.times.last().unwrap_or(&0.0);
-    let lin = eq.linearize(&run.final_state, &[], t)?;
-    let mut values: Vec<nalgebra::Complex<f64>> =
-        lin.a.complex_eigenvalues().iter().copied().collect();
+    let linearised = Equations::derive(&bond_graph(&formation)?)
+        .and_then(|mut eq| {
+            let t = *run.times.last().unwrap_or(&0.0);
+            eq.linearize(&run.final_state, &[], t)
+        })
+        .map_err(formation::Error::from)?;
+    let mut values: Vec<Complex<f64>> =
+        linearised.a.complex_eigenvalues().iter().copied().collect();
     values.sort_by(|a, b| b.re.total_cmp(&a.re));
     Ok(values)
 }
@@ -87,7 +107,7 @@ fn or_dash(v: Option<f64>, digits: usize) -> String {
 /// eigenvalue comparison and a discussion of where the runs agree with the paper.
 pub fn report_markdown(
     entries: &[Entry],
-    eigen: &[(String, Vec<nalgebra::Complex<f64>>)],
+    eigen: &[(String, Vec<Complex<f64>>)],
     seconds: f64,
 ) -> String {
     let by_stem: HashMap<&str, &Entry> = entries.iter().map(|e| (e.stem.as_str(), e)).collect();

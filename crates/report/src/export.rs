@@ -1,0 +1,83 @@
+//! A run's data as text: the trajectory as CSV, the summary (metrics, solver
+//! statistics, field solve, timings, the scenario) as JSON.
+
+use std::fmt::Write as _;
+
+use formation::metrics::Metrics;
+use formation::run::{Run, Timings};
+use formation::scenario::Scenario;
+use serde::Serialize;
+
+/// The document written to `summary.json`.
+#[derive(Serialize)]
+struct Summary<'a> {
+    scenario: &'a str,
+    #[serde(flatten)]
+    metrics: &'a Metrics,
+    solver: SolverSummary,
+    field: Option<FieldSummary<'a>>,
+    timings: Timings,
+    states: usize,
+    parameters: &'a Scenario,
+}
+
+#[derive(Serialize)]
+struct FieldSummary<'a> {
+    solver: &'a str,
+    nodes: [usize; 2],
+    iterations: usize,
+    residual: f64,
+}
+
+#[derive(Serialize)]
+struct SolverSummary {
+    steps: usize,
+    rejected_steps: usize,
+    rhs_evaluations: usize,
+    jacobian_evaluations: usize,
+    lu_decompositions: usize,
+}
+
+/// The trajectory as CSV: `t`, then `NAME_x, NAME_y, NAME_vx, NAME_vy` per robot.
+pub fn trajectory_csv(run: &Run) -> String {
+    let mut s = String::from("t");
+    for r in &run.robots {
+        let _ = write!(s, ",{r}_x,{r}_y,{r}_vx,{r}_vy");
+    }
+    s.push('\n');
+    for ((t, p), v) in run.times.iter().zip(&run.positions).zip(&run.velocities) {
+        let _ = write!(s, "{t}");
+        for (p, v) in p.iter().zip(v) {
+            let _ = write!(s, ",{},{},{},{}", p[0], p[1], v[0], v[1]);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The summary document as JSON text (its fields are listed in
+/// `docs/scenario-format.md`).
+pub fn summary_json(run: &Run, metrics: &Metrics) -> String {
+    let s = run.stats;
+    let summary = Summary {
+        scenario: &run.scenario.name,
+        metrics,
+        solver: SolverSummary {
+            steps: s.steps,
+            rejected_steps: s.rejected,
+            rhs_evaluations: s.rhs_evals,
+            jacobian_evaluations: s.jacobian_evals,
+            lu_decompositions: s.lu_decompositions,
+        },
+        field: run.field.as_ref().map(|f| FieldSummary {
+            solver: &f.solver,
+            nodes: f.nodes,
+            iterations: f.iterations,
+            residual: f.residual,
+        }),
+        timings: run.timings,
+        states: run.states,
+        parameters: &run.scenario,
+    };
+    serde_json::to_string_pretty(&summary).expect("plain data serialises") + "\n"
+}

@@ -1,0 +1,219 @@
+//! Shared plotting: the charts every figure is drawn on, axis labels that never
+//! read `-0.0`, legends, and drawing a figure into its file; [`time_series`], the
+//! plot of `bondkit simulate --plot`.
+
+use std::ops::Range;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use crate::error::{Error, Result};
+
+/// Why drawing failed, as plotters said it (its errors have one type per backend).
+#[derive(Debug)]
+pub(crate) struct DrawError(pub(crate) String);
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawError {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        DrawError(e.to_string())
+    }
+}
+
+impl DrawError {
+    /// The crate's error for a drawing into `path`.
+    pub(crate) fn at(self, path: &Path) -> Error {
+        Error::Draw {
+            path: path.to_path_buf(),
+            message: self.0,
+        }
+    }
+}
+
+/// What drawing returns.
+pub(crate) type Drawn<T = ()> = std::result::Result<T, DrawError>;
+
+/// A figure: something drawn on a white area of any backend, SVG or bitmap.
+pub(crate) trait Figure {
+    /// Draws on `root`, which is already white.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn;
+}
+
+/// Draws `figure`, `size` pixels, into `path`: SVG when its extension is `svg`,
+/// else a bitmap in the format the extension names (`png`).
+pub(crate) fn render(figure: &impl Figure, size: (u32, u32), path: &Path) -> Result<()> {
+    if path.extension().is_some_and(|e| e == "svg") {
+        svg(figure, size, path)
+    } else {
+        draw_on(figure, BitMapBackend::new(path, size).into_drawing_area()).map_err(|e| e.at(path))
+    }
+}
+
+/// Draws `figure`, `size` pixels, into `path` as SVG, whatever its extension.
+pub(crate) fn svg(figure: &impl Figure, size: (u32, u32), path: &Path) -> Result<()> {
+    draw_on(figure, SVGBackend::new(path, size).into_drawing_area()).map_err(|e| e.at(path))
+}
+
+fn draw_on<DB: DrawingBackend>(figure: &impl Figure, root: DrawingArea<DB, Shift>) -> Drawn {
+    root.fill(&WHITE)?;
+    figure.draw(&root)?;
+    root.present()?;
+    Ok(())
+}
+
+/// An axis label as plotters writes it, but never `-0.0`: a key point a
+/// rounding error below zero is labelled zero.
+pub fn tick_label(v: &f64) -> String {
+    let label = <RangedCoordf64 as ValueFormatter<f64>>::format(v);
+    match label.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => label,
+    }
+}
+
+/// A chart with two real axes.
+pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A chart of the plane in metres on `[[x0, x1], [y0, y1]]`, with a caption and
+/// labelled axes.
+pub(crate) fn plane_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    [x, y]: [[f64; 2]; 2],
+) -> Drawn<Chart<'a, DB>> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x[0]..x[1], y[0]..y[1])?;
+    chart
+        .configure_mesh()
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()?;
+    Ok(chart)
+}
+
+/// A chart of values over time: `t` and `y` the axes' ranges, `t_desc` and
+/// `y_desc` their descriptions.
+pub(crate) fn time_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    t: Range<f64>,
+    y: Range<f64>,
+    t_desc: &str,
+    y_desc: Option<&str>,
+) -> Drawn<Chart<'a, DB>> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t, y)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
+        .x_desc(t_desc);
+    if let Some(desc) = y_desc {
+        mesh.y_desc(desc);
+    }
+    mesh.draw()?;
+    Ok(chart)
+}
+
+/// A legend entry's sample: a short line in `style`, at a point in pixels.
+pub(crate) fn legend_line(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+}
+
+/// The legend of every labelled series, on a light background with a border.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>) -> Drawn {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// Draws every series against `t` into an SVG file, with a legend; the value axis
+/// spans the finite values with a margin.
+///
+/// # Errors
+/// [`Error::Draw`] when the file cannot be written.
+pub fn time_series(
+    path: &Path,
+    title: &str,
+    t: &[f64],
+    series: &[(String, Vec<f64>)],
+) -> Result<()> {
+    svg(&TimeSeries { title, t, series }, (960, 600), path)
+}
+
+struct TimeSeries<'a> {
+    title: &'a str,
+    t: &'a [f64],
+    series: &'a [(String, Vec<f64>)],
+}
+
+impl Figure for TimeSeries<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
+        let t = self.t;
+        let (t0, t1) = (
+            t.first().copied().unwrap_or(0.0),
+            t.last().copied().unwrap_or(1.0),
+        );
+        let values = self
+            .series
+            .iter()
+            .flat_map(|(_, v)| v.iter().copied())
+            .filter(|v| v.is_finite());
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+        let (lo, hi) = if lo < hi {
+            (lo, hi)
+        } else {
+            (lo - 1.0, lo + 1.0)
+        };
+        let pad = 0.05 * (hi - lo);
+        let mut chart = time_chart(
+            root,
+            self.title,
+            t0..t1.max(t0 + f64::EPSILON),
+            (lo - pad)..(hi + pad),
+            "t",
+            None,
+        )?;
+        for (i, (name, v)) in self.series.iter().enumerate() {
+            let style = Palette99::pick(i).to_rgba().stroke_width(2);
+            chart
+                .draw_series(LineSeries::new(
+                    t.iter().copied().zip(v.iter().copied()),
+                    style,
+                ))?
+                .label(name.as_str())
+                .legend(legend_line(style));
+        }
+        legend(&mut chart)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_label;
+
+    #[test]
+    fn axis_labels_never_read_minus_zero() {
+        assert_eq!(tick_label(&-1e-17), "0.0");
+        assert_eq!(tick_label(&-0.0), "0.0");
+        assert_eq!(tick_label(&-0.5), "-0.5");
+        assert_eq!(tick_label(&-20.0), "-20.0");
+        assert_eq!(tick_label(&2.25), "2.25");
+    }
+}
