@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use report::paper::{Entry, final_eigenvalues, report_markdown, reproduce, scenario_files};
+use report::paper::{Entry, figure_21_eigenvalues, report_markdown, reproduce, scenario_files};
 
 use crate::failure::Failure;
 
@@ -83,12 +83,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     for (_, r) in results {
         entries.push(r.map_err(Failure::input)?);
     }
-    let eigen = entries
-        .iter()
-        .filter(|e| e.stem == "s3" || e.stem == "s3-soft")
-        .map(|e| final_eigenvalues(&e.run).map(|v| (e.stem.clone(), v)))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| Failure::input(e.to_string()))?;
+    let eigen = figure_21_eigenvalues(&entries).map_err(|e| Failure::input(e.to_string()))?;
     let seconds = clock.elapsed().as_secs_f64();
     let report = report_markdown(&entries, &eigen, seconds);
     let path = args.out.join("report.md");

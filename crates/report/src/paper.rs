@@ -1,8 +1,12 @@
 //! The reproduction of the paper: every scenario of a folder run and reported,
 //! the linearised formation's eigenvalues for two gain sets, and `report.md`
 //! comparing the strategies against the criteria of the paper's conclusion.
+//!
+//! The report's prose is about particular runs — strategy 1's, the moving
+//! obstacle, the saddle, the soft links of figure 21, the fold — and finds each by
+//! what it is ([`Role`]: its strategy, and how it departs from that strategy's
+//! reference run), not by its file name.
 
-use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -11,21 +15,146 @@ use formation::cascade;
 use formation::field_spec::FieldLaw;
 use formation::formation::LeaderControl;
 use formation::metrics::Metrics;
+use formation::obstacle::Motion;
 use formation::run::Run;
 use formation::scenario::Scenario;
+use formation::topology::Topology;
 use formation::virtual_graph::bond_graph;
 use nalgebra::Complex;
 
 use crate::error::{Error, Result};
 
+/// The paper's three ways of avoiding obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Strategy {
+    /// 1: a virtual spring-damper between each robot and each obstacle.
+    SpringDamper,
+    /// 2: a harmonic potential with the goal at its bottom drives the robots.
+    GoalField,
+    /// 3: a harmonic potential of the obstacle alone pushes the robots away.
+    ObstacleField,
+}
+
+impl Strategy {
+    /// The strategy a scenario follows, from how its robots are driven.
+    pub fn of(s: &Scenario) -> Strategy {
+        match (&s.leader, s.field.as_ref().map(|f| f.law)) {
+            (_, None) => Strategy::SpringDamper,
+            (LeaderControl::Free, Some(_)) | (_, Some(FieldLaw::Saturated { .. })) => {
+                Strategy::GoalField
+            }
+            (_, Some(FieldLaw::Energy { .. })) => Strategy::ObstacleField,
+        }
+    }
+
+    /// Its number and name, as the report's table gives them.
+    pub fn label(self) -> &'static str {
+        match self {
+            Strategy::SpringDamper => "1: spring-damper obstacle",
+            Strategy::GoalField => "2: potential with goal",
+            Strategy::ObstacleField => "3: potential of the obstacle",
+        }
+    }
+}
+
+/// How a scenario departs from its strategy's reference run (the first that
+/// applies, in this order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    /// An obstacle moves.
+    MovingObstacle,
+    /// The leader alone, with no formation.
+    LoneLeader,
+    /// The formation starts out of its desired shape: a link is not at its
+    /// natural length.
+    OutOfShape,
+    /// No link is stiffer or more damped than the softest (figure 21 makes every
+    /// link as soft as those of level 1).
+    SoftLinks,
+    /// None of these: the strategy's own run.
+    Reference,
+}
+
+/// What a scenario is, for the report's prose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Role {
+    /// Its strategy.
+    pub strategy: Strategy,
+    /// How it departs from the strategy's reference run.
+    pub variant: Variant,
+}
+
+impl Role {
+    /// The role of a scenario.
+    ///
+    /// # Errors
+    /// The scenario's topology errors ([`Scenario::topology`]).
+    pub fn of(s: &Scenario) -> formation::Result<Role> {
+        let topology = s.topology()?;
+        let variant = if s
+            .obstacles
+            .iter()
+            .any(|o| matches!(o.motion, Motion::Linear { .. }))
+        {
+            Variant::MovingObstacle
+        } else if topology.robots.len() == 1 {
+            Variant::LoneLeader
+        } else if out_of_shape(&topology)? {
+            Variant::OutOfShape
+        } else if soft_links(&topology) {
+            Variant::SoftLinks
+        } else {
+            Variant::Reference
+        };
+        Ok(Role {
+            strategy: Strategy::of(s),
+            variant,
+        })
+    }
+}
+
+/// Whether a link starts away from its natural length.
+fn out_of_shape(t: &Topology) -> formation::Result<bool> {
+    let p = |i: usize| t.robots[i].position;
+    Ok(t.links.iter().zip(t.link_indices()?).any(|(l, (a, b))| {
+        let d = (p(a)[0] - p(b)[0]).hypot(p(a)[1] - p(b)[1]);
+        (d - l.length).abs() > 1e-9 * l.length
+    }))
+}
+
+/// Whether there are two or more links, none stiffer or more damped than the
+/// softest.
+fn soft_links(t: &Topology) -> bool {
+    let k = t.links.iter().map(|l| l.k).fold(f64::INFINITY, f64::min);
+    let b = t.links.iter().map(|l| l.b).fold(f64::INFINITY, f64::min);
+    t.links.len() > 1 && t.links.iter().all(|l| l.k <= k && l.b <= b)
+}
+
 /// One scenario's run and metrics, under the file stem it came from.
 pub struct Entry {
-    /// The scenario file's stem (`s1`, `s3-soft`, …).
+    /// The scenario file's stem (`s1`, `s3-soft`, …): the folder of its report.
     pub stem: String,
     /// The run.
     pub run: Run,
     /// Its metrics.
     pub metrics: Metrics,
+    /// What the scenario is.
+    pub role: Role,
+}
+
+impl Entry {
+    /// The entry of a run.
+    ///
+    /// # Errors
+    /// As [`Role::of`].
+    pub fn new(stem: &str, run: Run, metrics: Metrics) -> Result<Entry> {
+        Ok(Entry {
+            role: Role::of(&run.scenario)?,
+            stem: stem.to_string(),
+            run,
+            metrics,
+        })
+    }
 }
 
 /// Runs one scenario of the reproduction and writes its report ([`crate::write`])
@@ -37,11 +166,7 @@ pub fn reproduce(stem: &str, scenario: &Scenario, out: &Path) -> Result<Entry> {
     let run = formation::run::run(scenario)?;
     let metrics = Metrics::of(&run)?;
     crate::write(&run, &metrics, &out.join(stem))?;
-    Ok(Entry {
-        stem: stem.to_string(),
-        run,
-        metrics,
-    })
+    Entry::new(stem, run, metrics)
 }
 
 /// The scenario files of a folder, sorted by name.
@@ -89,14 +214,25 @@ pub fn final_eigenvalues(run: &Run) -> Result<Vec<Complex<f64>>> {
     Ok(values)
 }
 
-/// The strategy a scenario follows, from how its robots are driven.
-fn strategy(s: &Scenario) -> &'static str {
-    match (&s.leader, s.field.as_ref().map(|f| f.law)) {
-        (_, None) => "1: spring-damper obstacle",
-        (LeaderControl::Free, Some(_)) => "2: potential with goal",
-        (_, Some(FieldLaw::Saturated { .. })) => "2: potential with goal",
-        (_, Some(FieldLaw::Energy { .. })) => "3: potential of the obstacle",
-    }
+/// Figure 21's comparison: the final eigenvalues ([`final_eigenvalues`]) of
+/// strategy 3's reference run and of its run with soft links, those of them that
+/// are among `entries`, each under its stem.
+///
+/// # Errors
+/// As [`final_eigenvalues`].
+pub fn figure_21_eigenvalues(entries: &[Entry]) -> Result<Vec<(String, Vec<Complex<f64>>)>> {
+    [Variant::Reference, Variant::SoftLinks]
+        .into_iter()
+        .filter_map(|variant| entry_of(entries, Strategy::ObstacleField, variant))
+        .map(|e| Ok((e.stem.clone(), final_eigenvalues(&e.run)?)))
+        .collect()
+}
+
+/// The first entry of a role.
+fn entry_of(entries: &[Entry], strategy: Strategy, variant: Variant) -> Option<&Entry> {
+    entries
+        .iter()
+        .find(|e| e.role == Role { strategy, variant })
 }
 
 fn or_dash(v: Option<f64>, digits: usize) -> String {
@@ -110,7 +246,9 @@ pub fn report_markdown(
     eigen: &[(String, Vec<Complex<f64>>)],
     seconds: f64,
 ) -> String {
-    let by_stem: HashMap<&str, &Entry> = entries.iter().map(|e| (e.stem.as_str(), e)).collect();
+    use Strategy::{GoalField, ObstacleField, SpringDamper};
+    let find = |strategy, variant| entry_of(entries, strategy, variant);
+    let reference = |strategy| find(strategy, Variant::Reference);
     let mut s = String::new();
     let _ = writeln!(s, "# Reproduction of the formation-control paper\n");
     let _ = writeln!(
@@ -134,7 +272,7 @@ pub fn report_markdown(
             "| [{}]({}/) | {} | {:.4} | {} | {} | {} | {closest} | {:.3} / {:.3} | {} |",
             e.run.scenario.name,
             e.stem,
-            strategy(&e.run.scenario),
+            e.role.strategy.label(),
             m.final_goal_error,
             or_dash(m.time_to_goal, 2),
             or_dash(m.max_tracking_error, 3),
@@ -144,31 +282,26 @@ pub fn report_markdown(
             e.run.stats.steps
         );
     }
-    let get = |stem: &str| by_stem.get(stem).map(|e| &e.metrics);
-    let cascade_gain = |stem: &str| {
-        by_stem
-            .get(stem)
-            .and_then(|e| cascade::largest_peak_gain(&e.run.scenario).ok().flatten())
-    };
+    let cascade_gain = |e: &Entry| cascade::largest_peak_gain(&e.run.scenario).ok().flatten();
     let _ = writeln!(s, "\n## The strategies against the paper's criteria\n");
     let _ = writeln!(
         s,
         "| criterion | strategy 1 (spring-damper) | strategy 2 (potential with goal) | strategy 3 (potential of the obstacle) |"
     );
     let _ = writeln!(s, "|---|---|---|---|");
-    let err = |stem: &str| {
-        get(stem).map_or("not run".to_string(), |m| {
-            format!("{:.4} m", m.final_goal_error)
+    let err = |strategy| {
+        reference(strategy).map_or("not run".to_string(), |e| {
+            format!("{:.4} m", e.metrics.final_goal_error)
         })
     };
     let _ = writeln!(
         s,
         "| final leader error | {} (the obstacle spring still pushes) | {} (grid goal node) | {} |",
-        err("s1"),
-        err("s2"),
-        err("s3")
+        err(SpringDamper),
+        err(GoalField),
+        err(ObstacleField)
     );
-    let saddle = match by_stem.get("s2-saddle") {
+    let saddle = match find(GoalField, Variant::LoneLeader) {
         Some(e) => {
             let stall = e
                 .run
@@ -178,16 +311,22 @@ pub fn report_markdown(
                 .find(|(t, v)| **t > 1.0 && v[0][0].hypot(v[0][1]) < 1e-3);
             match stall {
                 Some((t, _)) => format!(
-                    "yes: from (1, 1) the leader stops at the saddle at t = {t:.1} s (s2-saddle)"
+                    "yes: from (1, 1) the leader stops at the saddle at t = {t:.1} s ({})",
+                    e.stem
                 ),
-                None => "none met (s2-saddle did not stall)".into(),
+                None => format!("none met ({} did not stall)", e.stem),
             }
         }
         None => "not run".into(),
     };
+    let none_in = |strategy| {
+        reference(strategy).map_or("not run".to_string(), |e| format!("none in {}", e.stem))
+    };
     let _ = writeln!(
         s,
-        "| local minima or saddles met | none in s1 (the sum of forces can vanish elsewhere) | {saddle} | none in s3 |"
+        "| local minima or saddles met | {} (the sum of forces can vanish elsewhere) | {saddle} | {} |",
+        none_in(SpringDamper),
+        none_in(ObstacleField)
     );
     let _ = writeln!(
         s,
@@ -201,10 +340,11 @@ pub fn report_markdown(
         s,
         "| prior map needed | no (distance sensing) | yes (the whole workspace) | yes (the obstacle) |"
     );
-    let moving = get("s1-moving").map_or("not run".into(), |m| {
+    let moving = find(SpringDamper, Variant::MovingObstacle).map_or("not run".into(), |e| {
         format!(
-            "yes: s1-moving keeps {:.3} m clear",
-            m.min_clearance.unwrap_or(f64::NAN)
+            "yes: {} keeps {:.3} m clear",
+            e.stem,
+            e.metrics.min_clearance.unwrap_or(f64::NAN)
         )
     });
     let _ = writeln!(
@@ -247,7 +387,8 @@ pub fn report_markdown(
         s,
         "\n## Where our runs agree with the paper, and where not\n"
     );
-    if let (Some(s1), Some(s3)) = (get("s1"), get("s3")) {
+    if let (Some(s1), Some(s3)) = (reference(SpringDamper), reference(ObstacleField)) {
+        let (s1, s3) = (&s1.metrics, &s3.metrics);
         let _ = writeln!(
             s,
             "- Strategy 1 keeps every robot out of the square (least clearance {:.3} m) and the leader ends {:.1} mm from (9, 9), not on it: \
@@ -257,7 +398,7 @@ pub fn report_markdown(
             1e3 * s3.final_goal_error
         );
     }
-    if let Some(e) = by_stem.get("s2") {
+    if let Some(e) = reference(GoalField) {
         let goal = e.run.scenario.goal;
         let node_offset = e.run.field.as_ref().and_then(|f| {
             let l = f.field.lattice();
@@ -276,14 +417,18 @@ pub fn report_markdown(
             e.metrics.min_clearance.unwrap_or(f64::NAN)
         );
     }
-    if let (Some(stiff), Some(soft)) = (get("s3"), get("s3-soft")) {
+    if let (Some(stiff_run), Some(soft_run)) = (
+        reference(ObstacleField),
+        find(ObstacleField, Variant::SoftLinks),
+    ) {
+        let (stiff, soft) = (&stiff_run.metrics, &soft_run.metrics);
         let _ = writeln!(
             s,
             "- Figure 21 (all links soft): the paper reports that the formation loses its shape. In our run the soft formation deforms \
              more while passing the obstacle (largest shape error {:.3} m against {:.3} m, closest approach {} m against {} m) but \
              recovers its shape by the end (final shape error {:.4} m against {:.4} m). With the values of scenarios.md we do not \
              reproduce a lasting loss of shape; the eigenvalues above say whether either gain set is unstable. Per level, a \
-             unidirectional link passes its partner's motion on amplified by up to {} in S3 and {} in S3-soft (the peak of \
+             unidirectional link passes its partner's motion on amplified by up to {} in {} and {} in {} (the peak of \
              its transfer function, `formation::cascade`): the soft gains amplify less, so string instability does not \
              explain a loss of shape at three levels, though it takes deeper pyramids apart (docs/paper-reproduction.md).",
             soft.max_shape_error,
@@ -292,11 +437,14 @@ pub fn report_markdown(
             or_dash(stiff.min_pair_distance, 3),
             soft.final_shape_error,
             stiff.final_shape_error,
-            or_dash(cascade_gain("s3"), 3),
-            or_dash(cascade_gain("s3-soft"), 3)
+            or_dash(cascade_gain(stiff_run), 3),
+            stiff_run.run.scenario.name,
+            or_dash(cascade_gain(soft_run), 3),
+            soft_run.run.scenario.name
         );
     }
-    if let Some(fold) = get("fold") {
+    if let Some(fold) = find(SpringDamper, Variant::OutOfShape) {
+        let fold = &fold.metrics;
         let _ = writeln!(
             s,
             "- The fold: from a compressed start every link reaches its natural length (final shape error {:.4} m) while two robots \

@@ -1,8 +1,10 @@
-//! The files of a run's report.
+//! The files of a run's report, and the roles the paper's report gives the
+//! paper's scenarios.
 
 use formation::metrics::Metrics;
 use formation::run::run;
 use formation::scenario::Scenario;
+use report::paper::{Role, Strategy, Variant};
 
 fn load(name: &str) -> Scenario {
     let path = format!(
@@ -52,5 +54,25 @@ fn written_files_have_the_documented_shape() {
                 path.display()
             );
         }
+    }
+}
+
+#[test]
+fn the_paper_scenarios_are_told_apart_by_what_they_are() {
+    use Strategy::{GoalField, ObstacleField, SpringDamper};
+    for (file, strategy, variant) in [
+        ("s1.ron", SpringDamper, Variant::Reference),
+        ("s1-moving.ron", SpringDamper, Variant::MovingObstacle),
+        ("fold.ron", SpringDamper, Variant::OutOfShape),
+        ("s2.ron", GoalField, Variant::Reference),
+        ("s2-saddle.ron", GoalField, Variant::LoneLeader),
+        ("s3.ron", ObstacleField, Variant::Reference),
+        ("s3-soft.ron", ObstacleField, Variant::SoftLinks),
+    ] {
+        assert_eq!(
+            Role::of(&load(file)).unwrap(),
+            Role { strategy, variant },
+            "{file}"
+        );
     }
 }
