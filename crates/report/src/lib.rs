@@ -7,7 +7,7 @@
 //! bondkit that needs a plotting library and image encoders, kept apart so that
 //! checking a control law does not compile them.
 //!
-//! [`write`] writes everything about one run into a folder, as
+//! [`write()`] writes everything about one run into a folder, as
 //! `bondkit formation run` does; the functions it calls draw or export one thing
 //! each and can be called alone.
 //!

@@ -6,7 +6,7 @@
 //! predecessor-following between levels); with [`Coupling::PowerCoupled`] one
 //! force acts on both, equal and opposite (robots of the same level).
 //!
-//! [`pyramid`], [`line`], [`vee`] and [`diamond`] build whole topologies in their
+//! [`pyramid`], [`line()`], [`vee`] and [`diamond`] build whole topologies in their
 //! desired shape.
 
 use serde::{Deserialize, Serialize};
