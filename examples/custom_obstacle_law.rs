@@ -29,7 +29,10 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
         fy: format!("{push} * (y - {cy}) / {d}"),
     });
 
-    println!("{:<32} {:>16} {:>16}", "", "least clearance", "final goal error");
+    println!(
+        "{:<32} {:>16} {:>16}",
+        "", "least clearance", "final goal error"
+    );
     for scenario in [&paper, &custom] {
         let run = formation::run(scenario)?;
         let metrics = Metrics::of(&run)?;
@@ -38,7 +41,11 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
             "{:<32} {:>14.4} m {:>14.4} m",
             scenario.name, clearance, metrics.final_goal_error
         );
-        assert!(clearance > 0.0, "{}: a robot touched the obstacle", scenario.name);
+        assert!(
+            clearance > 0.0,
+            "{}: a robot touched the obstacle",
+            scenario.name
+        );
     }
     Ok(())
 }

@@ -67,7 +67,10 @@ fn main() -> Result<()> {
         set(&format!("q_L_R{follower}_R{partner}_k"), stretch);
     }
 
-    let derived = [eq.evaluate(ux, &x, &[], 0.0)?, eq.evaluate(uy, &x, &[], 0.0)?];
+    let derived = [
+        eq.evaluate(ux, &x, &[], 0.0)?,
+        eq.evaluate(uy, &x, &[], 0.0)?,
+    ];
     let to_leader = link_force(q[1], v[1], q[0], v[0]);
     let to_neighbour = link_force(q[1], v[1], q[2], v[2]);
     let by_hand = [0, 1].map(|a| to_leader[a] + to_neighbour[a] - friction * v[1][a]);

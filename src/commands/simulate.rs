@@ -128,8 +128,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 )
             })
             .collect();
-        crate::plot::time_series(path, &eq.name, trajectory.t(), &series)
-            .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+        report::time_series(path, &eq.name, trajectory.t(), &series)
+            .map_err(|e| Failure::input(e.to_string()))?;
     }
     let s = trajectory.stats();
     #[allow(clippy::print_stderr)] // solver statistics are a report for the user
