@@ -4,6 +4,8 @@
 //!
 //! Run with `cargo run --release --example custom_obstacle_law`.
 
+#![allow(clippy::print_stdout)] // a program that shows its results
+
 use formation::prelude::*;
 
 /// Strength of the push (N·m²) and its reach R (m).

@@ -3,6 +3,8 @@
 //!
 //! Run with `cargo run --example mass_spring_damper`.
 
+#![allow(clippy::print_stdout)] // a program that shows its results
+
 use bondgraph::prelude::*;
 
 fn main() -> Result<()> {

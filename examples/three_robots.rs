@@ -4,6 +4,8 @@
 //!
 //! Run with `cargo run --example three_robots`.
 
+#![allow(clippy::print_stdout)] // a program that shows its results
+
 use formation::prelude::*;
 
 /// Gains of every link: stiffness (N/m), damping (N·s/m), natural length (m).
