@@ -2,7 +2,7 @@
 //! our own, written as expressions: a push away from the obstacle's centre that
 //! grows as 1/d² − 1/R² inside a reach R and is zero beyond it.
 //!
-//! Run with `cargo run --release --example custom_obstacle_law`.
+//! Run with `cargo run --example custom_obstacle_law`.
 
 #![allow(clippy::print_stdout)] // a program that shows its results
 
