@@ -7,6 +7,7 @@
 //! eq. 15 for a static obstacle and eq. 22 for a moving one). Clearances are
 //! measured to the true shape.
 
+use bondgraph::symbolic::{Arena, ExprId};
 use serde::{Deserialize, Serialize};
 
 use crate::check::{non_negative, positive};
@@ -93,12 +94,20 @@ impl Obstacle {
         [self.center[0] + v[0] * t, self.center[1] + v[1] * t]
     }
 
-    /// The centre as expression text of `t` (numbers for a static obstacle).
-    pub fn center_text(&self) -> [String; 2] {
+    /// The centre as expressions of `t` in `arena` (numbers for a static
+    /// obstacle).
+    pub fn center_in(&self, arena: &mut Arena) -> [ExprId; 2] {
         let v = self.velocity();
-        let axis = |k: usize| match self.motion {
-            Motion::Static => format!("{}", self.center[k]),
-            Motion::Linear { .. } => format!("({} + {} * t)", self.center[k], v[k]),
+        let mut axis = |k: usize| {
+            let c = arena.num(self.center[k]);
+            match self.motion {
+                Motion::Static => c,
+                Motion::Linear { .. } => {
+                    let (speed, t) = (arena.num(v[k]), arena.time());
+                    let travelled = arena.mul(speed, t);
+                    arena.add(c, travelled)
+                }
+            }
         };
         [axis(0), axis(1)]
     }
@@ -168,7 +177,13 @@ mod tests {
             "the centre is 0.5 inside"
         );
         assert!((o.clearance([4.5, 7.5], 10.0) - 0.5).abs() < 1e-12);
-        assert_eq!(o.center_text()[0], "(9 + -0.45 * t)");
+        let mut arena = Arena::new();
+        let centre = o.center_in(&mut arena);
+        let t = arena.time();
+        for (e, expected) in centre.into_iter().zip(c) {
+            let at_ten = arena.eval(e, &|s| (s == t).then_some(10.0)).unwrap();
+            assert!((at_ten - expected).abs() < 1e-12);
+        }
     }
 
     #[test]

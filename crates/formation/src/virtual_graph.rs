@@ -31,7 +31,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use bondgraph::model::{BondGraph, CLaw, ElementKind, ExternalFunction};
-use bondgraph::symbolic::{Arena, ExprId, SymbolKind};
+use bondgraph::symbolic::{ExprId, Func1, SymbolKind};
 
 use crate::error::Result;
 use crate::formation::{FieldForce, Formation, LeaderControl};
@@ -47,7 +47,7 @@ enum Partner<'a> {
     Watched(&'a str),
     /// A point given as expressions (an obstacle's centre) with its velocity.
     Point {
-        position: [String; 2],
+        position: [ExprId; 2],
         velocity: [f64; 2],
     },
 }
@@ -106,7 +106,7 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
             &format!("L_{}_{}", l.follower, l.partner),
             &l.follower,
             &partner,
-            CLaw::Stiffness(format!("k_{set}")),
+            CLaw::Stiffness(format!("k_{set}").into()),
             &format!("b_{set}"),
             elongation,
         )?;
@@ -124,10 +124,10 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
             g.add(&track, ElementKind::One)?;
             g.add(&format!("track_{a}_k"), ElementKind::stiffness("K_P"))?;
             g.add(&format!("track_{a}_b"), ElementKind::resistance("K_D"))?;
-            g.add(
-                &format!("track_{a}_ff"),
-                ElementKind::mse(&format!("m * ({})", law.acceleration)),
-            )?;
+            let acceleration = law_of_time(&mut g, &law.acceleration)?;
+            let m = g.symbol("m")?;
+            let feed_forward = g.arena_mut().mul(m, acceleration);
+            g.add(&format!("track_{a}_ff"), ElementKind::mse(feed_forward))?;
             g.bond(&format!("track_{a}_ref"), &sum)?;
             g.bond(&sum, &junction(&leader.name, a))?;
             g.bond(&sum, &track)?;
@@ -144,12 +144,21 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
         g.parameter("k_o", spring.k)?;
         g.parameter("mu_F", spring.mu)?;
         g.parameter("b_o", spring.b)?;
+        // μ_F − k_o / l³ (eq. 14), with l the spring's own state.
+        let law = {
+            let (mu, k, l) = (g.symbol("mu_F")?, g.symbol("k_o")?, g.local("q")?);
+            let a = g.arena_mut();
+            let three = a.num(3.0);
+            let cube = a.pow(l, three);
+            let pull = a.div(k, cube);
+            a.sub(mu, pull)
+        };
         for (i, o) in f.obstacles.iter().enumerate() {
             for r in &topo.robots {
                 let c = o.center;
                 let distance = (r.position[0] - c[0]).hypot(r.position[1] - c[1]);
                 let partner = Partner::Point {
-                    position: o.center_text(),
+                    position: o.center_in(g.arena_mut()),
                     velocity: o.velocity(),
                 };
                 spring_link(
@@ -157,7 +166,7 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
                     &format!("O{i}_{}", r.name),
                     &r.name,
                     &partner,
-                    CLaw::Effort("mu_F - k_o / q^3".into()),
+                    CLaw::Effort(law.into()),
                     "b_o",
                     distance,
                 )?;
@@ -217,19 +226,21 @@ fn spring_link(
     damping: &str,
     initial: f64,
 ) -> Result<()> {
-    let far: [String; 2] = match partner {
-        Partner::Coupled(p) | Partner::Watched(p) => [format!("{p}_x"), format!("{p}_y")],
-        Partner::Point { position, .. } => position.clone(),
+    let own = position_of(g, follower)?;
+    let far = match partner {
+        Partner::Coupled(p) | Partner::Watched(p) => position_of(g, p)?,
+        Partner::Point { position, .. } => *position,
     };
-    let d = [
-        format!("({} - {follower}_x)", far[0]),
-        format!("({} - {follower}_y)", far[1]),
-    ];
-    let length = format!("sqrt({}^2 + {}^2)", d[0], d[1]);
-    let unit = [
-        format!("{} / {length}", d[0]),
-        format!("{} / {length}", d[1]),
-    ];
+    // The unit vector (c, s) from the follower to the partner.
+    let unit = {
+        let a = g.arena_mut();
+        let d = [a.sub(far[0], own[0]), a.sub(far[1], own[1])];
+        let two = a.num(2.0);
+        let squares = [a.pow(d[0], two), a.pow(d[1], two)];
+        let sum = a.add(squares[0], squares[1]);
+        let length = a.call1(Func1::Sqrt, sum);
+        [a.div(d[0], length), a.div(d[1], length)]
+    };
     let sum = format!("{prefix}_sum");
     g.add(&sum, ElementKind::Zero)?;
     g.add(prefix, ElementKind::One)?;
@@ -239,15 +250,16 @@ fn spring_link(
     g.bond(prefix, &format!("{prefix}_k"))?;
     g.bond(prefix, &format!("{prefix}_b"))?;
     g.initial(&format!("q_{prefix}_k"), initial)?;
-    for (a, u) in AXES.iter().zip(&unit) {
+    for (a, &u) in AXES.iter().zip(&unit) {
         let mtf = format!("{prefix}_f{a}");
-        g.add(&mtf, ElementKind::mtf(&format!("-({u})")))?;
+        let away = g.arena_mut().neg(u);
+        g.add(&mtf, ElementKind::mtf(away))?;
         g.bond(&junction(follower, a), &mtf)?;
         g.bond(&mtf, &sum)?;
     }
-    let watched_flow = match partner {
+    let watched_velocity = match partner {
         Partner::Coupled(p) => {
-            for (a, u) in AXES.iter().zip(&unit) {
+            for (a, &u) in AXES.iter().zip(&unit) {
                 let mtf = format!("{prefix}_p{a}");
                 g.add(&mtf, ElementKind::mtf(u))?;
                 g.bond(&junction(p, a), &mtf)?;
@@ -255,19 +267,34 @@ fn spring_link(
             }
             None
         }
-        Partner::Watched(p) => Some(format!("({}) * {p}_vx + ({}) * {p}_vy", unit[0], unit[1])),
-        Partner::Point { velocity, .. } if velocity.iter().any(|v| v.abs() > 0.0) => Some(format!(
-            "({}) * {} + ({}) * {}",
-            unit[0], velocity[0], unit[1], velocity[1]
-        )),
+        Partner::Watched(p) => Some([g.symbol(&format!("{p}_vx"))?, g.symbol(&format!("{p}_vy"))?]),
+        Partner::Point { velocity, .. } if velocity.iter().any(|v| v.abs() > 0.0) => {
+            let a = g.arena_mut();
+            Some([a.num(velocity[0]), a.num(velocity[1])])
+        }
         Partner::Point { .. } => None,
     };
-    if let Some(flow) = watched_flow {
+    if let Some(v) = watched_velocity {
+        // The partner's velocity along the link: c·v_x + s·v_y.
+        let a = g.arena_mut();
+        let along = [a.mul(unit[0], v[0]), a.mul(unit[1], v[1])];
+        let flow = a.add(along[0], along[1]);
         let source = format!("{prefix}_p");
-        g.add(&source, ElementKind::msf(&flow))?;
+        g.add(&source, ElementKind::msf(flow))?;
         g.bond(&source, &sum)?;
     }
     Ok(())
+}
+
+/// An expression of `t` (a desired path's law), parsed into the model's arena.
+fn law_of_time(g: &mut BondGraph, text: &str) -> Result<ExprId> {
+    Ok(g.arena_mut()
+        .parse(text, &mut |a, n| (n == "t").then(|| a.time()))?)
+}
+
+/// The position signals of robot `r`.
+fn position_of(g: &mut BondGraph, r: &str) -> Result<[ExprId; 2]> {
+    Ok([g.symbol(&format!("{r}_x"))?, g.symbol(&format!("{r}_y"))?])
 }
 
 /// The robots a force law acts on, by name and level.
@@ -282,10 +309,10 @@ fn targets(f: &Formation, on: crate::formation::Targets) -> impl Iterator<Item =
 /// An expression force, instantiated per robot by substituting its own signals
 /// for `x`, `y`, `vx`, `vy`.
 fn add_force_law(g: &mut BondGraph, f: &Formation, law: &crate::formation::ForceLaw) -> Result<()> {
-    let mut arena = Arena::new();
     let locals = ["x", "y", "vx", "vy"];
-    let placeholders: Vec<ExprId> = locals.iter().map(|n| arena.placeholder(n)).collect();
     let params: Vec<String> = g.parameters().iter().map(|(n, _)| n.clone()).collect();
+    let arena = g.arena_mut();
+    let placeholders: Vec<ExprId> = locals.iter().map(|n| arena.placeholder(n)).collect();
     let mut parse = |text: &str| {
         arena.parse(text, &mut |a, n| {
             if n == "t" {
@@ -302,15 +329,14 @@ fn add_force_law(g: &mut BondGraph, f: &Formation, law: &crate::formation::Force
     };
     let templates = [parse(&law.fx)?, parse(&law.fy)?];
     for r in targets(f, law.on) {
-        let own: HashMap<ExprId, ExprId> = locals
-            .iter()
-            .zip(&placeholders)
-            .map(|(n, &p)| (p, arena.symbol(SymbolKind::Signal, &format!("{r}_{n}"))))
-            .collect();
+        let mut own: HashMap<ExprId, ExprId> = HashMap::with_capacity(locals.len());
+        for (n, &p) in locals.iter().zip(&placeholders) {
+            own.insert(p, g.symbol(&format!("{r}_{n}"))?);
+        }
         for (a, template) in AXES.iter().zip(templates) {
-            let e = arena.substitute(template, &own);
+            let e = g.arena_mut().substitute(template, &own);
             let name = format!("{}_{r}_{a}", law.name);
-            g.add(&name, ElementKind::mse(&arena.to_text(e)))?;
+            g.add(&name, ElementKind::mse(e))?;
             g.bond(&name, &junction(r, a))?;
         }
     }
@@ -347,7 +373,7 @@ fn add_field(g: &mut BondGraph, f: &Formation, field: &FieldForce) -> Result<()>
             let source = format!("{name}_{r}_{a}");
             g.add(
                 &source,
-                ElementKind::mse(&format!("{name}_f{a}({r}_x, {r}_y)")),
+                ElementKind::mse(format!("{name}_f{a}({r}_x, {r}_y)")),
             )?;
             g.bond(&source, &junction(r, a))?;
         }

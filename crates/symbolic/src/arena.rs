@@ -119,6 +119,11 @@ impl Store {
         id
     }
 
+    pub(crate) fn reserve(&mut self, nodes: usize) {
+        self.nodes.reserve(nodes);
+        self.hashes.reserve(nodes);
+    }
+
     /// The handle of `node` when it is stored, adding nothing.
     pub(crate) fn lookup(&self, node: &Node) -> Option<ExprId> {
         let table = self.index.get(table_of(node))?;

@@ -209,6 +209,11 @@ pub enum Node {
     External(ExternalId, Operands),
 }
 
+/// The node of placeholder `name`: a symbol of its own kind, printed `%name`.
+fn placeholder_node(name: &str) -> Node {
+    Node::Symbol(SymbolKind::Placeholder, format!("%{name}"))
+}
+
 /// The expression arena: owns every node, shares equal sub-expressions.
 ///
 /// Numbers fold as far as the result stays meaningful: sums and products of
@@ -242,6 +247,10 @@ impl Arena {
             scratch: build::Scratch::default(),
         }
     }
+    /// Makes room for `nodes` more nodes.
+    pub fn reserve(&mut self, nodes: usize) {
+        self.store.reserve(nodes);
+    }
     /// The node behind a handle.
     pub fn node(&self, e: ExprId) -> &Node {
         self.store.node(e)
@@ -272,8 +281,7 @@ impl Arena {
     /// before use. It prints as `%name`, which no parsed name can be, so a
     /// placeholder left in an expression by mistake shows as one.
     pub fn placeholder(&mut self, name: &str) -> ExprId {
-        self.store
-            .intern(Node::Symbol(SymbolKind::Placeholder, format!("%{name}")))
+        self.store.intern(placeholder_node(name))
     }
 
     // ----- read-only lookup -----------------------------------------------------------
@@ -289,6 +297,10 @@ impl Arena {
     /// The handle of time `t`, when some expression uses it.
     pub fn lookup_time(&self) -> Option<ExprId> {
         self.store.lookup(&Node::Time)
+    }
+    /// The handle of the placeholder `name`, when the arena holds it.
+    pub fn lookup_placeholder(&self, name: &str) -> Option<ExprId> {
+        self.store.lookup(&placeholder_node(name))
     }
     /// The handle of a symbol, when the arena holds it.
     pub fn lookup_symbol(&self, kind: SymbolKind, name: &str) -> Option<ExprId> {

@@ -1,10 +1,67 @@
 //! Elements: what sits at the ends of bonds, and their constitutive laws.
 //!
-//! Laws are written as expression text (see [`symbolic::Arena::parse`]); they are
-//! resolved when the model is analysed, so a model can name parameters, inputs and
-//! signals in any order.
+//! A law is a [`Law`]: expression text (see [`symbolic::Arena::parse`]),
+//! resolved when the model is analysed, so a model can name parameters, inputs
+//! and signals in any order; or an expression built in the model's own arena
+//! ([`crate::model::BondGraph::arena_mut`]), for programs that compose laws
+//! rather than write them.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use symbolic::ExprId;
+
+/// A constitutive law, a source's value or a modulus.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Law {
+    /// Expression text, parsed when the model is derived.
+    Text(String),
+    /// An expression of the model's arena. Its symbols are those the model
+    /// declares ([`crate::model::BondGraph::symbol`]), `t`, and the element's
+    /// locals ([`crate::model::BondGraph::local`]).
+    Expr(ExprId),
+}
+
+impl From<&str> for Law {
+    fn from(text: &str) -> Self {
+        Law::Text(text.to_string())
+    }
+}
+
+impl From<String> for Law {
+    fn from(text: String) -> Self {
+        Law::Text(text)
+    }
+}
+
+impl From<&String> for Law {
+    fn from(text: &String) -> Self {
+        Law::Text(text.clone())
+    }
+}
+
+impl From<ExprId> for Law {
+    fn from(e: ExprId) -> Self {
+        Law::Expr(e)
+    }
+}
+
+/// In files a law is its text; an expression law is written out as text first
+/// ([`crate::model::file::ModelFile::from_model`] does).
+impl Serialize for Law {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Law::Text(text) => s.serialize_str(text),
+            Law::Expr(_) => Err(serde::ser::Error::custom(
+                "an expression law must be turned into text with its model's arena first",
+            )),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Law {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        String::deserialize(d).map(Law::Text)
+    }
+}
 
 /// A named element of a bond graph.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -19,39 +76,39 @@ pub struct Element {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum CLaw {
     /// Linear, e = q / C with this compliance C.
-    Compliance(String),
+    Compliance(Law),
     /// Linear, e = k · q with this stiffness k.
-    Stiffness(String),
+    Stiffness(Law),
     /// Any law e = Φ(q), written in terms of `q`.
-    Effort(String),
+    Effort(Law),
 }
 
 /// The law of an I element: flow as a function of its momentum `p`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum ILaw {
     /// Linear, f = p / I with this inertance I.
-    Inertance(String),
+    Inertance(Law),
     /// Any law f = Φ(p), written in terms of `p`.
-    Flow(String),
+    Flow(Law),
 }
 
 /// The law of an R element.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum RLaw {
     /// Linear, e = R · f with this resistance R.
-    Resistance(String),
+    Resistance(Law),
     /// e = Φ(f), written in terms of `f`. When causality asks for the flow, the law
     /// is solved numerically.
-    Effort(String),
+    Effort(Law),
     /// f = Φ⁻¹(e), written in terms of `e`. When causality asks for the effort, the
     /// law is solved numerically.
-    Flow(String),
+    Flow(Law),
     /// Both forms, so that either causality is explicit.
     Both {
         /// e = Φ(f), in terms of `f`.
-        effort: String,
+        effort: Law,
         /// f = Φ⁻¹(e), in terms of `e`.
-        flow: String,
+        flow: Law,
     },
 }
 
@@ -65,22 +122,22 @@ pub enum ElementKind {
     /// Effort source: imposes `effort` on its bond.
     Se {
         /// The effort, an expression.
-        effort: String,
+        effort: Law,
     },
     /// Modulated effort source.
     MSe {
         /// The effort, an expression of signals, states, inputs or `t`.
-        effort: String,
+        effort: Law,
     },
     /// Flow source: imposes `flow` on its bond.
     Sf {
         /// The flow, an expression.
-        flow: String,
+        flow: Law,
     },
     /// Modulated flow source.
     MSf {
         /// The flow, an expression of signals, states, inputs or `t`.
-        flow: String,
+        flow: Law,
     },
     /// Capacitive storage: q̇ = f, e = Φ(q).
     C(CLaw),
@@ -91,22 +148,22 @@ pub enum ElementKind {
     /// Transformer: e₁ = m·e₂, f₂ = m·f₁. Port 1 is the bond pointing in.
     TF {
         /// The modulus m.
-        modulus: String,
+        modulus: Law,
     },
     /// Modulated transformer.
     MTF {
         /// The modulus m, an expression of signals, states or `t`.
-        modulus: String,
+        modulus: Law,
     },
     /// Gyrator: e₁ = r·f₂, e₂ = r·f₁. Port 1 is the bond pointing in.
     GY {
         /// The modulus r.
-        modulus: String,
+        modulus: Law,
     },
     /// Modulated gyrator.
     MGY {
         /// The modulus r, an expression of signals, states or `t`.
-        modulus: String,
+        modulus: Law,
     },
     /// 0-junction: one effort; signed flows sum to zero.
     Zero,
@@ -220,9 +277,9 @@ impl ElementKind {
         )
     }
 
-    /// The expression texts of the element, each with the field it comes from (so
-    /// that errors can point at the right text).
-    pub fn expressions(&self) -> Vec<(&'static str, &str)> {
+    /// The laws of the element, each with the field it comes from (so that
+    /// errors can point at the right text).
+    pub fn expressions(&self) -> Vec<(&'static str, &Law)> {
         match self {
             ElementKind::Se { effort } | ElementKind::MSe { effort } => vec![("effort", effort)],
             ElementKind::Sf { flow } | ElementKind::MSf { flow } => vec![("flow", flow)],
@@ -247,6 +304,25 @@ impl ElementKind {
             | ElementKind::FlowSensor
             | ElementKind::DisplacementSensor
             | ElementKind::MomentumSensor => vec![],
+        }
+    }
+
+    /// The laws of the element, to rewrite in place.
+    pub(crate) fn laws_mut(&mut self) -> Vec<&mut Law> {
+        match self {
+            ElementKind::R(RLaw::Both { effort, flow }) => vec![effort, flow],
+            ElementKind::Se { effort: law }
+            | ElementKind::MSe { effort: law }
+            | ElementKind::Sf { flow: law }
+            | ElementKind::MSf { flow: law }
+            | ElementKind::C(CLaw::Compliance(law) | CLaw::Stiffness(law) | CLaw::Effort(law))
+            | ElementKind::I(ILaw::Inertance(law) | ILaw::Flow(law))
+            | ElementKind::R(RLaw::Resistance(law) | RLaw::Effort(law) | RLaw::Flow(law))
+            | ElementKind::TF { modulus: law }
+            | ElementKind::MTF { modulus: law }
+            | ElementKind::GY { modulus: law }
+            | ElementKind::MGY { modulus: law } => vec![law],
+            _ => vec![],
         }
     }
 

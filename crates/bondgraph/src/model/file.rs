@@ -30,8 +30,9 @@ use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::{BondGraph, Element, End};
+use super::{BondGraph, Element, End, Law};
 use crate::error::{Error, Result};
+use symbolic::{Arena, ExprId, SymbolKind};
 
 /// A bond as written in a file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -118,13 +119,21 @@ impl ModelFile {
         Ok(g)
     }
 
-    /// The file content of a model.
+    /// The file content of a model; expression laws are written as text.
     pub fn from_model(g: &BondGraph) -> ModelFile {
+        let mut arena = None;
+        let mut elements: Vec<Element> = g.elements().map(|(_, e)| e.clone()).collect();
+        for law in elements.iter_mut().flat_map(|e| e.kind.laws_mut()) {
+            if let Law::Expr(e) = *law {
+                let arena = arena.get_or_insert_with(|| g.arena().clone());
+                *law = Law::Text(law_text(arena, e));
+            }
+        }
         ModelFile {
             name: g.name().to_string(),
             parameters: g.parameters().to_vec(),
             inputs: g.inputs().to_vec(),
-            elements: g.elements().map(|(_, e)| e.clone()).collect(),
+            elements,
             bonds: g
                 .bonds()
                 .map(|(id, b)| {
@@ -164,6 +173,20 @@ impl BondGraph {
     pub fn to_ron(&self) -> String {
         ModelFile::from_model(self).to_ron()
     }
+}
+
+/// The text of an expression law, with the element's locals (placeholders in
+/// the arena) written as the plain names text laws use.
+fn law_text(arena: &mut Arena, e: ExprId) -> String {
+    let locals: std::collections::HashMap<ExprId, ExprId> = ["q", "p", "e", "f"]
+        .into_iter()
+        .filter_map(|n| {
+            let placeholder = arena.lookup_placeholder(n)?;
+            Some((placeholder, arena.symbol(SymbolKind::Signal, n)))
+        })
+        .collect();
+    let e = arena.substitute(e, &locals);
+    arena.to_text(e)
 }
 
 /// Wraps an error with the line and column of the file text it refers to, when

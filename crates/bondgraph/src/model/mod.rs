@@ -7,11 +7,12 @@ pub mod file;
 pub(crate) use element::CausalRole;
 pub use element::Element;
 
-pub use element::{CLaw, ElementKind, End, ILaw, RLaw};
+pub use element::{CLaw, ElementKind, End, ILaw, Law, RLaw};
 
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
 
 use crate::error::{Error, Result};
+use symbolic::{Arena, ExprId, SymbolKind};
 
 /// Handle of an element in a [`BondGraph`].
 pub type ElementId = NodeIndex<u32>;
@@ -91,6 +92,9 @@ pub struct BondGraph {
     /// The states given initial values, to refuse a second value quickly.
     initial_names: rustc_hash::FxHashSet<String>,
     functions: Vec<ExternalFunction>,
+    /// Where laws given as expressions ([`Law::Expr`]) live; the derivation
+    /// starts from a copy of it, so their handles stay valid there.
+    arena: Arena,
 }
 
 /// The bonds at an element, with the end the element is at, in the order
@@ -155,6 +159,94 @@ impl BondGraph {
     /// The model's name.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// The arena of the model's expression laws.
+    pub fn arena(&self) -> &Arena {
+        &self.arena
+    }
+
+    /// The arena to build expression laws in, from [`BondGraph::symbol`],
+    /// [`BondGraph::local`], `t` and numbers:
+    ///
+    /// ```
+    /// use bondgraph::prelude::*;
+    ///
+    /// let mut g = BondGraph::new("hardening spring");
+    /// g.parameter("k", 4.0)?;
+    /// g.add("v", ElementKind::One)?;
+    /// g.add("mass", ElementKind::inertance("1"))?;
+    /// // e = k·q³, composed rather than written.
+    /// let (k, q) = (g.symbol("k")?, g.local("q")?);
+    /// let a = g.arena_mut();
+    /// let three = a.num(3.0);
+    /// let cube = a.pow(q, three);
+    /// let law = a.mul(k, cube);
+    /// g.add("spring", ElementKind::C(bondgraph::model::CLaw::Effort(law.into())))?;
+    /// g.bond("v", "mass")?;
+    /// g.bond("v", "spring")?;
+    ///
+    /// let eq = Equations::derive(&g)?;
+    /// let rhs = eq.rhs_of("p_mass").unwrap();
+    /// assert_eq!(eq.arena.to_text(rhs), "-k * q_spring^3");
+    /// # Ok::<(), bondgraph::Error>(())
+    /// ```
+    pub fn arena_mut(&mut self) -> &mut Arena {
+        &mut self.arena
+    }
+
+    /// The symbol a law uses for `name`: a parameter or input declared so far,
+    /// the signal of a sensor, or the state `q_NAME` / `p_NAME` of a storage
+    /// element added so far (a state the element loses to derivative
+    /// causality is reported when the model is derived).
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] for any other name.
+    pub fn symbol(&mut self, name: &str) -> Result<ExprId> {
+        let kind = if self.parameters.iter().any(|(p, _)| p == name) {
+            SymbolKind::Parameter
+        } else if self.inputs.iter().any(|(u, _)| u == name) {
+            SymbolKind::Input
+        } else if self
+            .element_id(name)
+            .is_ok_and(|id| self.element(id).kind.is_sensor())
+        {
+            SymbolKind::Signal
+        } else if self.is_state_name(name) {
+            SymbolKind::State
+        } else {
+            return Err(Error::UnknownName {
+                what: "parameter, input, signal or state",
+                name: name.to_string(),
+            });
+        };
+        Ok(self.arena.symbol(kind, name))
+    }
+
+    /// True when `name` is `q_X` or `p_X` for an element `X` that has such a
+    /// state.
+    fn is_state_name(&self, name: &str) -> bool {
+        let Some((prefix, element)) = name.split_once('_') else {
+            return false;
+        };
+        self.element_id(element)
+            .is_ok_and(|id| self.element(id).kind.state_prefix() == Some(prefix))
+    }
+
+    /// An element's own variable in an expression law: `q` (a C's
+    /// displacement), `p` (an I's momentum), `e` and `f` (an R's effort and
+    /// flow).
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] for any other name.
+    pub fn local(&mut self, name: &str) -> Result<ExprId> {
+        match name {
+            "q" | "p" | "e" | "f" => Ok(self.arena.placeholder(name)),
+            _ => Err(Error::UnknownName {
+                what: "local variable (q, p, e or f)",
+                name: name.to_string(),
+            }),
+        }
     }
 
     /// Adds an element.
@@ -515,55 +607,55 @@ pub(crate) fn check_identifier(name: &str) -> Result<()> {
 
 impl ElementKind {
     /// Effort source with this effort.
-    pub fn se(effort: &str) -> Self {
+    pub fn se(effort: impl Into<Law>) -> Self {
         ElementKind::Se {
             effort: effort.into(),
         }
     }
     /// Flow source with this flow.
-    pub fn sf(flow: &str) -> Self {
+    pub fn sf(flow: impl Into<Law>) -> Self {
         ElementKind::Sf { flow: flow.into() }
     }
     /// Modulated effort source.
-    pub fn mse(effort: &str) -> Self {
+    pub fn mse(effort: impl Into<Law>) -> Self {
         ElementKind::MSe {
             effort: effort.into(),
         }
     }
     /// Modulated flow source.
-    pub fn msf(flow: &str) -> Self {
+    pub fn msf(flow: impl Into<Law>) -> Self {
         ElementKind::MSf { flow: flow.into() }
     }
     /// Linear C with compliance C (e = q/C).
-    pub fn compliance(c: &str) -> Self {
+    pub fn compliance(c: impl Into<Law>) -> Self {
         ElementKind::C(CLaw::Compliance(c.into()))
     }
     /// Linear C with stiffness k (e = k·q).
-    pub fn stiffness(k: &str) -> Self {
+    pub fn stiffness(k: impl Into<Law>) -> Self {
         ElementKind::C(CLaw::Stiffness(k.into()))
     }
     /// Linear I with inertance I (f = p/I).
-    pub fn inertance(i: &str) -> Self {
+    pub fn inertance(i: impl Into<Law>) -> Self {
         ElementKind::I(ILaw::Inertance(i.into()))
     }
     /// Linear R with resistance R (e = R·f).
-    pub fn resistance(r: &str) -> Self {
+    pub fn resistance(r: impl Into<Law>) -> Self {
         ElementKind::R(RLaw::Resistance(r.into()))
     }
     /// Transformer with modulus m.
-    pub fn tf(m: &str) -> Self {
+    pub fn tf(m: impl Into<Law>) -> Self {
         ElementKind::TF { modulus: m.into() }
     }
     /// Modulated transformer.
-    pub fn mtf(m: &str) -> Self {
+    pub fn mtf(m: impl Into<Law>) -> Self {
         ElementKind::MTF { modulus: m.into() }
     }
     /// Gyrator with modulus r.
-    pub fn gy(r: &str) -> Self {
+    pub fn gy(r: impl Into<Law>) -> Self {
         ElementKind::GY { modulus: r.into() }
     }
     /// Modulated gyrator.
-    pub fn mgy(r: &str) -> Self {
+    pub fn mgy(r: impl Into<Law>) -> Self {
         ElementKind::MGY { modulus: r.into() }
     }
 }

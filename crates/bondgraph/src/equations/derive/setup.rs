@@ -8,7 +8,7 @@ use super::{Deriver, PerNode};
 use crate::causality::Causality;
 use crate::equations::{Input, Named, State, StateKind};
 use crate::error::{Error, Result};
-use crate::model::{BondGraph, ElementId, ElementKind};
+use crate::model::{BondGraph, ElementId, ElementKind, Law};
 use symbolic::{Arena, ExprId, SymbolKind};
 
 /// The parsed expressions of the elements' fields (signals still symbolic),
@@ -46,7 +46,9 @@ impl<'m> Deriver<'m> {
     pub(super) fn new(model: &'m BondGraph, causality: Causality) -> Result<Self> {
         // A mass–spring chain derives to 1.7 nodes per element and bond; room
         // for twice that spares most models the growing of the arena.
-        let mut arena = Arena::with_capacity(2 * (model.element_count() + model.bond_count()));
+        // Expression laws are handles into the model's arena: start from it.
+        let mut arena = model.arena().clone();
+        arena.reserve(2 * (model.element_count() + model.bond_count()));
         register_functions(&mut arena, model)?;
         let mut parameters = Vec::new();
         for (name, value) in model.parameters() {
@@ -129,15 +131,42 @@ impl<'m> Deriver<'m> {
         for (id, el) in model.elements() {
             parsed.start(id);
             let own_state = state_of[id.index()].map(|i| states[i].symbol);
-            for (field, text) in el.kind.expressions() {
+            let own_local = match el.kind {
+                ElementKind::C(_) => own_state.map(|s| ("q", s)),
+                ElementKind::I(_) => own_state.map(|s| ("p", s)),
+                _ => None,
+            };
+            let resistor = matches!(el.kind, ElementKind::R(_));
+            for (field, law) in el.kind.expressions() {
                 let lookup = |n: &str| match n {
-                    "q" if matches!(el.kind, ElementKind::C(_)) => own_state,
-                    "p" if matches!(el.kind, ElementKind::I(_)) => own_state,
-                    "e" if matches!(el.kind, ElementKind::R(_)) => Some(local_e),
-                    "f" if matches!(el.kind, ElementKind::R(_)) => Some(local_f),
-                    _ => globals.get(n).copied(),
+                    "e" if resistor => Some(local_e),
+                    "f" if resistor => Some(local_f),
+                    _ => match own_local {
+                        Some((local, state)) if local == n => Some(state),
+                        _ => globals.get(n).copied(),
+                    },
                 };
-                let e = parse_in(&mut arena, text, &lookup, &el.name, field)?;
+                let e = match law {
+                    Law::Text(text) => parse_in(&mut arena, text, &lookup, &el.name, field)?,
+                    Law::Expr(e) => {
+                        let own = own_local.map(|(local, state)| (arena.placeholder(local), state));
+                        let e = match own {
+                            Some((placeholder, state)) => {
+                                let map: HashMap<ExprId, ExprId> =
+                                    std::iter::once((placeholder, state)).collect();
+                                arena.substitute(*e, &map)
+                            }
+                            None => *e,
+                        };
+                        let locals = if resistor {
+                            vec![local_e, local_f]
+                        } else {
+                            vec![]
+                        };
+                        check_expression_law(&arena, e, &lookup, &locals, &el.name, field)?;
+                        e
+                    }
+                };
                 parsed.push(field, e);
             }
         }
@@ -182,7 +211,6 @@ fn register_functions(arena: &mut Arena, model: &BondGraph) -> Result<()> {
     Ok(())
 }
 
-/// Parses an element's expression, wrapping errors with the element and field.
 /// The initial values the model gives, by state name.
 fn set_initial_values(model: &BondGraph, states: &mut [State]) -> Result<()> {
     if model.initial_values().is_empty() {
@@ -241,6 +269,40 @@ fn global_names<'a>(
     Ok(globals)
 }
 
+/// Checks that an expression law uses only what a text law could name: every
+/// symbol in it must be the one `lookup` gives for its name, and every
+/// placeholder one of the element's `locals`.
+fn check_expression_law(
+    arena: &Arena,
+    e: ExprId,
+    lookup: &dyn Fn(&str) -> Option<ExprId>,
+    locals: &[ExprId],
+    element: &str,
+    field: &'static str,
+) -> Result<()> {
+    for s in arena.free_symbols(e) {
+        let Some((kind, name)) = arena.as_symbol(s) else {
+            continue;
+        };
+        let known = match kind {
+            SymbolKind::Placeholder => locals.contains(&s),
+            _ => lookup(name) == Some(s),
+        };
+        if !known {
+            return Err(Error::InExpression {
+                element: element.to_string(),
+                field,
+                text: arena.to_text(e),
+                error: Box::new(symbolic::Error::UnboundSymbol {
+                    name: name.to_string(),
+                }),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Parses an element's expression, wrapping errors with the element and field.
 fn parse_in(
     arena: &mut Arena,
     text: &str,
