@@ -69,6 +69,12 @@ pub mod trajectory;
 pub mod virtual_graph;
 
 pub use error::{Error, Result};
+
+/// A tutorial: bondkit from Rust, from a mass on a spring to a formation whose
+/// derived control law is checked by hand (`docs/rust-tutorial.md`, whose code
+/// runs as this module's doc tests).
+#[doc = include_str!("../../../docs/rust-tutorial.md")]
+pub mod tutorial {}
 pub use formation::Formation;
 pub use metrics::Metrics;
 pub use run::{Run, run};
