@@ -231,23 +231,4 @@ impl Formation {
         self.fields.push(field);
         self
     }
-
-    /// The formation's virtual bond graph (checked first).
-    ///
-    /// # Errors
-    /// As [`Formation::validate`] and [`crate::virtual_graph::bond_graph`].
-    pub fn bond_graph(&self) -> Result<bondgraph::model::BondGraph> {
-        self.validate()?;
-        crate::virtual_graph::bond_graph(self)
-    }
-
-    /// The derived equations of the virtual bond graph.
-    ///
-    /// # Errors
-    /// As [`Formation::bond_graph`], and the derivation's errors.
-    pub fn equations(&self) -> Result<bondgraph::equations::Equations> {
-        Ok(bondgraph::equations::Equations::derive(
-            &self.bond_graph()?,
-        )?)
-    }
 }

@@ -297,6 +297,27 @@ fn position_of(g: &mut BondGraph, r: &str) -> Result<[ExprId; 2]> {
     Ok([g.symbol(&format!("{r}_x"))?, g.symbol(&format!("{r}_y"))?])
 }
 
+impl Formation {
+    /// The formation's virtual bond graph (checked first).
+    ///
+    /// # Errors
+    /// As [`Formation::validate`] and [`bond_graph`].
+    pub fn bond_graph(&self) -> Result<bondgraph::model::BondGraph> {
+        self.validate()?;
+        bond_graph(self)
+    }
+
+    /// The derived equations of the virtual bond graph.
+    ///
+    /// # Errors
+    /// As [`Formation::bond_graph`], and the derivation's errors.
+    pub fn equations(&self) -> Result<bondgraph::equations::Equations> {
+        Ok(bondgraph::equations::Equations::derive(
+            &self.bond_graph()?,
+        )?)
+    }
+}
+
 /// The robots a force law acts on, by name and level.
 fn targets(f: &Formation, on: crate::formation::Targets) -> impl Iterator<Item = &str> {
     f.topology

@@ -3,9 +3,10 @@
 
 use std::collections::VecDeque;
 
+use crate::any_scheme::AnyScheme;
 use crate::control::{Controller, ErrorNorm, initial_step};
 use crate::event::{Event, locate};
-use crate::scheme::{AnyScheme, Scheme, Trial};
+use crate::scheme::{Scheme, Trial};
 use crate::system::{Mass, all_finite};
 use crate::{Error, Method, Options, Stats, System};
 

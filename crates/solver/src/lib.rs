@@ -72,6 +72,7 @@
 //! an [`Error`] carrying the time at which they occurred; nothing panics on
 //! bad input.
 
+mod any_scheme;
 mod control;
 mod dopri5;
 mod error;

@@ -4,11 +4,8 @@
 use std::ops::Range;
 use std::sync::Mutex;
 
-use crate::control::{ErrorNorm, Law};
-use crate::dopri5::Dopri5;
-use crate::rk4::Rk4;
-use crate::rodas::Rodas4;
-use crate::{Error, Method, Stats, System};
+use crate::control::ErrorNorm;
+use crate::{Error, Stats, System};
 
 /// What became of a step attempt.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -199,76 +196,6 @@ pub(crate) fn combine_in_halves<S: System + ?Sized>(
     in_halves(sys, n, [first, second], |range, out| {
         terms.blocks(out, base, range.start);
     });
-}
-
-/// The method chosen at run time.
-#[derive(Debug)]
-pub(crate) enum AnyScheme {
-    Rk4(Rk4),
-    Dopri5(Dopri5),
-    Rodas4(Rodas4),
-}
-
-impl AnyScheme {
-    pub(crate) fn new(method: Method, dim: usize) -> Self {
-        match method {
-            Method::Rk4 => Self::Rk4(Rk4::new(dim)),
-            Method::Dopri5 => Self::Dopri5(Dopri5::new(dim)),
-            Method::Rodas4 => Self::Rodas4(Rodas4::new(dim)),
-        }
-    }
-
-    /// The power of `h` the error estimate scales with, and the controller
-    /// that suits the method. (RK4 runs on fixed steps and never asks.)
-    pub(crate) fn control(&self) -> (f64, Law) {
-        match self {
-            Self::Rk4(_) | Self::Dopri5(_) => (5.0, Law::Pi { beta: 0.04 }),
-            Self::Rodas4(_) => (4.0, Law::Predictive),
-        }
-    }
-}
-
-macro_rules! each {
-    ($self:ident, $m:ident => $e:expr) => {
-        match $self {
-            AnyScheme::Rk4($m) => $e,
-            AnyScheme::Dopri5($m) => $e,
-            AnyScheme::Rodas4($m) => $e,
-        }
-    };
-}
-
-impl Scheme for AnyScheme {
-    fn start<S: System + ?Sized>(
-        &mut self,
-        sys: &S,
-        stats: &mut Stats,
-        t: f64,
-        x: &[f64],
-    ) -> Result<(), Error> {
-        each!(self, m => m.start(sys, stats, t, x))
-    }
-
-    fn attempt<S: System + ?Sized>(
-        &mut self,
-        sys: &S,
-        stats: &mut Stats,
-        norm: &ErrorNorm,
-        t: f64,
-        x: &[f64],
-        h: f64,
-        x_new: &mut [f64],
-    ) -> Result<Trial, Error> {
-        each!(self, m => m.attempt(sys, stats, norm, t, x, h, x_new))
-    }
-
-    fn accept(&mut self, x_new: &[f64], h: f64) {
-        each!(self, m => m.accept(x_new, h))
-    }
-
-    fn interpolate(&self, theta: f64, x0: &[f64], out: &mut [f64]) {
-        each!(self, m => m.interpolate(theta, x0, out))
-    }
 }
 
 /// The first stage of an explicit method: f(t, x) into `k0`, which must be finite.
