@@ -487,6 +487,13 @@ impl Arena {
     pub fn depends_on(&self, e: ExprId, var: ExprId) -> bool {
         self.contains(e, var)
     }
+    /// True when `e` applies `sign` or `step` to an argument that depends on
+    /// one of `vars`. Their derivatives are taken as zero, which is right
+    /// everywhere but at the jump, so such an `e` can have a constant
+    /// gradient without being affine (`sign(x)`, `k·step(x)`).
+    pub fn jumps_in(&self, e: ExprId, vars: &[ExprId]) -> bool {
+        self.has_jump(e, vars)
+    }
 
     // ----- evaluation and printing --------------------------------------------------
     /// Evaluates `e` by walking the tree; `value` gives each symbol's or `t`'s value.

@@ -4,7 +4,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::HashMap;
 
 use super::arena::{children, post_order};
-use super::{Arena, ExprId, Node, Operands};
+use super::{Arena, ExprId, Func1, Node, Operands};
 
 impl Arena {
     /// Every node below (and including) `roots`, children first.
@@ -81,6 +81,17 @@ impl Arena {
         out
     }
 
+    pub(super) fn has_jump(&self, e: ExprId, vars: &[ExprId]) -> bool {
+        self.post_order(&[e])
+            .into_iter()
+            .any(|id| match self.node(id) {
+                Node::Call1(Func1::Sign | Func1::Step, a) => {
+                    vars.iter().any(|&v| self.contains(*a, v))
+                }
+                _ => false,
+            })
+    }
+
     pub(super) fn contains(&self, e: ExprId, var: ExprId) -> bool {
         let mut seen = FxHashSet::default();
         let mut stack = vec![e];
@@ -98,7 +109,7 @@ impl Arena {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Func1, SymbolKind};
+    use super::super::{Func2, SymbolKind};
     use super::*;
 
     #[test]
@@ -137,5 +148,25 @@ mod tests {
         let other = a.symbol(SymbolKind::Input, "x");
         assert!(!a.depends_on(e, other));
         assert_eq!(a.simplify(e), e);
+    }
+
+    #[test]
+    fn jumps_are_found_in_the_variables_only() {
+        let mut a = Arena::new();
+        let x = a.symbol(SymbolKind::State, "x");
+        let k = a.symbol(SymbolKind::Parameter, "k");
+        let sx = a.call1(Func1::Sign, x);
+        let ksx = a.mul(k, sx);
+        let e = a.add(ksx, x);
+        assert!(a.jumps_in(e, &[x]));
+        assert!(!a.jumps_in(e, &[k]), "the jump is in x, not in k");
+        let sk = a.call1(Func1::Step, k);
+        let e = a.mul(sk, x);
+        assert!(!a.jumps_in(e, &[x]), "step(k)·x is linear in x");
+        // abs and min have non-constant derivatives: no jump to report.
+        let ax = a.call1(Func1::Abs, x);
+        let m = a.call2(Func2::Min, x, k);
+        let e = a.add(ax, m);
+        assert!(!a.jumps_in(e, &[x]));
     }
 }
