@@ -166,6 +166,31 @@ pub enum Error {
         /// How many were given.
         found: usize,
     },
+    /// An entry of the state-space matrices, or of their constant terms, that is
+    /// infinite or NaN with the parameter values substituted: a value overflows
+    /// (a mass of 1e-308 makes b/m infinite).
+    #[error(
+        "{matrix}[{}] is {value}, not a finite number: the parameter values in the equation of `{row}` overflow",
+        entry_index(.row, .column.as_deref())
+    )]
+    NonFiniteEntry {
+        /// `A`, `B`, `C`, `D`, `e` or `e_y`.
+        matrix: &'static str,
+        /// The entry's row: a state (`A`, `B`, `e`) or an output (`C`, `D`, `e_y`).
+        row: String,
+        /// The entry's column, a state or an input; `None` for `e` and `e_y`.
+        column: Option<String>,
+        /// What it came out as.
+        value: f64,
+    },
+}
+
+/// `row` or `row, column`, for a matrix entry in a message.
+fn entry_index(row: &str, column: Option<&str>) -> String {
+    match column {
+        Some(column) => format!("{row}, {column}"),
+        None => row.to_string(),
+    }
 }
 
 /// Why causality could not be assigned consistently.

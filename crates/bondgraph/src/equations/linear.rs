@@ -1,14 +1,16 @@
-//! Jacobians, linear state-space matrices and linearisation.
+//! Jacobians, state-space matrices of linear and affine models, and linearisation.
 
 use std::collections::HashMap;
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use super::Equations;
 use crate::error::{Error, Result};
-use symbolic::ExprId;
+use symbolic::{Arena, ExprId};
 
-/// `ẋ = A·x + B·u`, `y = C·x + D·u` with numbers (parameter values substituted).
+/// `ẋ = A·x + B·u + e`, `y = C·x + D·u + e_y` with numbers (parameter values
+/// substituted). The model is linear when both constant terms are zero, affine
+/// when they are not (a constant source such as gravity).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
     /// ∂f/∂x.
@@ -19,6 +21,27 @@ pub struct LinearModel {
     pub c: DMatrix<f64>,
     /// ∂y/∂u.
     pub d: DMatrix<f64>,
+    /// The constant term of the state equations (f at x = 0, u = 0 for an
+    /// affine model), one entry per state.
+    pub e: DVector<f64>,
+    /// The constant term of the outputs, one entry per output.
+    pub e_y: DVector<f64>,
+}
+
+impl LinearModel {
+    /// True when both constant terms are zero: `ẋ = A·x + B·u`, `y = C·x + D·u`.
+    pub fn is_linear(&self) -> bool {
+        self.e.iter().chain(self.e_y.iter()).all(|&v| v == 0.0)
+    }
+}
+
+/// Where the state-space matrices are taken.
+#[derive(Clone, Copy)]
+enum At<'a> {
+    /// Exactly: every entry and constant term must be a number (an affine model).
+    Exact,
+    /// At states `x`, inputs `u` and time `t` (a linearisation).
+    Point { x: &'a [f64], u: &'a [f64], t: f64 },
 }
 
 impl Equations {
@@ -30,38 +53,51 @@ impl Equations {
         )
     }
 
-    /// A, B, C, D when the model is linear and explicit: every Jacobian entry is a
-    /// constant once the parameters have their values, and f(0, 0, t) = 0.
-    /// `None` otherwise (nonlinear, affine, time-varying or implicit).
+    /// A, B, C, D and the constant terms when the model is explicit and affine:
+    /// every Jacobian entry with respect to the states and inputs is a constant
+    /// once the parameters have their values, and so is f(0, 0) (time appears only
+    /// through the inputs). `None` otherwise: nonlinear, time-varying or implicit,
+    /// or with `sign` or `step` of a state or input (whose derivative is taken as
+    /// zero although they jump).
     ///
     /// # Errors
-    /// When an expression cannot be differentiated.
-    pub fn linear_model(&mut self) -> Result<Option<LinearModel>> {
+    /// [`Error::NonFiniteEntry`] when an entry or a constant term is infinite or
+    /// NaN (a parameter value that overflows); when an expression cannot be
+    /// differentiated.
+    pub fn affine_model(&mut self) -> Result<Option<LinearModel>> {
         if !self.is_explicit() {
             return Ok(None);
         }
-        let params = self.parameter_values();
-        let (xs, us) = self.state_and_input_symbols();
-        let zero = self.arena.num(0.0);
-        let origin: HashMap<ExprId, ExprId> = xs.iter().chain(&us).map(|&s| (s, zero)).collect();
-        let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
-        let rhs = self.rhs.clone();
-        for &e in rhs.iter().chain(&outputs) {
-            let e = self.arena.substitute(e, &params);
-            let at_origin = self.arena.substitute(e, &origin);
-            if self.arena.as_num(at_origin).is_none_or(|v| v != 0.0) {
-                return Ok(None);
-            }
+        self.affine_parts()
+    }
+
+    /// [`Equations::affine_model`] when it is linear (both constant terms zero).
+    ///
+    /// # Errors
+    /// As [`Equations::affine_model`].
+    pub fn linear_model(&mut self) -> Result<Option<LinearModel>> {
+        Ok(self.affine_model()?.filter(LinearModel::is_linear))
+    }
+
+    /// The affine form of the right-hand sides as they are, also when they are the
+    /// `f` of `E(x)·ẋ = f` (`A` is then ∂f/∂x, not the matrix of `ẋ`). `None` when
+    /// the model has implicit algebraic unknowns, or as [`Equations::affine_model`].
+    pub(super) fn affine_parts(&mut self) -> Result<Option<LinearModel>> {
+        if !self.algebraic.is_empty() {
+            return Ok(None);
         }
-        self.jacobian_blocks(&params, &mut |arena, e| Ok(arena.as_num(e)))
+        self.state_space(At::Exact)
     }
 
     /// Linearisation at an operating point: the Jacobians evaluated at states
-    /// `x0`, inputs `u0` and time `t0`.
+    /// `x0`, inputs `u0` and time `t0`, and the constant terms that make
+    /// `A·x + B·u + e` the tangent of f there (`e = f(x0, u0, t0) − A·x0 − B·u0`,
+    /// likewise `e_y` for the outputs).
     ///
     /// # Errors
     /// [`Error::WrongLength`] when `x0` or `u0` has the wrong length, an error for
-    /// implicit models ([`Error::NotExplicit`]), or when evaluation fails.
+    /// implicit models ([`Error::NotExplicit`]), [`Error::NonFiniteEntry`] for an
+    /// entry that is not finite there, or when evaluation fails.
     pub fn linearize(&mut self, x0: &[f64], u0: &[f64], t0: f64) -> Result<LinearModel> {
         if !self.is_explicit() {
             return Err(Error::NotExplicit);
@@ -78,56 +114,138 @@ impl Equations {
                 });
             }
         }
-        let params = self.parameter_values();
-        let (xs, us) = self.state_and_input_symbols();
-        let values: HashMap<ExprId, f64> = xs
-            .iter()
-            .copied()
-            .zip(x0.iter().copied())
-            .chain(us.iter().copied().zip(u0.iter().copied()))
-            .collect();
-        let t = self.arena.time();
-        let at = |s: ExprId| {
-            if s == t {
-                Some(t0)
-            } else {
-                values.get(&s).copied()
-            }
+        let at = At::Point {
+            x: x0,
+            u: u0,
+            t: t0,
         };
-        let model =
-            self.jacobian_blocks(&params, &mut |arena, e| Ok(arena.eval(e, &at).map(Some)?))?;
+        let model = self.state_space(at)?;
         Ok(model.expect("evaluation gives every entry a value"))
     }
 
-    /// The four Jacobian blocks with parameter values substituted and each entry
-    /// turned into a number by `value` (`None` from it: not a number, no model).
-    fn jacobian_blocks(
-        &mut self,
-        params: &HashMap<ExprId, ExprId>,
-        value: &mut dyn FnMut(&mut symbolic::Arena, ExprId) -> Result<Option<f64>>,
-    ) -> Result<Option<LinearModel>> {
+    /// The four Jacobian blocks and the two constant terms with parameter values
+    /// substituted, taken `at` a point or exactly (`None`: not affine).
+    fn state_space(&mut self, at: At) -> Result<Option<LinearModel>> {
+        let params = self.parameter_values();
         let (xs, us) = self.state_and_input_symbols();
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
         let rhs = self.rhs.clone();
+        let vars: Vec<ExprId> = xs.iter().chain(&us).copied().collect();
+        if matches!(at, At::Exact)
+            && rhs
+                .iter()
+                .chain(&outputs)
+                .any(|&e| self.arena.jumps_in(e, &vars))
+        {
+            return Ok(None);
+        }
+        let (x0, u0) = match at {
+            At::Exact => (vec![0.0; xs.len()], vec![0.0; us.len()]),
+            At::Point { x, u, .. } => (x.to_vec(), u.to_vec()),
+        };
+        let values: HashMap<ExprId, f64> = vars
+            .iter()
+            .copied()
+            .zip(x0.iter().chain(&u0).copied())
+            .collect();
+        let point = Point {
+            at,
+            values,
+            time: self.arena.lookup_time(),
+        };
+        let state_names: Vec<String> = self.states.iter().map(|s| s.name.clone()).collect();
+        let output_names: Vec<String> = self.outputs.iter().map(|o| o.name.clone()).collect();
+        let input_names: Vec<String> = self.inputs.iter().map(|u| u.name.clone()).collect();
         let mut blocks = Vec::new();
-        for (exprs, wrt) in [(&rhs, &xs), (&rhs, &us), (&outputs, &xs), (&outputs, &us)] {
+        for (matrix, exprs, wrt, rows, columns) in [
+            ("A", &rhs, &xs, &state_names, &state_names),
+            ("B", &rhs, &us, &state_names, &input_names),
+            ("C", &outputs, &xs, &output_names, &state_names),
+            ("D", &outputs, &us, &output_names, &input_names),
+        ] {
             let jac = self.arena.jacobian(exprs, wrt)?;
             let mut m = DMatrix::zeros(exprs.len(), wrt.len());
             for (i, row) in jac.iter().enumerate() {
                 for (j, &entry) in row.iter().enumerate() {
-                    let entry = self.arena.substitute(entry, params);
-                    match value(&mut self.arena, entry)? {
-                        Some(v) => m[(i, j)] = v,
-                        None => return Ok(None),
-                    }
+                    let entry = self.arena.substitute(entry, &params);
+                    let Some(v) = point.number(&self.arena, entry)? else {
+                        return Ok(None);
+                    };
+                    m[(i, j)] = finite(v, matrix, &rows[i], Some(&columns[j]))?;
                 }
             }
             blocks.push(m);
         }
-        let d = blocks.pop().expect("four blocks");
-        let c = blocks.pop().expect("four blocks");
-        let b = blocks.pop().expect("four blocks");
-        let a = blocks.pop().expect("four blocks");
-        Ok(Some(LinearModel { a, b, c, d }))
+        let [a, b, c, d] = <[DMatrix<f64>; 4]>::try_from(blocks).expect("four blocks");
+        // The constant terms: what is left of the expressions at (x0, u0) once the
+        // tangent's linear part is taken away (at the origin, the expressions
+        // themselves, which must then be constants).
+        let mut at_point = params;
+        if matches!(at, At::Exact) {
+            let zero = self.arena.num(0.0);
+            at_point.extend(vars.iter().map(|&v| (v, zero)));
+        }
+        let (x0, u0) = (DVector::from_vec(x0), DVector::from_vec(u0));
+        let mut constants = Vec::new();
+        for (name, exprs, (m, n), rows) in [
+            ("e", &rhs, (&a, &b), &state_names),
+            ("e_y", &outputs, (&c, &d), &output_names),
+        ] {
+            let linear_part = m * &x0 + n * &u0;
+            let mut out = DVector::zeros(exprs.len());
+            for (i, &e) in exprs.iter().enumerate() {
+                let e = self.arena.substitute(e, &at_point);
+                let Some(v) = point.number(&self.arena, e)? else {
+                    return Ok(None);
+                };
+                out[i] = finite(v - linear_part[i], name, &rows[i], None)?;
+            }
+            constants.push(out);
+        }
+        let [e, e_y] = <[DVector<f64>; 2]>::try_from(constants).expect("two terms");
+        Ok(Some(LinearModel { a, b, c, d, e, e_y }))
     }
+}
+
+/// The values of [`At`], ready to turn expressions into numbers.
+struct Point<'a> {
+    at: At<'a>,
+    /// The states' and inputs' values at a point (zero when exact).
+    values: HashMap<ExprId, f64>,
+    /// The handle of `t`, when some expression uses it.
+    time: Option<ExprId>,
+}
+
+impl Point<'_> {
+    /// The value of `e` (parameters substituted): at the point, or exactly when
+    /// `e` is a constant (`None` when it is not).
+    fn number(&self, arena: &Arena, e: ExprId) -> Result<Option<f64>> {
+        match self.at {
+            At::Exact if !arena.free_symbols(e).is_empty() => Ok(None),
+            At::Exact => Ok(Some(arena.eval(e, &|_| None)?)),
+            At::Point { t, .. } => {
+                let value = |s: ExprId| {
+                    if Some(s) == self.time {
+                        Some(t)
+                    } else {
+                        self.values.get(&s).copied()
+                    }
+                };
+                Ok(Some(arena.eval(e, &value)?))
+            }
+        }
+    }
+}
+
+/// `v`, or the error naming the entry when it is infinite or NaN.
+fn finite(v: f64, matrix: &'static str, row: &str, column: Option<&str>) -> Result<f64> {
+    if v.is_finite() {
+        return Ok(v);
+    }
+    Err(Error::NonFiniteEntry {
+        matrix,
+        row: row.to_string(),
+        column: column.map(str::to_string),
+        value: v,
+    })
 }
