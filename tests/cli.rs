@@ -45,6 +45,61 @@ fn derive_json_has_the_documented_fields_and_exact_matrices() {
     let b: Vec<Vec<f64>> = serde_json::from_value(json["B"].clone()).unwrap();
     assert_eq!(b, vec![vec![4.0], vec![0.0]]);
     assert_eq!(json["equations"][1]["rhs"], "p_load / m");
+    // A linear model is affine too, with zero constant terms.
+    assert_eq!(json["affine"], true);
+    let e: Vec<f64> = serde_json::from_value(json["e"].clone()).unwrap();
+    assert_eq!(e, vec![0.0, 0.0]);
+}
+
+#[test]
+fn an_affine_model_has_its_matrices_and_constant_terms() {
+    let o = bondkit(&[
+        "derive",
+        "examples/models/quarter-car.ron",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(json["linear"], false);
+    assert_eq!(json["affine"], true);
+    // The weights of the body (250 kg) and the wheel (35 kg), then the springs.
+    let e: Vec<f64> = serde_json::from_value(json["e"].clone()).unwrap();
+    let weights = [-250.0 * 9.81, -35.0 * 9.81, 0.0, 0.0];
+    for (derived, hand) in e.iter().zip(weights) {
+        assert!((derived - hand).abs() < 1e-9, "{e:?}");
+    }
+    let e_y: Vec<f64> = serde_json::from_value(json["e_y"].clone()).unwrap();
+    assert_eq!(e_y, vec![0.0]);
+    let b: Vec<Vec<f64>> = serde_json::from_value(json["B"].clone()).unwrap();
+    assert_eq!(b, vec![vec![0.0], vec![0.0], vec![0.0], vec![1.0]]);
+    let o = bondkit(&["derive", "examples/models/quarter-car.ron"]);
+    let text = stdout(&o);
+    assert!(
+        text.ends_with(
+            "affine: ẋ = A x + B u + e, y = C x + D u + e_y (the matrices: --format json)\n"
+        ),
+        "{text}"
+    );
+    let o = bondkit(&["derive", "examples/models/lever.ron"]);
+    assert!(stdout(&o).contains("linear: ẋ = A x + B u (the matrices"));
+}
+
+#[test]
+fn an_overflowing_matrix_entry_exits_1_naming_it() {
+    let text = std::fs::read_to_string("examples/models/mass-spring-damper.ron")
+        .unwrap()
+        .replace("\"m\": 2.0", "\"m\": 1e-308");
+    let path = temp_file("tiny-mass.ron", &text);
+    for format in ["text", "json"] {
+        let o = bondkit(&["derive", path.to_str().unwrap(), "--format", format]);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(
+            stderr(&o).contains("A[p_mass, p_mass] is -inf, not a finite number"),
+            "{}",
+            stderr(&o)
+        );
+    }
 }
 
 #[test]
@@ -70,7 +125,9 @@ fn nonlinear_model_is_not_linear_in_json() {
     let o = bondkit(&["derive", "examples/models/pendulum.ron", "--format", "json"]);
     let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(json["linear"], false);
+    assert_eq!(json["affine"], false);
     assert!(json.get("A").is_none());
+    assert!(json.get("e").is_none());
 }
 
 #[test]

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use bondgraph::equations::{Equations, StateKind};
+use bondgraph::equations::{Equations, LinearModel, StateKind};
 use serde::Serialize;
 
 use crate::failure::Failure;
@@ -25,12 +25,25 @@ enum Format {
 
 pub fn run(args: &Args) -> Result<(), Failure> {
     let (_, mut eq) = super::load_and_derive(&args.file)?;
+    let failed = |e: bondgraph::Error| Failure::input(format!("{}: {e}", args.file.display()));
     let out = match args.format {
-        Format::Text => eq.to_text(),
+        Format::Text => {
+            let outputs = !eq.outputs.is_empty();
+            let form = match eq.affine_model().map_err(failed)? {
+                Some(m) if m.is_linear() => Some(("linear", "ẋ = A x + B u", ", y = C x + D u")),
+                Some(_) => Some(("affine", "ẋ = A x + B u + e", ", y = C x + D u + e_y")),
+                None => None,
+            };
+            let mut text = eq.to_text();
+            if let Some((kind, states, outputs_form)) = form {
+                let outputs_form = if outputs { outputs_form } else { "" };
+                text += &format!("{kind}: {states}{outputs_form} (the matrices: --format json)\n");
+            }
+            text
+        }
         Format::Latex => eq.to_latex(),
         Format::Json => {
-            let json = Derived::new(&mut eq)
-                .map_err(|e| Failure::input(format!("{}: {e}", args.file.display())))?;
+            let json = Derived::new(&mut eq).map_err(failed)?;
             serde_json::to_string_pretty(&json).expect("plain data serialises") + "\n"
         }
     };
@@ -55,6 +68,7 @@ struct Derived {
     derivative_causality: Vec<String>,
     algebraic_loops: Vec<Vec<String>>,
     linear: bool,
+    affine: bool,
     #[serde(rename = "A", skip_serializing_if = "Option::is_none")]
     a: Option<Vec<Vec<f64>>>,
     #[serde(rename = "B", skip_serializing_if = "Option::is_none")]
@@ -63,6 +77,10 @@ struct Derived {
     c: Option<Vec<Vec<f64>>>,
     #[serde(rename = "D", skip_serializing_if = "Option::is_none")]
     d: Option<Vec<Vec<f64>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    e: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    e_y: Option<Vec<f64>>,
 }
 
 #[derive(Serialize)]
@@ -98,7 +116,7 @@ fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
 
 impl Derived {
     fn new(eq: &mut Equations) -> bondgraph::Result<Derived> {
-        let linear = eq.linear_model()?;
+        let affine = eq.affine_model()?;
         let a = &eq.arena;
         let state_name = |i: usize| eq.states[i].name.clone();
         Ok(Derived {
@@ -166,11 +184,14 @@ impl Derived {
                 .iter()
                 .map(|l| l.iter().map(|s| s.to_string()).collect())
                 .collect(),
-            linear: linear.is_some(),
-            a: linear.as_ref().map(|l| rows(&l.a)),
-            b: linear.as_ref().map(|l| rows(&l.b)),
-            c: linear.as_ref().map(|l| rows(&l.c)),
-            d: linear.as_ref().map(|l| rows(&l.d)),
+            linear: affine.as_ref().is_some_and(LinearModel::is_linear),
+            affine: affine.is_some(),
+            a: affine.as_ref().map(|l| rows(&l.a)),
+            b: affine.as_ref().map(|l| rows(&l.b)),
+            c: affine.as_ref().map(|l| rows(&l.c)),
+            d: affine.as_ref().map(|l| rows(&l.d)),
+            e: affine.as_ref().map(|l| l.e.iter().copied().collect()),
+            e_y: affine.as_ref().map(|l| l.e_y.iter().copied().collect()),
         })
     }
 }
