@@ -183,6 +183,80 @@ pub enum Error {
         /// What it came out as.
         value: f64,
     },
+
+    // ----- equilibrium ---------------------------------------------------------------
+    /// An affine model with no equilibrium: `A·x = −(B·u + e)` has no solution
+    /// (`A` is singular and the right side is outside its range), as for a constant
+    /// force on a body that nothing holds.
+    #[error(
+        "no equilibrium: no state makes {} zero (A is singular and the constant terms are outside its range; the least residual is {})",
+        derivatives(.states),
+        shown(*.residual)
+    )]
+    NoEquilibrium {
+        /// The states whose derivative cannot be brought to zero.
+        states: Vec<String>,
+        /// The largest of those derivatives at the least-squares solution.
+        residual: f64,
+    },
+    /// An affine model whose equilibrium is not unique: `A` is singular and the
+    /// constant terms are in its range, so a free mode (a body that no spring
+    /// holds, a sensor that only integrates) can take any value at rest.
+    #[error(
+        "the equilibrium is not unique: {} can change without leaving rest (a free mode, such as a body that no spring holds)",
+        names(.states)
+    )]
+    EquilibriumNotUnique {
+        /// The states that move along the free modes.
+        states: Vec<String>,
+    },
+    /// Newton's method found no equilibrium of a nonlinear model from its guess.
+    #[error(
+        "no equilibrium found: Newton's method stopped after {iterations} iteration(s) with {} {}",
+        derivatives(.states),
+        match residual.is_finite() {
+            true => format!("still {} away from zero", shown(*.residual)),
+            false => "not finite (or their derivatives)".to_string(),
+        }
+    )]
+    EquilibriumNotFound {
+        /// The states whose derivative it could not bring to zero.
+        states: Vec<String>,
+        /// The largest of those derivatives where it stopped (NaN: not finite).
+        residual: f64,
+        /// Iterations made.
+        iterations: usize,
+    },
+}
+
+/// `d/dt a, d/dt b` for states `a`, `b`.
+fn derivatives(states: &[String]) -> String {
+    let list: Vec<String> = states.iter().map(|s| format!("d/dt {s}")).collect();
+    list.join(", ")
+}
+
+/// `` `a`, `b` ``.
+fn names(states: &[String]) -> String {
+    let list: Vec<String> = states.iter().map(|s| format!("`{s}`")).collect();
+    list.join(", ")
+}
+
+/// A number for a message: four significant digits, in exponent form when
+/// very large or small.
+fn shown(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else if (1e-3..1e6).contains(&v.abs()) {
+        // Digits after the point for four significant ones.
+        let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+        let text = format!("{v:.decimals$}");
+        match text.contains('.') {
+            true => text.trim_end_matches('0').trim_end_matches('.').to_string(),
+            false => text,
+        }
+    } else {
+        format!("{v:.3e}")
+    }
 }
 
 /// `row` or `row, column`, for a matrix entry in a message.

@@ -18,6 +18,7 @@
 mod compiled;
 mod derive;
 mod energy;
+mod equilibrium;
 mod linear;
 mod names;
 mod print;
