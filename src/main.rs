@@ -29,6 +29,10 @@ enum Command {
     /// Report causality (conflicts, derivative causality, algebraic loops); exit 1
     /// when the model is ill-posed.
     Check(commands::check::Args),
+    /// Print the state at which the model rests (every derivative zero, the inputs
+    /// held at their values at t = 0); exit 1 when there is none or it is not
+    /// unique.
+    Equilibrium(commands::equilibrium::Args),
     /// Write the bond graph as Graphviz DOT with half-arrows and causal strokes.
     Dot(commands::dot::Args),
     /// Simulate a model: CSV of states and outputs over time, optional SVG plot.
@@ -45,6 +49,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Derive(args) => commands::derive::run(&args),
         Command::Check(args) => commands::check::run(&args),
+        Command::Equilibrium(args) => commands::equilibrium::run(&args),
         Command::Dot(args) => commands::dot::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
         Command::Formation(command) => commands::formation::run(&command),

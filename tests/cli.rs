@@ -130,6 +130,81 @@ fn nonlinear_model_is_not_linear_in_json() {
     assert!(json.get("e").is_none());
 }
 
+/// A mass of 1 kg hanging on a spring of 100 N/m: it rests 9.81 cm below.
+const HANGING: &str = r#"Model(
+    name: "hanging mass",
+    parameters: { "m": 1.0, "k": 100.0, "g": 9.81 },
+    elements: [
+        (name: "gravity", kind: Se(effort: "-m*g")),
+        (name: "v", kind: One),
+        (name: "mass", kind: I(Inertance("m"))),
+        (name: "spring", kind: C(Stiffness("k"))),
+    ],
+    bonds: [(from: "gravity", to: "v"), (from: "v", to: "mass"), (from: "v", to: "spring")],
+)"#;
+
+#[test]
+fn equilibrium_prints_the_rest_state_by_name() {
+    let path = temp_file("hanging.ron", HANGING);
+    let file = path.to_str().unwrap();
+    let o = bondkit(&["equilibrium", file]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // p = 0 and k q = −m g.
+    assert_eq!(stdout(&o), "p_mass = 0\nq_spring = -0.0981\n");
+    let o = bondkit(&["equilibrium", file, "--format", "json"]);
+    let text = stdout(&o);
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["p_mass"], 0.0);
+    assert_eq!(json["q_spring"], -0.0981);
+    assert!(
+        text.find("p_mass") < text.find("q_spring"),
+        "in state order"
+    );
+    // The RON map pasted into the model file gives it the rest state as its
+    // initial one.
+    let o = bondkit(&["equilibrium", file, "--format", "ron"]);
+    let map = stdout(&o);
+    assert!(map.starts_with("initial: {\n"), "{map}");
+    let at_rest = HANGING.replace("\n)", &format!("\n    {}\n)", map.trim_end()));
+    let path = temp_file("hanging-at-rest.ron", &at_rest);
+    let o = bondkit(&["derive", path.to_str().unwrap(), "--format", "json"]);
+    assert!(o.status.success(), "{at_rest}\n{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(json["states"][0]["initial"], 0.0);
+    assert_eq!(json["states"][1]["initial"], -0.0981);
+}
+
+#[test]
+fn equilibrium_exits_1_when_there_is_none_or_many() {
+    let free = |force: &str| {
+        HANGING
+            .replace("-m*g", force)
+            .replace(r#"(name: "spring", kind: C(Stiffness("k"))),"#, "")
+            .replace(r#", (from: "v", to: "spring")"#, "")
+    };
+    let path = temp_file("pushed.ron", &free("9.81"));
+    let o = bondkit(&["equilibrium", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("pushed.ron: no equilibrium: no state makes d/dt p_mass zero"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stdout(&o).is_empty());
+    let path = temp_file("drifting.ron", &free("0"));
+    let o = bondkit(&["equilibrium", path.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("drifting.ron: the equilibrium is not unique: `p_mass` can change"),
+        "{}",
+        stderr(&o)
+    );
+    // A displacement sensor only integrates: any reading is at rest.
+    let o = bondkit(&["equilibrium", "examples/models/mass-spring-damper.ron"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("`q_x` can change"), "{}", stderr(&o));
+}
+
 #[test]
 fn unknown_name_reports_file_line_column_and_caret() {
     let text = std::fs::read_to_string("examples/models/mass-spring-damper.ron")

@@ -203,7 +203,7 @@ pub enum Error {
     /// constant terms are in its range, so a free mode (a body that no spring
     /// holds, a sensor that only integrates) can take any value at rest.
     #[error(
-        "the equilibrium is not unique: {} can change without leaving rest (a free mode, such as a body that no spring holds)",
+        "the equilibrium is not unique: {} can change without leaving rest (a free mode, such as a body that no spring holds or a sensor that only integrates)",
         names(.states)
     )]
     EquilibriumNotUnique {

@@ -188,7 +188,7 @@ fn a_free_mass_with_no_force_has_no_unique_equilibrium() {
     assert_eq!(
         err.to_string(),
         "the equilibrium is not unique: `p_mass` can change without leaving rest (a free \
-         mode, such as a body that no spring holds)"
+         mode, such as a body that no spring holds or a sensor that only integrates)"
     );
 }
 
