@@ -222,6 +222,24 @@ fn two_free_masses_on_a_spring_name_their_common_motion() {
             states: vec!["p_a".into(), "p_b".into()]
         }
     );
+    // Pushed, the pair accelerates for ever: ṗ_a + ṗ_b = 2 whatever the state.
+    // What cannot be zero are the momenta's derivatives, not the spring's.
+    let pushed = text
+        .replace(
+            r#"(name: "a", kind"#,
+            r#"(name: "push", kind: Se(effort: "2")), (name: "a", kind"#,
+        )
+        .replace(
+            r#"(from: "v_a", to: "a"),"#,
+            r#"(from: "push", to: "v_a"), (from: "v_a", to: "a"),"#,
+        );
+    match rest(&mut derive(&pushed)) {
+        Err(Error::NoEquilibrium { states, residual }) => {
+            assert_eq!(states, ["p_a", "p_b"]);
+            close(residual, 1.0, "half the push on each");
+        }
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]

@@ -195,7 +195,13 @@ fn solve_linear(a: &DMatrix<f64>, b: &DVector<f64>) -> LinearSolution {
         scaled_rows.column_iter().map(|c| inverse_largest(c.amax())),
     );
     let scaled = &scaled_rows * DMatrix::from_diagonal(&columns);
-    let svd = scaled.svd(true, true);
+    // nalgebra's default tolerance loses accuracy when a singular value is near
+    // zero (dimforge/nalgebra#1072), the very case to detect; one of 1e-14 of the
+    // largest entry, well below the rank cut, keeps the others exact.
+    let svd = scaled
+        .clone()
+        .try_svd(true, true, 1e-14, 0)
+        .expect("without an iteration limit the SVD returns");
     let largest_singular = svd.singular_values.max();
     let cut = SINGULAR * largest_singular;
     let v_t = svd.v_t.as_ref().expect("V was computed");
@@ -214,12 +220,14 @@ fn solve_linear(a: &DMatrix<f64>, b: &DVector<f64>) -> LinearSolution {
         columns.component_mul(&y)
     });
     let residual = a * &x - b;
-    // Each equation against the size of its terms.
+    // Consistency is judged on the scaled system, where every row and column
+    // has the same size: each equation's residual against the size of the
+    // whole system's terms (an equation whose terms all vanish, q̇ = p/m at
+    // p = 0, has no size of its own).
+    let (rb, y) = (rows.component_mul(b), x.component_div(&columns));
+    let size = scaled.abs().column_sum().amax() * y.amax() + rb.amax();
     let unsatisfied = (0..a.nrows())
-        .filter(|&i| {
-            let terms: f64 = (0..n).map(|j| (a[(i, j)] * x[j]).abs()).sum::<f64>() + b[i].abs();
-            !solved(residual[i], terms)
-        })
+        .filter(|&i| !solved(rows[i] * residual[i], size))
         .collect();
     let free = (0..n)
         .filter(|&j| null.iter().any(|v| v[j].abs() > 1e-8 * v.amax()))
