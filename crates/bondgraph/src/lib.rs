@@ -60,8 +60,9 @@
 //! - [`model`]: the graph, its builder API, and RON model files ([`model::file`]).
 //! - [`causality`]: SCAP, with conflicts, derivative causality and algebraic loops
 //!   reported as data.
-//! - [`equations`]: derivation, printing (text, LaTeX), linear models, energy,
-//!   and compilation to tapes for fast evaluation.
+//! - [`equations`]: derivation, printing (text, LaTeX), linear and affine
+//!   state-space models, static equilibrium, energy, and compilation to tapes
+//!   for fast evaluation.
 //! - [`dot`]: Graphviz output with causal strokes.
 //! - `simulation` (feature `solver`): the derived equations as a system for the
 //!   `solver` crate's integrators.

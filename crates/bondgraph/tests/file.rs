@@ -1,5 +1,8 @@
 //! RON model files: the examples load and derive, errors carry line and column,
-//! and a model survives being written and read back.
+//! and a model survives being written and read back; the documented examples
+//! derive as the documentation says.
+
+mod common;
 
 use bondgraph::Error;
 use bondgraph::equations::Equations;
@@ -121,4 +124,67 @@ fn written_and_read_back_gives_the_same_model() {
         b.state("q_spring").unwrap().initial.to_bits(),
         0.5f64.to_bits()
     );
+}
+
+/// The RON example of `docs/model-format.md` whose model is named `name`.
+fn documented(name: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/model-format.md");
+    let doc = std::fs::read_to_string(path).unwrap();
+    doc.split("```ron\n")
+        .skip(1)
+        .filter_map(|block| block.split("```").next())
+        .find(|block| block.contains(&format!("name: \"{name}\"")))
+        .unwrap_or_else(|| panic!("no example `{name}`"))
+        .to_string()
+}
+
+#[test]
+fn the_documented_link_between_two_masses_derives_as_by_hand() {
+    let text = documented("two masses");
+    let eq = Equations::derive(&BondGraph::from_ron(&text).unwrap()).unwrap();
+    let names: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["p_a", "p_b", "q_spring"]);
+    let (ma, mb, k, b) = (1.0, 2.0, 40.0, 3.0);
+    let mut rng = common::Rng::new(11);
+    for _ in 0..20 {
+        let (pa, pb, q, f) = (
+            rng.uniform(-2.0, 2.0),
+            rng.uniform(-2.0, 2.0),
+            rng.uniform(-0.1, 0.1),
+            rng.uniform(-5.0, 5.0),
+        );
+        let at = common::Point {
+            states: &[("p_a", pa), ("p_b", pb), ("q_spring", q)],
+            inputs: &[("F", f)],
+            t: 0.0,
+        };
+        // The link's relative velocity, positive while a closes in on b.
+        let closing = pa / ma - pb / mb;
+        let link = k * q + b * closing;
+        common::close(common::rhs(&eq, "p_a", &at), f - link, "ṗ_a");
+        common::close(common::rhs(&eq, "p_b", &at), link, "ṗ_b");
+        common::close(common::rhs(&eq, "q_spring", &at), closing, "q̇");
+    }
+    // Pushed by F = 1, the pair accelerates for ever: ṗ_a + ṗ_b = F whatever the
+    // state, and the least-squares residual is F/2 on each momentum, none on
+    // the spring.
+    let mut eq = eq;
+    let guess = eq.initial_state();
+    match eq.equilibrium(&std::collections::HashMap::new(), 0.0, &guess) {
+        Err(Error::NoEquilibrium { states, residual }) => {
+            assert_eq!(states, ["p_a", "p_b"]);
+            common::close(residual, 0.5, "F/2");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn the_documented_hanging_mass_rests_where_the_text_says() {
+    let text = documented("hanging mass");
+    let mut eq = Equations::derive(&BondGraph::from_ron(&text).unwrap()).unwrap();
+    let x = eq
+        .equilibrium(&std::collections::HashMap::new(), 0.0, &[0.0, 0.0])
+        .unwrap();
+    assert_eq!(x, [0.0, -0.0981]);
 }

@@ -14,6 +14,11 @@
 //!   That gives `E(x)·ẋ = f(x, u, t)`; when the coupled block is small it is solved
 //!   symbolically (two rigidly coupled masses become one state with their masses
 //!   summed), otherwise `E` is kept in [`Equations::mass`].
+//!
+//! From the equations: the state-space matrices of linear and affine models
+//! ([`Equations::affine_model`]) or of a linearisation ([`Equations::linearize`]),
+//! the state at rest ([`Equations::equilibrium`]), the stored energy
+//! ([`Equations::energy`]), and tapes for evaluation ([`Equations::compile`]).
 
 mod compiled;
 mod derive;
