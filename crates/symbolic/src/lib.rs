@@ -487,12 +487,12 @@ impl Arena {
     pub fn depends_on(&self, e: ExprId, var: ExprId) -> bool {
         self.contains(e, var)
     }
-    /// True when `e` applies `sign` or `step` to an argument that depends on
-    /// one of `vars`. Their derivatives are taken as zero, which is right
-    /// everywhere but at the jump, so such an `e` can have a constant
-    /// gradient without being affine (`sign(x)`, `k·step(x)`).
-    pub fn jumps_in(&self, e: ExprId, vars: &[ExprId]) -> bool {
-        self.has_jump(e, vars)
+    /// True when one of `roots` applies `sign` or `step` to an argument that
+    /// depends on one of `vars`. Their derivatives are taken as zero, which is
+    /// right everywhere but at the jump, so such an expression can have a
+    /// constant gradient without being affine (`sign(x)`, `k·step(x)`).
+    pub fn jumps_in(&self, roots: &[ExprId], vars: &[ExprId]) -> bool {
+        self.has_jump(roots, vars)
     }
 
     // ----- evaluation and printing --------------------------------------------------

@@ -81,12 +81,13 @@ impl Arena {
         out
     }
 
-    pub(super) fn has_jump(&self, e: ExprId, vars: &[ExprId]) -> bool {
-        self.post_order(&[e])
+    pub(super) fn has_jump(&self, roots: &[ExprId], vars: &[ExprId]) -> bool {
+        let vars: FxHashSet<ExprId> = vars.iter().copied().collect();
+        self.post_order(roots)
             .into_iter()
             .any(|id| match self.node(id) {
                 Node::Call1(Func1::Sign | Func1::Step, a) => {
-                    vars.iter().any(|&v| self.contains(*a, v))
+                    self.leaves(*a).iter().any(|s| vars.contains(s))
                 }
                 _ => false,
             })
@@ -158,15 +159,16 @@ mod tests {
         let sx = a.call1(Func1::Sign, x);
         let ksx = a.mul(k, sx);
         let e = a.add(ksx, x);
-        assert!(a.jumps_in(e, &[x]));
-        assert!(!a.jumps_in(e, &[k]), "the jump is in x, not in k");
+        assert!(a.jumps_in(&[e], &[x]));
+        assert!(!a.jumps_in(&[e], &[k]), "the jump is in x, not in k");
         let sk = a.call1(Func1::Step, k);
         let e = a.mul(sk, x);
-        assert!(!a.jumps_in(e, &[x]), "step(k)·x is linear in x");
+        assert!(!a.jumps_in(&[e], &[x]), "step(k)·x is linear in x");
         // abs and min have non-constant derivatives: no jump to report.
         let ax = a.call1(Func1::Abs, x);
         let m = a.call2(Func2::Min, x, k);
         let e = a.add(ax, m);
-        assert!(!a.jumps_in(e, &[x]));
+        assert!(!a.jumps_in(&[e], &[x]));
+        assert!(a.jumps_in(&[e, sx], &[x]), "any of the roots");
     }
 }

@@ -131,12 +131,8 @@ impl Equations {
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
         let rhs = self.rhs.clone();
         let vars: Vec<ExprId> = xs.iter().chain(&us).copied().collect();
-        if matches!(at, At::Exact)
-            && rhs
-                .iter()
-                .chain(&outputs)
-                .any(|&e| self.arena.jumps_in(e, &vars))
-        {
+        let roots: Vec<ExprId> = rhs.iter().chain(&outputs).copied().collect();
+        if matches!(at, At::Exact) && self.arena.jumps_in(&roots, &vars) {
             return Ok(None);
         }
         let (x0, u0) = match at {
