@@ -231,14 +231,22 @@ pub enum Error {
 
 /// `d/dt a, d/dt b` for states `a`, `b`.
 fn derivatives(states: &[String]) -> String {
-    let list: Vec<String> = states.iter().map(|s| format!("d/dt {s}")).collect();
-    list.join(", ")
+    listed(states, |s| format!("d/dt {s}"))
 }
 
 /// `` `a`, `b` ``.
 fn names(states: &[String]) -> String {
-    let list: Vec<String> = states.iter().map(|s| format!("`{s}`")).collect();
-    list.join(", ")
+    listed(states, |s| format!("`{s}`"))
+}
+
+/// The first few items, each written by `item`, and how many more there are.
+fn listed(items: &[String], item: impl Fn(&str) -> String) -> String {
+    const SHOWN: usize = 6;
+    let list: Vec<String> = items.iter().take(SHOWN).map(|s| item(s)).collect();
+    match items.len() > SHOWN {
+        true => format!("{} and {} more", list.join(", "), items.len() - SHOWN),
+        false => list.join(", "),
+    }
 }
 
 /// A number for a message: four significant digits, in exponent form when

@@ -338,3 +338,29 @@ fn a_guess_of_the_wrong_length_is_an_error() {
         }
     );
 }
+
+#[test]
+fn a_long_list_of_states_is_cut_short_in_the_message() {
+    // Eight free masses, each pushed: none can rest.
+    let mut model = BondGraph::new("pushed masses");
+    for i in 0..8 {
+        let (v, m, f) = (format!("v{i}"), format!("m{i}"), format!("f{i}"));
+        model.add(&v, ElementKind::One).unwrap();
+        model.add(&m, ElementKind::inertance("1")).unwrap();
+        model.add(&f, ElementKind::se("1")).unwrap();
+        model.bond(&f, &v).unwrap();
+        model.bond(&v, &m).unwrap();
+    }
+    let err = rest(&mut Equations::derive(&model).unwrap()).unwrap_err();
+    let Error::NoEquilibrium { states, .. } = &err else {
+        panic!("{err}");
+    };
+    assert_eq!(states.len(), 8, "the error keeps them all");
+    assert!(
+        err.to_string().starts_with(
+            "no equilibrium: no state makes d/dt p_m0, d/dt p_m1, d/dt p_m2, d/dt p_m3, \
+             d/dt p_m4, d/dt p_m5 and 2 more zero"
+        ),
+        "{err}"
+    );
+}
