@@ -1,6 +1,7 @@
-//! Property: no input makes reading or deriving a model panic. Random mutations of
-//! valid model files (characters inserted, deleted, replaced; lines dropped or
-//! repeated) must give a model or an error, never a panic.
+//! Property: no input makes reading, deriving or solving a model for its
+//! equilibrium panic. Random mutations of valid model files (characters inserted,
+//! deleted, replaced; lines dropped or repeated) must give a model or an error,
+//! never a panic.
 
 use bondgraph::equations::Equations;
 use bondgraph::model::BondGraph;
@@ -20,6 +21,8 @@ proptest! {
             && let Ok(mut eq) = Equations::derive(&model) {
                 let _ = eq.to_text();
                 let _ = eq.linear_model();
+                let guess = eq.initial_state();
+                let _ = eq.equilibrium(&std::collections::HashMap::new(), 0.0, &guess);
             }
     }
 
