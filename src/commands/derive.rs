@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use bondgraph::equations::{Equations, LinearModel, StateKind};
+use bondgraph::equations::{Equations, Form, LinearModel, StateKind};
 use serde::Serialize;
 
 use crate::failure::Failure;
@@ -29,10 +29,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let out = match args.format {
         Format::Text => {
             let outputs = !eq.outputs.is_empty();
-            let form = match eq.affine_model().map_err(failed)? {
-                Some(m) if m.is_linear() => Some(("linear", "ẋ = A x + B u", ", y = C x + D u")),
-                Some(_) => Some(("affine", "ẋ = A x + B u + e", ", y = C x + D u + e_y")),
-                None => None,
+            let form = match eq.form().map_err(failed)? {
+                Form::Linear => Some(("linear", "ẋ = A x + B u", ", y = C x + D u")),
+                Form::Affine => Some(("affine", "ẋ = A x + B u + e", ", y = C x + D u + e_y")),
+                Form::Neither => None,
             };
             let mut text = eq.to_text();
             if let Some((kind, states, outputs_form)) = form {

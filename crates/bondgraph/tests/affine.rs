@@ -4,7 +4,7 @@
 mod common;
 
 use bondgraph::Error;
-use bondgraph::equations::Equations;
+use bondgraph::equations::{Equations, Form};
 use bondgraph::model::BondGraph;
 use common::close;
 use nalgebra::DMatrix;
@@ -90,6 +90,7 @@ fn quarter_car_matrices_are_the_hand_derived_ones() {
         eq.linear_model().unwrap().is_none(),
         "gravity makes it affine, not linear"
     );
+    assert_eq!(eq.form().unwrap(), Form::Affine);
 }
 
 #[test]
@@ -99,6 +100,8 @@ fn a_linear_model_has_zero_constant_terms() {
     assert!(model.is_linear());
     assert_eq!(model.e.as_slice(), [0.0, 0.0]);
     assert_eq!(eq.linear_model().unwrap(), Some(model));
+    assert_eq!(eq.form().unwrap(), Form::Linear);
+    assert_eq!(example("pendulum.ron").form().unwrap(), Form::Neither);
 }
 
 #[test]
@@ -122,6 +125,7 @@ fn an_output_offset_is_the_sensor_reading_at_the_origin() {
 fn time_in_a_source_is_not_affine_but_time_in_an_input_is() {
     let direct = HANGING.replace("-m*g", "-m*g*sin(t)");
     assert!(derive(&direct).affine_model().unwrap().is_none());
+    assert_eq!(derive(&direct).form().unwrap(), Form::Neither);
     let through_input = HANGING
         .replace("-m*g", "F")
         .replace("elements:", r#"inputs: { "F": "-m*g*sin(t)" }, elements:"#);
@@ -199,6 +203,7 @@ fn an_overflowing_entry_is_an_error_naming_it() {
          equation of `p_mass` overflow"
     );
     assert_eq!(eq.linear_model().unwrap_err(), err);
+    assert_eq!(eq.form().unwrap_err(), err);
     assert!(matches!(
         eq.linearize(&[0.0; 3], &[0.0], 0.0),
         Err(Error::NonFiniteEntry { .. })

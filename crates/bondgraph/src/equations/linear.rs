@@ -123,9 +123,59 @@ impl Equations {
         Ok(model.expect("evaluation gives every entry a value"))
     }
 
-    /// The four Jacobian blocks and the two constant terms with parameter values
-    /// substituted, taken `at` a point or exactly (`None`: not affine).
+    /// Which state-space form the explicit model takes, without forming its
+    /// matrices (for a large model they would not fit in memory): what
+    /// [`Equations::affine_model`] would find.
+    ///
+    /// # Errors
+    /// As [`Equations::affine_model`].
+    pub fn form(&mut self) -> Result<Form> {
+        if !self.is_explicit() {
+            return Ok(Form::Neither);
+        }
+        let mut constant = false;
+        let affine = self.visit_state_space(At::Exact, &mut |block, _, _, v| {
+            constant |= matches!(block, Block::E | Block::Ey) && v != 0.0;
+        })?;
+        Ok(match (affine, constant) {
+            (false, _) => Form::Neither,
+            (true, false) => Form::Linear,
+            (true, true) => Form::Affine,
+        })
+    }
+
+    /// The four Jacobian blocks and the two constant terms, taken `at` a point or
+    /// exactly (`None`: not affine).
     fn state_space(&mut self, at: At) -> Result<Option<LinearModel>> {
+        let (n, m, p) = (self.states.len(), self.inputs.len(), self.outputs.len());
+        let mut model = LinearModel {
+            a: DMatrix::zeros(n, n),
+            b: DMatrix::zeros(n, m),
+            c: DMatrix::zeros(p, n),
+            d: DMatrix::zeros(p, m),
+            e: DVector::zeros(n),
+            e_y: DVector::zeros(p),
+        };
+        let affine = self.visit_state_space(at, &mut |block, i, j, v| match block {
+            Block::A => model.a[(i, j)] = v,
+            Block::B => model.b[(i, j)] = v,
+            Block::C => model.c[(i, j)] = v,
+            Block::D => model.d[(i, j)] = v,
+            Block::E => model.e[i] = v,
+            Block::Ey => model.e_y[i] = v,
+        })?;
+        Ok(affine.then_some(model))
+    }
+
+    /// Calls `visit` with every entry of the state-space model that can be
+    /// non-zero (the Jacobian entries of the variables an expression uses, then
+    /// the constant terms), parameter values substituted, taken `at` a point or
+    /// exactly. `false` (entries visited so far aside) when it is not affine.
+    fn visit_state_space(
+        &mut self,
+        at: At,
+        visit: &mut dyn FnMut(Block, usize, usize, f64),
+    ) -> Result<bool> {
         let params = self.parameter_values();
         let (xs, us) = self.state_and_input_symbols();
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.value).collect();
@@ -133,73 +183,115 @@ impl Equations {
         let vars: Vec<ExprId> = xs.iter().chain(&us).copied().collect();
         let roots: Vec<ExprId> = rhs.iter().chain(&outputs).copied().collect();
         if matches!(at, At::Exact) && self.arena.jumps_in(&roots, &vars) {
-            return Ok(None);
+            return Ok(false);
         }
+        // Each variable's column, in its block: states, then inputs.
+        let column: HashMap<ExprId, (bool, usize)> = xs
+            .iter()
+            .enumerate()
+            .map(|(j, &x)| (x, (true, j)))
+            .chain(us.iter().enumerate().map(|(j, &u)| (u, (false, j))))
+            .collect();
         let (x0, u0) = match at {
             At::Exact => (vec![0.0; xs.len()], vec![0.0; us.len()]),
             At::Point { x, u, .. } => (x.to_vec(), u.to_vec()),
         };
-        let values: HashMap<ExprId, f64> = vars
-            .iter()
-            .copied()
-            .zip(x0.iter().chain(&u0).copied())
-            .collect();
         let point = Point {
             at,
-            values,
+            values: vars
+                .iter()
+                .copied()
+                .zip(x0.iter().chain(&u0).copied())
+                .collect(),
             time: self.arena.lookup_time(),
         };
-        let state_names: Vec<String> = self.states.iter().map(|s| s.name.clone()).collect();
-        let output_names: Vec<String> = self.outputs.iter().map(|o| o.name.clone()).collect();
-        let input_names: Vec<String> = self.inputs.iter().map(|u| u.name.clone()).collect();
-        let mut blocks = Vec::new();
-        for (matrix, exprs, wrt, rows, columns) in [
-            ("A", &rhs, &xs, &state_names, &state_names),
-            ("B", &rhs, &us, &state_names, &input_names),
-            ("C", &outputs, &xs, &output_names, &state_names),
-            ("D", &outputs, &us, &output_names, &input_names),
-        ] {
-            let jac = self.arena.jacobian(exprs, wrt)?;
-            let mut m = DMatrix::zeros(exprs.len(), wrt.len());
-            for (i, row) in jac.iter().enumerate() {
-                for (j, &entry) in row.iter().enumerate() {
-                    let entry = self.arena.substitute(entry, &params);
-                    let Some(v) = point.number(&self.arena, entry)? else {
-                        return Ok(None);
-                    };
-                    m[(i, j)] = finite(v, matrix, &rows[i], Some(&columns[j]))?;
-                }
-            }
-            blocks.push(m);
-        }
-        let [a, b, c, d] = <[DMatrix<f64>; 4]>::try_from(blocks).expect("four blocks");
-        // The constant terms: what is left of the expressions at (x0, u0) once the
-        // tangent's linear part is taken away (at the origin, the expressions
-        // themselves, which must then be constants).
-        let mut at_point = params;
+        let mut at_point = params.clone();
         if matches!(at, At::Exact) {
             let zero = self.arena.num(0.0);
             at_point.extend(vars.iter().map(|&v| (v, zero)));
         }
-        let (x0, u0) = (DVector::from_vec(x0), DVector::from_vec(u0));
-        let mut constants = Vec::new();
-        for (name, exprs, (m, n), rows) in [
-            ("e", &rhs, (&a, &b), &state_names),
-            ("e_y", &outputs, (&c, &d), &output_names),
+        let state_names: Vec<String> = self.states.iter().map(|s| s.name.clone()).collect();
+        let output_names: Vec<String> = self.outputs.iter().map(|o| o.name.clone()).collect();
+        let input_names: Vec<String> = self.inputs.iter().map(|u| u.name.clone()).collect();
+        for ((on_x, on_u, constant), exprs, rows) in [
+            ((Block::A, Block::B, Block::E), &rhs, &state_names),
+            ((Block::C, Block::D, Block::Ey), &outputs, &output_names),
         ] {
-            let linear_part = m * &x0 + n * &u0;
-            let mut out = DVector::zeros(exprs.len());
-            for (i, &e) in exprs.iter().enumerate() {
-                let e = self.arena.substitute(e, &at_point);
-                let Some(v) = point.number(&self.arena, e)? else {
-                    return Ok(None);
+            for (i, &expr) in exprs.iter().enumerate() {
+                // What the tangent's linear part gives at (x0, u0).
+                let mut linear_part = 0.0;
+                let mut used: Vec<(bool, usize)> = self
+                    .arena
+                    .free_symbols(expr)
+                    .iter()
+                    .filter_map(|s| column.get(s).copied())
+                    .collect();
+                // States first, each block in column order.
+                used.sort_unstable_by_key(|&(on_state, j)| (!on_state, j));
+                for (on_state, j) in used {
+                    let (block, var, names, value) = match on_state {
+                        true => (on_x, xs[j], &state_names, x0[j]),
+                        false => (on_u, us[j], &input_names, u0[j]),
+                    };
+                    let entry = self.arena.diff(expr, var)?;
+                    let entry = self.arena.substitute(entry, &params);
+                    let Some(v) = point.number(&self.arena, entry)? else {
+                        return Ok(false);
+                    };
+                    let v = finite(v, block.name(), &rows[i], Some(&names[j]))?;
+                    linear_part += v * value;
+                    visit(block, i, j, v);
+                }
+                let at_origin = self.arena.substitute(expr, &at_point);
+                let Some(v) = point.number(&self.arena, at_origin)? else {
+                    return Ok(false);
                 };
-                out[i] = finite(v - linear_part[i], name, &rows[i], None)?;
+                visit(
+                    constant,
+                    i,
+                    0,
+                    finite(v - linear_part, constant.name(), &rows[i], None)?,
+                );
             }
-            constants.push(out);
         }
-        let [e, e_y] = <[DVector<f64>; 2]>::try_from(constants).expect("two terms");
-        Ok(Some(LinearModel { a, b, c, d, e, e_y }))
+        Ok(true)
+    }
+}
+
+/// How the right-hand sides and outputs depend on the states and inputs
+/// ([`Equations::form`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Form {
+    /// `ẋ = A·x + B·u`, `y = C·x + D·u`.
+    Linear,
+    /// `ẋ = A·x + B·u + e`, `y = C·x + D·u + e_y`, with `e` or `e_y` not zero.
+    Affine,
+    /// Neither: nonlinear, time-varying outside the inputs, or implicit.
+    Neither,
+}
+
+/// The parts of a [`LinearModel`].
+#[derive(Clone, Copy)]
+enum Block {
+    A,
+    B,
+    C,
+    D,
+    E,
+    Ey,
+}
+
+impl Block {
+    /// The name errors give.
+    fn name(self) -> &'static str {
+        match self {
+            Block::A => "A",
+            Block::B => "B",
+            Block::C => "C",
+            Block::D => "D",
+            Block::E => "e",
+            Block::Ey => "e_y",
+        }
     }
 }
 

@@ -30,7 +30,7 @@ mod print;
 
 pub use compiled::Compiled;
 pub use energy::Energy;
-pub use linear::LinearModel;
+pub use linear::{Form, LinearModel};
 pub use names::Names;
 
 use crate::causality::Causality;
