@@ -227,6 +227,16 @@ pub enum Error {
         /// Iterations made.
         iterations: usize,
     },
+    /// A model too large for the dense matrices the equilibrium is solved with.
+    #[error(
+        "the equilibrium is solved with dense matrices, for up to {limit} states; this model has {states}"
+    )]
+    EquilibriumTooLarge {
+        /// The model's states.
+        states: usize,
+        /// The most there may be.
+        limit: usize,
+    },
 }
 
 /// `d/dt a, d/dt b` for states `a`, `b`.

@@ -364,3 +364,23 @@ fn a_long_list_of_states_is_cut_short_in_the_message() {
         "{err}"
     );
 }
+
+#[test]
+fn a_model_too_large_for_dense_matrices_is_refused() {
+    // 2 001 free masses: one state too many.
+    let mut model = BondGraph::new("crowd");
+    for i in 0..2001 {
+        let (v, m, f) = (format!("v{i}"), format!("m{i}"), format!("f{i}"));
+        model.add(&v, ElementKind::One).unwrap();
+        model.add(&m, ElementKind::inertance("1")).unwrap();
+        model.add(&f, ElementKind::se("0")).unwrap();
+        model.bond(&f, &v).unwrap();
+        model.bond(&v, &m).unwrap();
+    }
+    let err = rest(&mut Equations::derive(&model).unwrap()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "the equilibrium is solved with dense matrices, for up to 2000 states; this model \
+         has 2001"
+    );
+}

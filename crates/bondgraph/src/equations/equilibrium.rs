@@ -22,8 +22,12 @@ use super::{Compiled, Equations};
 use crate::error::{Error, Result};
 use symbolic::ExprId;
 
-/// A singular value of the scaled `A` this small relative to the largest is zero.
+/// A singular value of the scaled `A` this small relative to the largest is zero,
+/// and an LU pivot this small sends it to the singular values.
 const SINGULAR: f64 = 1e-12;
+/// The most states solved for: the matrices are dense (2 000 states: 32 MB each,
+/// a few seconds of LU).
+const MAX_STATES: usize = 2000;
 /// Newton iterations allowed.
 const MAX_ITERATIONS: usize = 200;
 /// An equation is solved when its residual is this small relative to the size of
@@ -55,7 +59,8 @@ impl Equations {
     /// [`Error::NoEquilibrium`] when an affine model has none (a constant force
     /// on a free body), [`Error::EquilibriumNotUnique`] when it has many (a free
     /// body with no force on it), [`Error::EquilibriumNotFound`] when Newton's
-    /// method stops short; [`Error::WrongLength`] for a `guess` of the wrong
+    /// method stops short, [`Error::EquilibriumTooLarge`] beyond 2 000 states
+    /// (the matrices are dense); [`Error::WrongLength`] for a `guess` of the wrong
     /// length, [`Error::InputWithoutValue`] for an input with no value, and the
     /// errors of evaluation and differentiation.
     pub fn equilibrium(
@@ -73,6 +78,12 @@ impl Equations {
         }
         if self.states.is_empty() {
             return Ok(Vec::new());
+        }
+        if self.states.len() > MAX_STATES {
+            return Err(Error::EquilibriumTooLarge {
+                states: self.states.len(),
+                limit: MAX_STATES,
+            });
         }
         let u0 = self.input_values(inputs, t0)?;
         let x = match self.affine_parts()? {
@@ -179,11 +190,10 @@ struct LinearSolution {
     null: Vec<DVector<f64>>,
 }
 
-/// Solves the square system `a·x = b` (finite entries), telling a singular `a`
-/// from a regular one by the singular values of `a` with its rows and columns
-/// scaled to largest entry 1, so that units do not decide: below [`SINGULAR`]
-/// times the largest, a singular value counts as zero (a solution along it would
-/// be made of rounding errors).
+/// Solves the square system `a·x = b` (finite entries) with its rows and columns
+/// scaled to largest entry 1, so that units do not decide whether `a` is singular:
+/// by LU when its pivots show it regular, else through its singular values
+/// ([`rank_revealing`]).
 fn solve_linear(a: &DMatrix<f64>, b: &DVector<f64>) -> LinearSolution {
     let n = a.ncols();
     let inverse_largest = |v: f64| if v > 0.0 { 1.0 / v } else { 1.0 };
@@ -195,36 +205,21 @@ fn solve_linear(a: &DMatrix<f64>, b: &DVector<f64>) -> LinearSolution {
         scaled_rows.column_iter().map(|c| inverse_largest(c.amax())),
     );
     let scaled = &scaled_rows * DMatrix::from_diagonal(&columns);
-    // nalgebra's default tolerance loses accuracy when a singular value is near
-    // zero (dimforge/nalgebra#1072), the very case to detect; one of 1e-14 of the
-    // largest entry, well below the rank cut, keeps the others exact.
-    let svd = scaled
-        .clone()
-        .try_svd(true, true, 1e-14, 0)
-        .expect("without an iteration limit the SVD returns");
-    let largest_singular = svd.singular_values.max();
-    let cut = SINGULAR * largest_singular;
-    let v_t = svd.v_t.as_ref().expect("V was computed");
-    let null: Vec<DVector<f64>> = (0..svd.singular_values.len())
-        .filter(|&k| svd.singular_values[k] <= cut)
-        .map(|k| v_t.row(k).transpose())
-        .collect();
-    let x = match null.is_empty() {
-        true => a.clone().lu().solve(b),
-        false => None,
+    let rb = rows.component_mul(b);
+    // A regular matrix shows it by its LU pivots, all well away from zero (the
+    // scaled entries are at most 1): no need for the costlier SVD.
+    let lu = scaled.clone().lu();
+    let pivots = lu.u().diagonal();
+    let (y, null) = match pivots.iter().all(|p| p.abs() > SINGULAR) {
+        true => (lu.solve(&rb).expect("no pivot is zero"), Vec::new()),
+        false => rank_revealing(&scaled, &rb),
     };
-    let x = x.unwrap_or_else(|| {
-        let y = svd
-            .solve(&rows.component_mul(b), cut)
-            .expect("U and V were computed");
-        columns.component_mul(&y)
-    });
+    let x = columns.component_mul(&y);
     let residual = a * &x - b;
     // Consistency is judged on the scaled system, where every row and column
     // has the same size: each equation's residual against the size of the
     // whole system's terms (an equation whose terms all vanish, q̇ = p/m at
     // p = 0, has no size of its own).
-    let (rb, y) = (rows.component_mul(b), x.component_div(&columns));
     let size = scaled.abs().column_sum().amax() * y.amax() + rb.amax();
     let unsatisfied = (0..a.nrows())
         .filter(|&i| !solved(rows[i] * residual[i], size))
@@ -247,6 +242,27 @@ fn solve_linear(a: &DMatrix<f64>, b: &DVector<f64>) -> LinearSolution {
         free,
         null,
     }
+}
+
+/// The least-squares solution of least norm of the scaled system `s·y = b`, and
+/// the null space of `s`, from its singular values (those below [`SINGULAR`]
+/// times the largest count as zero).
+fn rank_revealing(s: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, Vec<DVector<f64>>) {
+    // nalgebra's default tolerance loses accuracy when a singular value is near
+    // zero (dimforge/nalgebra#1072), the very case to detect; one of 1e-14 of the
+    // largest entry, well below the rank cut, keeps the others exact.
+    let svd = s
+        .clone()
+        .try_svd(true, true, 1e-14, 0)
+        .expect("without an iteration limit the SVD returns");
+    let cut = SINGULAR * svd.singular_values.max();
+    let v_t = svd.v_t.as_ref().expect("V was computed");
+    let null = (0..svd.singular_values.len())
+        .filter(|&k| svd.singular_values[k] <= cut)
+        .map(|k| v_t.row(k).transpose())
+        .collect();
+    let y = svd.solve(b, cut).expect("U and V were computed");
+    (y, null)
 }
 
 /// Why Newton's method stopped without an equilibrium.
@@ -365,15 +381,8 @@ impl Newton {
             }
             let sizes = self.sizes(&jac, &x, &f);
             let unsolved: Vec<usize> = (0..n).filter(|&i| !solved(f[i], sizes[i])).collect();
-            let minus_f = -DVector::from_column_slice(&f);
-            let regular = jac.clone().lu().solve(&minus_f);
-            let (step, null) = match regular.filter(|d| d.iter().all(|v| v.is_finite())) {
-                Some(d) => (d, Vec::new()),
-                None => {
-                    let s = solve_linear(&jac, &minus_f);
-                    (s.x, s.null)
-                }
-            };
+            let LinearSolution { x: step, null, .. } =
+                solve_linear(&jac, &-DVector::from_column_slice(&f));
             let weight: Vec<f64> = sizes
                 .iter()
                 .map(|&s| if s > 0.0 { 1.0 / s } else { 1.0 })
