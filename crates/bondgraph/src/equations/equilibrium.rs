@@ -2,9 +2,9 @@
 //! with the inputs held at their values at `t0`.
 //!
 //! An affine model (`f = A·x + B·u + e`) is solved exactly: `A·x = −(B·u + e)`,
-//! with `A`'s rank found from its singular values once its rows and columns are
-//! scaled to unit size, so that a free mode (a singular `A`) is told apart from a
-//! regular `A` whatever the units. Any other model is solved by Newton's method on
+//! with `A`'s rows and columns scaled to unit size first, so that a free mode (a
+//! singular `A`) is told apart from a regular `A` whatever the units: by LU when
+//! its pivots show it regular, else by its singular values. Any other model is solved by Newton's method on
 //! the compiled right-hand side and its symbolic Jacobian, globalised by a
 //! backtracking line search on the residual, each equation measured against the
 //! size of its own terms.
