@@ -181,6 +181,123 @@ pub enum Error {
         /// How many were given.
         found: usize,
     },
+    /// An entry of the state-space matrices, or of their constant terms, that is
+    /// infinite or NaN with the parameter values substituted: a value overflows
+    /// (a mass of 1e-308 makes b/m infinite).
+    #[error(
+        "{matrix}[{}] is {value}, not a finite number: the parameter values in the equation of `{row}` overflow",
+        entry_index(.row, .column.as_deref())
+    )]
+    NonFiniteEntry {
+        /// `A`, `B`, `C`, `D`, `e` or `e_y`.
+        matrix: &'static str,
+        /// The entry's row: a state (`A`, `B`, `e`) or an output (`C`, `D`, `e_y`).
+        row: String,
+        /// The entry's column, a state or an input; `None` for `e` and `e_y`.
+        column: Option<String>,
+        /// What it came out as.
+        value: f64,
+    },
+
+    // ----- equilibrium ---------------------------------------------------------------
+    /// An affine model with no equilibrium: `A·x = −(B·u + e)` has no solution
+    /// (`A` is singular and the right side is outside its range), as for a constant
+    /// force on a body that nothing holds.
+    #[error(
+        "no equilibrium: no state makes {} zero (A is singular and the constant terms are outside its range; the least residual is {})",
+        derivatives(.states),
+        shown(*.residual)
+    )]
+    NoEquilibrium {
+        /// The states whose derivative cannot be brought to zero.
+        states: Vec<String>,
+        /// The largest of those derivatives at the least-squares solution.
+        residual: f64,
+    },
+    /// An affine model whose equilibrium is not unique: `A` is singular and the
+    /// constant terms are in its range, so a free mode (a body that no spring
+    /// holds, a sensor that only integrates) can take any value at rest.
+    #[error(
+        "the equilibrium is not unique: {} can change without leaving rest (a free mode, such as a body that no spring holds or a sensor that only integrates)",
+        names(.states)
+    )]
+    EquilibriumNotUnique {
+        /// The states that move along the free modes.
+        states: Vec<String>,
+    },
+    /// Newton's method found no equilibrium of a nonlinear model from its guess.
+    #[error(
+        "no equilibrium found: Newton's method stopped after {iterations} iteration(s) with {} {}",
+        derivatives(.states),
+        match residual.is_finite() {
+            true => format!("still {} away from zero", shown(*.residual)),
+            false => "not finite (or their derivatives)".to_string(),
+        }
+    )]
+    EquilibriumNotFound {
+        /// The states whose derivative it could not bring to zero.
+        states: Vec<String>,
+        /// The largest of those derivatives where it stopped (NaN: not finite).
+        residual: f64,
+        /// Iterations made.
+        iterations: usize,
+    },
+    /// A model too large for the dense matrices the equilibrium is solved with.
+    #[error(
+        "the equilibrium is solved with dense matrices, for up to {limit} states; this model has {states}"
+    )]
+    EquilibriumTooLarge {
+        /// The model's states.
+        states: usize,
+        /// The most there may be.
+        limit: usize,
+    },
+}
+
+/// `d/dt a, d/dt b` for states `a`, `b`.
+fn derivatives(states: &[String]) -> String {
+    listed(states, |s| format!("d/dt {s}"))
+}
+
+/// `` `a`, `b` ``.
+fn names(states: &[String]) -> String {
+    listed(states, |s| format!("`{s}`"))
+}
+
+/// The first few items, each written by `item`, and how many more there are.
+fn listed(items: &[String], item: impl Fn(&str) -> String) -> String {
+    const SHOWN: usize = 6;
+    let list: Vec<String> = items.iter().take(SHOWN).map(|s| item(s)).collect();
+    match items.len() > SHOWN {
+        true => format!("{} and {} more", list.join(", "), items.len() - SHOWN),
+        false => list.join(", "),
+    }
+}
+
+/// A number for a message: four significant digits, in exponent form when
+/// very large or small.
+fn shown(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else if (1e-3..1e6).contains(&v.abs()) {
+        // Digits after the point for four significant ones.
+        let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+        let text = format!("{v:.decimals$}");
+        match text.contains('.') {
+            true => text.trim_end_matches('0').trim_end_matches('.').to_string(),
+            false => text,
+        }
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// `row` or `row, column`, for a matrix entry in a message.
+fn entry_index(row: &str, column: Option<&str>) -> String {
+    match column {
+        Some(column) => format!("{row}, {column}"),
+        None => row.to_string(),
+    }
 }
 
 /// Why causality could not be assigned consistently.
