@@ -267,7 +267,7 @@ fn a_mass_matrix_rests_where_its_right_hand_side_is_zero() {
             .add(&format!("s{i}"), ElementKind::stiffness("k"))
             .unwrap();
         model
-            .add(&format!("w{i}"), ElementKind::se(&format!("-{mass}*g")))
+            .add(&format!("w{i}"), ElementKind::se(format!("-{mass}*g")))
             .unwrap();
         model.bond(&format!("w{i}"), &format!("v{i}")).unwrap();
         model.bond(&format!("v{i}"), &format!("m{i}")).unwrap();
