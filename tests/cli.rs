@@ -92,6 +92,38 @@ fn unknown_name_reports_file_line_column_and_caret() {
     assert!(err.lines().last().unwrap().ends_with('^'), "{err}");
 }
 
+/// `command` on the example `model` with `from` replaced by `to`: it must fail
+/// with exit code 1; its message is returned.
+fn refused_example(model: &str, from: &str, to: &str, command: &[&str]) -> String {
+    let text = std::fs::read_to_string(format!("examples/models/{model}")).unwrap();
+    assert!(text.contains(from), "{from}");
+    let path = temp_file(model, &text.replace(from, to));
+    let mut args = vec![command[0], path.to_str().unwrap()];
+    args.extend_from_slice(&command[1..]);
+    let o = bondkit(&args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    stderr(&o)
+}
+
+#[test]
+fn a_bond_pointing_the_wrong_way_is_shown_at_the_bond() {
+    // `Ra` is also a parameter, written first: the caret is on the bond.
+    let err = refused_example(
+        "dc-motor.ron",
+        "(from: \"armature\", to: \"Ra\")",
+        "(from: \"Ra\", to: \"armature\")",
+        &["check"],
+    );
+    assert!(
+        err.contains("dc-motor.ron:20:9: error: bond `b2` at `Ra` must point into the element"),
+        "{err}"
+    );
+    assert!(
+        err.ends_with("20 |         (from: \"Ra\", to: \"armature\"),\n   |         ^\n"),
+        "{err}"
+    );
+}
+
 #[test]
 fn ill_posed_model_fails_check_naming_the_sources() {
     let text = r#"Model(

@@ -11,9 +11,15 @@ pub enum Error {
     Expression(#[from] symbolic::Error),
 
     // ----- model ---------------------------------------------------------------------
-    /// A name that is not an identifier (or is `t`, which means time).
+    /// A name that is not an identifier.
     #[error("`{name}` is not a valid name: use letters, digits and `_`, not starting with a digit")]
     InvalidName {
+        /// The name.
+        name: String,
+    },
+    /// A name that expressions already give a meaning: `t`, the time.
+    #[error("`{name}` is reserved for time: choose another name")]
+    ReservedName {
         /// The name.
         name: String,
     },

@@ -209,7 +209,7 @@ fn structural_errors() {
     ));
     assert!(matches!(
         g.add("t", ElementKind::Zero),
-        Err(Error::InvalidName { .. })
+        Err(Error::ReservedName { .. })
     ));
     assert!(
         matches!(g.bond("j", "nowhere"), Err(Error::UnknownElement { name }) if name == "nowhere")

@@ -122,3 +122,168 @@ fn written_and_read_back_gives_the_same_model() {
         0.5f64.to_bits()
     );
 }
+
+/// A model whose names are written in more than one place: the model is named
+/// after an element, parameters after the elements they belong to.
+const ALIKE: &str = r#"Model(
+    name: "spring",
+    parameters: { "spring": 50.0, "mass": 2.0 },
+    inputs: { "F": "sin(t)" },
+    elements: [
+        (name: "force", kind: Se(effort: "F")),
+        (name: "v", kind: One),
+        (name: "mass", kind: I(Inertance("mass"))),
+        (name: "spring", kind: C(Stiffness("spring"))),
+    ],
+    bonds: [
+        (from: "force", to: "v"),
+        (from: "v", to: "mass"),
+        (from: "v", to: "spring"),
+    ],
+    initial: { "q_spring": 0.5 },
+)"#;
+
+/// The line, column and error of `ALIKE` with `from` replaced by `to`, read
+/// and derived; with the text from the column on, to check the caret.
+fn located(from: &str, to: &str) -> (usize, usize, Error, String) {
+    located_after(&[(from, to)])
+}
+
+/// As [`located`], after several replacements.
+fn located_after(edits: &[(&str, &str)]) -> (usize, usize, Error, String) {
+    let mut text = ALIKE.to_string();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let error = match BondGraph::from_ron(&text) {
+        Ok(model) => bondgraph::model::file::locate(&text, Equations::derive(&model).unwrap_err()),
+        Err(e) => e,
+    };
+    match error {
+        Error::At {
+            line,
+            column,
+            error,
+        } => {
+            let rest: String = text
+                .lines()
+                .nth(line - 1)
+                .unwrap()
+                .chars()
+                .skip(column - 1)
+                .collect();
+            (line, column, *error, rest)
+        }
+        other => panic!("not located: {other:?}"),
+    }
+}
+
+#[test]
+fn an_element_error_points_at_the_element_entry() {
+    // The spring without a bond: not at the model's name nor at the parameter.
+    let (line, column, error, rest) = located("        (from: \"v\", to: \"spring\"),\n", "");
+    assert!(matches!(error, Error::PortCount { .. }), "{error}");
+    assert_eq!((line, column), (9, 16));
+    assert!(rest.starts_with("\"spring\", kind: C"), "{rest}");
+    // A conflict is shown at the element where the demands met: two flows
+    // imposed on the 1-junction `v`.
+    let (line, column, error, _) = located_after(&[
+        ("Se(effort: \"F\")", "Sf(flow: \"F\")"),
+        ("I(Inertance(\"mass\"))", "Sf(flow: \"1\")"),
+        ("(from: \"v\", to: \"mass\")", "(from: \"mass\", to: \"v\")"),
+    ]);
+    assert!(matches!(error, Error::CausalConflict { .. }), "{error}");
+    assert_eq!((line, column), (7, 16));
+}
+
+#[test]
+fn a_bond_error_points_at_the_bond_entry() {
+    let (line, column, error, rest) = located(
+        "(from: \"v\", to: \"spring\")",
+        "(from: \"spring\", to: \"v\")",
+    );
+    assert!(matches!(error, Error::BondDirection { .. }), "{error}");
+    assert_eq!((line, column), (14, 9));
+    assert!(rest.starts_with("(from: \"spring\""), "{rest}");
+    let (line, column, error, _) = located(
+        "(from: \"v\", to: \"mass\")",
+        "(from: \"mass\", to: \"mass\")",
+    );
+    assert!(matches!(error, Error::SelfBond { .. }), "{error}");
+    assert_eq!((line, column), (13, 9));
+    // An unknown end: at the name where the bond gives it.
+    let (line, column, error, rest) = located(
+        "(from: \"v\", to: \"mass\")",
+        "(from: \"v\", to: \"spring2\")",
+    );
+    assert!(matches!(error, Error::UnknownElement { .. }), "{error}");
+    assert_eq!((line, column), (13, 25));
+    assert!(rest.starts_with("\"spring2\""), "{rest}");
+    // A bond name given twice: at the second.
+    let (line, column, error, _) = located(
+        "(from: \"v\", to: \"spring\")",
+        "(from: \"v\", to: \"spring\", name: \"b1\")",
+    );
+    assert!(
+        matches!(error, Error::DuplicateName { what: "bond", .. }),
+        "{error}"
+    );
+    assert_eq!((line, column), (14, 41));
+}
+
+#[test]
+fn a_parameter_error_points_at_its_key() {
+    let (line, column, error, rest) = located("\"spring\": 50.0", "\"spring\": inf");
+    assert!(matches!(error, Error::NonFinite { .. }), "{error}");
+    assert_eq!((line, column), (3, 19));
+    assert!(rest.starts_with("\"spring\": inf"), "{rest}");
+    // `t` is time.
+    let (line, column, error, _) = located("\"mass\": 2.0", "\"t\": 2.0");
+    assert_eq!(error, Error::ReservedName { name: "t".into() });
+    assert_eq!((line, column), (3, 35));
+    assert_eq!(
+        error.to_string(),
+        "`t` is reserved for time: choose another name"
+    );
+}
+
+#[test]
+fn an_input_error_points_at_its_key_or_into_its_value() {
+    let (line, column, error, _) = located(
+        "{ \"F\": \"sin(t)\" }",
+        "{ \"F\": \"sin(t)\", \"2F\": None }",
+    );
+    assert!(matches!(error, Error::InvalidName { .. }), "{error}");
+    assert_eq!((line, column), (4, 30));
+    let (line, column, error, rest) = located("\"sin(t)\"", "\"sin(w*t)\"");
+    assert!(matches!(error, Error::InExpression { .. }), "{error}");
+    assert_eq!((line, column), (4, 25));
+    assert!(rest.starts_with("w*t"), "{rest}");
+}
+
+#[test]
+fn an_initial_value_error_points_at_its_key() {
+    let (line, column, error, rest) = located("\"q_spring\": 0.5", "\"q_sprung\": 0.5");
+    assert!(
+        matches!(error, Error::UnknownName { what: "state", .. }),
+        "{error}"
+    );
+    assert_eq!((line, column), (16, 16));
+    assert!(rest.starts_with("\"q_sprung\""), "{rest}");
+}
+
+#[test]
+fn an_expression_error_points_into_its_law() {
+    // The law's text is also a parameter's and the element's name: the caret
+    // is on the unknown name inside the law of that element.
+    let (line, column, error, rest) =
+        located("Stiffness(\"spring\")", "Stiffness(\"spring + kk\")");
+    assert!(matches!(error, Error::InExpression { .. }), "{error}");
+    assert_eq!((line, column), (9, 54));
+    assert!(rest.starts_with("kk\")"), "{rest}");
+    // A syntax error: at the offending character.
+    let (line, column, error, rest) = located("Inertance(\"mass\")", "Inertance(\"mass $\")");
+    assert_eq!((line, column), (8, 48), "{error}");
+    assert!(rest.starts_with("$"), "{rest}");
+}

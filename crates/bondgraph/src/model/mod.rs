@@ -161,7 +161,8 @@ impl BondGraph {
     ///
     /// # Errors
     /// [`Error::InvalidName`] unless the name is an identifier (letters, digits,
-    /// `_`, not starting with a digit), [`Error::DuplicateName`] when taken.
+    /// `_`, not starting with a digit), [`Error::ReservedName`] for `t` (time),
+    /// [`Error::DuplicateName`] when taken.
     pub fn add(&mut self, name: &str, kind: ElementKind) -> Result<ElementId> {
         check_identifier(name)?;
         if self.element_id(name).is_ok() {
@@ -238,7 +239,7 @@ impl BondGraph {
     /// Declares a parameter with its value.
     ///
     /// # Errors
-    /// [`Error::InvalidName`], [`Error::DuplicateName`], or [`Error::NonFinite`] for
+    /// [`Error::InvalidName`] or [`Error::ReservedName`], [`Error::DuplicateName`], or [`Error::NonFinite`] for
     /// a NaN or infinite value.
     pub fn parameter(&mut self, name: &str, value: f64) -> Result<()> {
         check_identifier(name)?;
@@ -296,7 +297,7 @@ impl BondGraph {
     /// is derived.
     ///
     /// # Errors
-    /// [`Error::InvalidName`], [`Error::DuplicateName`], or [`Error::WrongLength`] when
+    /// [`Error::InvalidName`] or [`Error::ReservedName`], [`Error::DuplicateName`], or [`Error::WrongLength`] when
     /// `partials` does not have one entry per argument.
     pub fn function(&mut self, function: ExternalFunction) -> Result<()> {
         check_identifier(&function.name)?;
@@ -504,12 +505,14 @@ pub(crate) fn check_identifier(name: &str) -> Result<()> {
         }
         _ => false,
     };
-    if ok && name != "t" {
-        Ok(())
-    } else {
-        Err(Error::InvalidName {
+    match (ok, name) {
+        (true, "t") => Err(Error::ReservedName {
             name: name.to_string(),
-        })
+        }),
+        (true, _) => Ok(()),
+        (false, _) => Err(Error::InvalidName {
+            name: name.to_string(),
+        }),
     }
 }
 

@@ -30,6 +30,10 @@ use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+mod layout;
+
+use layout::{Entry, Layout, Str};
+
 use super::{BondGraph, Element, End};
 use crate::error::{Error, Result};
 
@@ -168,42 +172,15 @@ impl BondGraph {
 
 /// Wraps an error with the line and column of the file text it refers to, when
 /// that text can be found; returns it unchanged otherwise.
+///
+/// The place is the definition the error is about, found by reading the
+/// file's structure: an element's entry in `elements` (its name), a bond's own
+/// entry in `bonds`, a parameter, input or initial value by its key in its
+/// map, and inside an expression the offending text itself.
 pub fn locate(text: &str, error: Error) -> Error {
-    let offset = match &error {
-        Error::InExpression {
-            element,
-            text: expr,
-            error: inner,
-            ..
-        } => {
-            let after = find_quoted(text, element, 0).unwrap_or(0);
-            find_quoted(text, expr, after)
-                .or_else(|| find_quoted(text, expr, 0))
-                .map(|at| {
-                    let within = match inner.as_ref() {
-                        symbolic::Error::Syntax { span, .. } => span.start,
-                        _ => 0,
-                    };
-                    at + 1 + within
-                })
-        }
-        Error::DuplicateName { name, .. } => {
-            find_quoted(text, name, 0).and_then(|first| find_quoted(text, name, first + 1))
-        }
-        Error::UnknownElement { name }
-        | Error::InvalidName { name }
-        | Error::UnknownName { name, .. }
-        | Error::NonFinite { name } => find_quoted(text, name, 0),
-        Error::SelfBond { element }
-        | Error::PortCount { element, .. }
-        | Error::BondDirection { element, .. }
-        | Error::NonlinearDerivative { element }
-        | Error::NoInputDerivative { element, .. } => find_quoted(text, element, 0),
-        Error::CausalConflict { conflicts } => {
-            conflicts.first().and_then(|c| find_quoted(text, &c.at, 0))
-        }
-        _ => None,
-    };
+    let offset = ModelFile::parse(text)
+        .ok()
+        .and_then(|file| Places::new(&file, text).of(&error));
     match offset {
         Some(at) => {
             let (line, column) = line_column(text, at);
@@ -214,6 +191,178 @@ pub fn locate(text: &str, error: Error) -> Error {
             }
         }
         None => error,
+    }
+}
+
+/// The typed content of a file beside where each part of it is written.
+struct Places<'a> {
+    file: &'a ModelFile,
+    layout: Layout,
+}
+
+impl<'a> Places<'a> {
+    fn new(file: &'a ModelFile, text: &str) -> Self {
+        Places {
+            file,
+            layout: Layout::scan(text),
+        }
+    }
+
+    /// The byte offset in the text that `error` is about.
+    fn of(&self, error: &Error) -> Option<usize> {
+        match error {
+            Error::InExpression {
+                element,
+                field,
+                error: inner,
+                ..
+            } => {
+                let string = self.expression(element, field)?;
+                let within = match inner.as_ref() {
+                    symbolic::Error::Syntax { span, .. } if string.verbatim => span.start,
+                    _ => 0,
+                };
+                Some(string.content + within)
+            }
+            Error::DuplicateName { what, name } => self.duplicate(what, name),
+            Error::InvalidName { name } | Error::ReservedName { name } => self
+                .parameter(name)
+                .or_else(|| self.input(name))
+                .or_else(|| self.element(name)),
+            Error::NonFinite { name } => self.parameter(name).or_else(|| self.initial(name)),
+            Error::UnknownName {
+                what: "state",
+                name,
+            } => self.initial(name),
+            Error::InputWithoutValue { input } => self.input(input),
+            Error::UnknownElement { name } => self.bond_end_named(name),
+            Error::SelfBond { element } => {
+                let i = self
+                    .file
+                    .bonds
+                    .iter()
+                    .position(|b| b.from == *element && b.to == *element)?;
+                Some(self.layout.bonds.get(i)?.at)
+            }
+            Error::BondDirection { bond, .. } => {
+                let i = self.bond_names().position(|n| n == *bond)?;
+                Some(self.layout.bonds.get(i)?.at)
+            }
+            Error::PortCount { element, .. }
+            | Error::NonlinearDerivative { element }
+            | Error::NoInputDerivative { element, .. } => self.element(element),
+            Error::CausalConflict { conflicts } => self.element(&conflicts.first()?.at),
+            _ => None,
+        }
+    }
+
+    /// The key of `name` in a map section.
+    fn key<V>(pairs: &[(String, V)], entries: &[Entry], name: &str) -> Option<usize> {
+        let i = pairs.iter().position(|(n, _)| n == name)?;
+        Some(entries.get(i)?.key.at)
+    }
+
+    fn parameter(&self, name: &str) -> Option<usize> {
+        Self::key(&self.file.parameters, &self.layout.parameters, name)
+    }
+
+    fn input(&self, name: &str) -> Option<usize> {
+        Self::key(&self.file.inputs, &self.layout.inputs, name)
+    }
+
+    fn initial(&self, name: &str) -> Option<usize> {
+        Self::key(&self.file.initial, &self.layout.initial, name)
+    }
+
+    /// The name in the entries of the elements called `name`, in order.
+    fn elements_named<'s>(&'s self, name: &'s str) -> impl Iterator<Item = usize> + 's {
+        self.file
+            .elements
+            .iter()
+            .zip(&self.layout.elements)
+            .filter(move |(el, _)| el.name == name)
+            .filter_map(|(_, item)| item.string("name").map(|s| s.at))
+    }
+
+    fn element(&self, name: &str) -> Option<usize> {
+        self.elements_named(name).next()
+    }
+
+    /// Each bond's name: the one written, or `b1`, `b2`, … by its place, as
+    /// [`ModelFile::build`] names them.
+    fn bond_names(&self) -> impl Iterator<Item = String> + '_ {
+        self.file
+            .bonds
+            .iter()
+            .enumerate()
+            .map(|(i, b)| match &b.name {
+                Some(name) => name.clone(),
+                None => format!("b{}", i + 1),
+            })
+    }
+
+    /// The first `from` or `to` of a bond that names `element`.
+    fn bond_end_named(&self, element: &str) -> Option<usize> {
+        self.file
+            .bonds
+            .iter()
+            .zip(&self.layout.bonds)
+            .find_map(|(b, item)| {
+                let end = if b.from == element { "from" } else { "to" };
+                (b.from == element || b.to == element)
+                    .then(|| item.string(end).map(|s| s.at))
+                    .flatten()
+            })
+    }
+
+    /// The second definition of a name given twice.
+    fn duplicate(&self, what: &str, name: &str) -> Option<usize> {
+        match what {
+            "element" => self.elements_named(name).nth(1),
+            "bond" => {
+                let i = self
+                    .bond_names()
+                    .enumerate()
+                    .filter(|(_, n)| n == name)
+                    .nth(1)?
+                    .0;
+                let item = self.layout.bonds.get(i)?;
+                Some(item.string("name").map_or(item.at, |s| s.at))
+            }
+            // A parameter, state, signal or input named alike, in the order
+            // the derivation meets them.
+            _ => {
+                let defines = |el: &Element| {
+                    let state = el.kind.state_prefix().map(|p| format!("{p}_{}", el.name));
+                    state.as_deref() == Some(name) || (el.kind.is_sensor() && el.name == name)
+                };
+                let states = self
+                    .file
+                    .elements
+                    .iter()
+                    .zip(&self.layout.elements)
+                    .filter(|(el, _)| defines(el))
+                    .filter_map(|(_, item)| item.string("name").map(|s| s.at));
+                self.parameter(name)
+                    .into_iter()
+                    .chain(states)
+                    .chain(self.input(name))
+                    .nth(1)
+            }
+        }
+    }
+
+    /// The string of an expression: an input's value (field `value`) or one
+    /// of an element's laws.
+    fn expression(&self, owner: &str, field: &str) -> Option<Str> {
+        if field == "value" {
+            let i = self.file.inputs.iter().position(|(n, _)| n == owner)?;
+            return self.layout.inputs.get(i)?.strings.first().map(|s| s.string);
+        }
+        let i = self.file.elements.iter().position(|el| el.name == owner)?;
+        let item = self.layout.elements.get(i)?;
+        // A law is written once per field: the first string is the one.
+        item.strings_in("kind", field).next()
     }
 }
 
