@@ -125,6 +125,36 @@ fn a_bond_pointing_the_wrong_way_is_shown_at_the_bond() {
 }
 
 #[test]
+fn a_number_for_a_law_says_what_the_element_takes() {
+    let err = refused_example(
+        "dc-motor.ron",
+        "R(Resistance(\"bm\"))",
+        "R(2.0)",
+        &["derive"],
+    );
+    assert!(
+        err.contains(
+            "dc-motor.ron:15:36: error: `R` takes a law: `R(Resistance(\"2.0\"))`, `R(Effort(\"…\"))`"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.ends_with("   |                                    ^\n"),
+        "{err}"
+    );
+    let err = refused_example(
+        "dc-motor.ron",
+        "Se(effort: \"V\")",
+        "Se(effort: 2.0)",
+        &["derive"],
+    );
+    assert!(
+        err.contains("dc-motor.ron:8:43: error: write the expression as a string: \"2.0\""),
+        "{err}"
+    );
+}
+
+#[test]
 fn ill_posed_model_fails_check_naming_the_sources() {
     let text = r#"Model(
     name: "two sources",

@@ -287,3 +287,62 @@ fn an_expression_error_points_into_its_law() {
     assert_eq!((line, column), (8, 48), "{error}");
     assert!(rest.starts_with("$"), "{rest}");
 }
+
+/// The RON error of `GOOD` with `from` replaced by `to`: line, column, message.
+fn ron_error(from: &str, to: &str) -> (usize, usize, String) {
+    assert!(GOOD.contains(from), "{from}");
+    match BondGraph::from_ron(&GOOD.replace(from, to)) {
+        Err(Error::Ron {
+            line,
+            column,
+            message,
+        }) => (line, column, message),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_number_in_place_of_a_law_says_how_the_laws_are_written() {
+    let (line, column, message) = ron_error("I(Inertance(\"m\"))", "I(2.0)");
+    assert_eq!((line, column), (8, 32));
+    assert_eq!(
+        message,
+        "`I` takes a law: `I(Inertance(\"2.0\"))` or `I(Flow(\"…\"))`"
+    );
+    let (line, column, message) = ron_error("C(Stiffness(\"k\"))", "C(\"k\")");
+    assert_eq!((line, column), (9, 34));
+    assert_eq!(
+        message,
+        "`C` takes a law: `C(Compliance(\"k\"))`, `C(Stiffness(\"…\"))` or `C(Effort(\"…\"))`"
+    );
+    let text = GOOD.replace(
+        "(name: \"v\", kind: One),",
+        "(name: \"v\", kind: One),\n        (name: \"r\", kind: R(2.0)),",
+    );
+    match BondGraph::from_ron(&text) {
+        Err(Error::Ron {
+            line: 8,
+            column: 29,
+            message,
+        }) => assert_eq!(
+            message,
+            "`R` takes a law: `R(Resistance(\"2.0\"))`, `R(Effort(\"…\"))`, `R(Flow(\"…\"))` \
+             or `R(Both(effort: \"…\", flow: \"…\"))`"
+        ),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_number_in_place_of_a_string_says_to_quote_it() {
+    // At the number, not at the space before it.
+    let (line, column, message) = ron_error("Se(effort: \"F\")", "Se(effort: 2.0)");
+    assert_eq!((line, column), (6, 42));
+    assert_eq!(message, "write the expression as a string: \"2.0\"");
+    let (line, column, message) = ron_error("\"F\": \"sin(t)\"", "\"F\": 1");
+    assert_eq!((line, column), (4, 20));
+    assert_eq!(message, "write the expression as a string: \"1\"");
+    let (line, column, message) = ron_error("name: \"msd\"", "name: 7");
+    assert_eq!((line, column), (2, 11));
+    assert_eq!(message, "write it as a string: \"7\"");
+}

@@ -250,6 +250,23 @@ impl ElementKind {
         }
     }
 
+    /// How the laws of a kind whose law is a variant (`R`, `C`, `I`) are
+    /// written inside its brackets, `…` standing for an expression; `None`
+    /// for the other kinds.
+    pub(crate) fn law_forms(type_name: &str) -> Option<&'static [&'static str]> {
+        match type_name {
+            "R" => Some(&[
+                "Resistance(\"…\")",
+                "Effort(\"…\")",
+                "Flow(\"…\")",
+                "Both(effort: \"…\", flow: \"…\")",
+            ]),
+            "C" => Some(&["Compliance(\"…\")", "Stiffness(\"…\")", "Effort(\"…\")"]),
+            "I" => Some(&["Inertance(\"…\")", "Flow(\"…\")"]),
+            _ => None,
+        }
+    }
+
     /// The state this element adds, as (prefix, kind): `q` for C and displacement
     /// sensors, `p` for I and momentum sensors. Storage in derivative causality
     /// loses its state; that is decided later, by causality.
@@ -278,5 +295,47 @@ impl End {
             End::From => End::To,
             End::To => End::From,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The place of a law among its kind's forms; a new law does not compile
+    /// here until it is placed (and listed in [`ElementKind::law_forms`]).
+    fn place(kind: &ElementKind) -> Option<usize> {
+        Some(match kind {
+            ElementKind::R(law) => match law {
+                RLaw::Resistance(_) => 0,
+                RLaw::Effort(_) => 1,
+                RLaw::Flow(_) => 2,
+                RLaw::Both { .. } => 3,
+            },
+            ElementKind::C(law) => match law {
+                CLaw::Compliance(_) => 0,
+                CLaw::Stiffness(_) => 1,
+                CLaw::Effort(_) => 2,
+            },
+            ElementKind::I(law) => match law {
+                ILaw::Inertance(_) => 0,
+                ILaw::Flow(_) => 1,
+            },
+            _ => return None,
+        })
+    }
+
+    #[test]
+    fn the_law_forms_are_every_law_of_their_kind_in_order() {
+        for (kind, count) in [("R", 4), ("C", 3), ("I", 2)] {
+            let forms = ElementKind::law_forms(kind).unwrap();
+            assert_eq!(forms.len(), count, "{kind}");
+            for (i, form) in forms.iter().enumerate() {
+                let text = format!("{kind}({})", form.replace('…', "x"));
+                let parsed: ElementKind = ron::from_str(&text).unwrap();
+                assert_eq!(place(&parsed), Some(i), "{text}");
+            }
+        }
+        assert!(ElementKind::law_forms("Se").is_none());
     }
 }

@@ -136,6 +136,62 @@ impl Layout {
     }
 }
 
+/// What a parse error happened inside: for each open bracket around it, from
+/// the outside in, the identifier written before the bracket (`R` of `R(`) and
+/// the field being written in it when the error came (`kind` of `kind: …`).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Frame<'a> {
+    pub owner: Option<&'a str>,
+    pub key: Option<&'a str>,
+}
+
+/// The brackets open at `offset`, from the outside in.
+pub(super) fn frames_at(text: &str, offset: usize) -> Vec<Frame<'_>> {
+    let tokens = tokens(text);
+    let mut frames: Vec<Frame<'_>> = Vec::new();
+    let mut last_ident = None;
+    for (i, t) in tokens.iter().enumerate().take_while(|(_, t)| t.at < offset) {
+        match t.kind {
+            Kind::Punct(b'(' | b'[' | b'{') => {
+                let owner = (t.kind == Kind::Punct(b'('))
+                    .then_some(last_ident)
+                    .flatten();
+                frames.push(Frame { owner, key: None });
+            }
+            Kind::Punct(b')' | b']' | b'}') => {
+                frames.pop();
+            }
+            Kind::Punct(b',') => {
+                if let Some(f) = frames.last_mut() {
+                    f.key = None;
+                }
+            }
+            Kind::Ident(name) if tokens.get(i + 1).map(|t| t.kind) == Some(Kind::Punct(b':')) => {
+                if let Some(f) = frames.last_mut() {
+                    f.key = Some(name);
+                }
+            }
+            _ => {}
+        }
+        last_ident = match t.kind {
+            Kind::Ident(name) => Some(name),
+            _ => None,
+        };
+    }
+    frames
+}
+
+/// The text of the token at or after `offset` (a string without its quotes),
+/// and where it starts; `None` at the end of the text.
+pub(super) fn token_at(text: &str, offset: usize) -> Option<(&str, usize)> {
+    let t = tokens(text).into_iter().find(|t| t.end > offset)?;
+    let (from, to) = match t.kind {
+        Kind::Str(s) => (s.content, s.content_end),
+        _ => (t.at, t.end),
+    };
+    Some((text.get(from..to)?, t.at))
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Kind<'a> {
     Str(Str),
@@ -536,6 +592,17 @@ Model(
     }
 
     #[test]
+    fn frames_name_the_brackets_around_an_offset() {
+        let text = "Model(elements: [(name: \"r\", kind: R(2.0))])";
+        let frames = frames_at(text, text.find("2.0").unwrap());
+        let owners: Vec<Option<&str>> = frames.iter().map(|f| f.owner).collect();
+        assert_eq!(owners, [Some("Model"), None, None, Some("R")]);
+        assert_eq!(frames[2].key, Some("kind"));
+        assert_eq!(token_at(text, text.find("2.0").unwrap()), Some(("2.0", 37)));
+        assert_eq!(token_at("x: \"a b\"", 2), Some(("a b", 3)));
+    }
+
+    #[test]
     fn text_it_does_not_understand_gives_less_not_a_panic() {
         for text in [
             "",
@@ -548,6 +615,8 @@ Model(
             "é(é:é)",
         ] {
             let _ = Layout::scan(text);
+            let _ = frames_at(text, text.len());
+            let _ = token_at(text, 0);
         }
     }
 }

@@ -34,7 +34,7 @@ mod layout;
 
 use layout::{Entry, Layout, Str};
 
-use super::{BondGraph, Element, End};
+use super::{BondGraph, Element, ElementKind, End};
 use crate::error::{Error, Result};
 
 /// A bond as written in a file.
@@ -83,12 +83,27 @@ impl ModelFile {
     ///
     /// # Errors
     /// [`Error::Ron`] with line and column when the text is not valid RON or does
-    /// not fit the format.
+    /// not fit the format; where the reader's words would puzzle (a number
+    /// where a law or an expression's string belongs), the message says what
+    /// to write instead.
     pub fn parse(text: &str) -> Result<ModelFile> {
-        ron_options().from_str(text).map_err(|e| Error::Ron {
-            line: e.span.start.line,
-            column: e.span.start.col,
-            message: e.code.to_string(),
+        ron_options().from_str(text).map_err(|e| {
+            let (line, column) = (e.span.start.line, e.span.start.col);
+            match hint(text, offset(text, line, column), &e.code) {
+                Some((at, message)) => {
+                    let (line, column) = line_column(text, at);
+                    Error::Ron {
+                        line,
+                        column,
+                        message,
+                    }
+                }
+                None => Error::Ron {
+                    line,
+                    column,
+                    message: e.code.to_string(),
+                },
+            }
         })
     }
 
@@ -151,6 +166,55 @@ impl ModelFile {
         ron_options()
             .to_string_pretty(self, pretty)
             .expect("a model file always serialises")
+    }
+}
+
+/// What to write instead, for the reader errors that a newcomer meets (a law
+/// or an expression written as a bare number), with where the culprit starts.
+fn hint(text: &str, at: usize, code: &ron::Error) -> Option<(usize, String)> {
+    let (found, at) = layout::token_at(text, at)?;
+    let frames = layout::frames_at(text, at);
+    let shown = if found.is_empty() || found.starts_with(['(', ')', '[', ']', '{', '}', ':', ',']) {
+        "…"
+    } else {
+        found
+    };
+    match code {
+        ron::Error::SuggestRawIdentifier(_)
+        | ron::Error::InvalidIdentifier(_)
+        | ron::Error::ExpectedIdentifier => {
+            // `kind: R(2.0)`: inside the brackets of an element kind whose law
+            // is a variant.
+            let [.., outer, inner] = frames.as_slice() else {
+                return None;
+            };
+            let kind = inner.owner.filter(|_| outer.key == Some("kind"))?;
+            let forms = ElementKind::law_forms(kind)?;
+            let written: Vec<String> = forms
+                .iter()
+                .enumerate()
+                .map(|(i, form)| {
+                    let form = if i == 0 {
+                        form.replace('…', shown)
+                    } else {
+                        form.to_string()
+                    };
+                    format!("`{kind}({form})`")
+                })
+                .collect();
+            let (last, rest) = written.split_last()?;
+            Some((
+                at,
+                format!("`{kind}` takes a law: {} or {last}", rest.join(", ")),
+            ))
+        }
+        ron::Error::ExpectedString => {
+            let expression = frames.iter().any(|f| f.key == Some("kind"))
+                || frames.first().and_then(|f| f.key) == Some("inputs");
+            let what = if expression { "the expression" } else { "it" };
+            Some((at, format!("write {what} as a string: \"{shown}\"")))
+        }
+        _ => None,
     }
 }
 
@@ -370,6 +434,22 @@ impl<'a> Places<'a> {
 pub fn find_quoted(text: &str, needle: &str, from: usize) -> Option<usize> {
     let quoted = format!("\"{needle}\"");
     text.get(from..)?.find(&quoted).map(|i| i + from)
+}
+
+/// The byte offset of a 1-based line and column (in characters), the end of
+/// the text when it has no such place.
+fn offset(text: &str, line: usize, column: usize) -> usize {
+    let mut start = 0;
+    for _ in 1..line {
+        match text[start..].find('\n') {
+            Some(i) => start += i + 1,
+            None => return text.len(),
+        }
+    }
+    text[start..]
+        .char_indices()
+        .nth(column.saturating_sub(1))
+        .map_or(text.len(), |(i, _)| start + i)
 }
 
 /// 1-based line and column (in characters) of a byte offset.
