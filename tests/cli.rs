@@ -367,6 +367,38 @@ fn simulate_overrides_initial_values_and_inputs() {
 }
 
 #[test]
+fn an_initial_value_for_storage_in_derivative_causality_names_the_state_that_carries_it() {
+    let o = bondkit(&[
+        "simulate",
+        "examples/models/two-rigid-masses.ron",
+        "--t-end",
+        "1",
+        "--initial",
+        "p_back=1",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        "--initial: `back` has no state `p_back`: it is in derivative causality, carried by \
+         state `p_front`: give the initial value there\n"
+    );
+    // Given in the model file: shown at its key.
+    let err = refused_example(
+        "two-rigid-masses.ron",
+        "    bonds:",
+        "    initial: { \"p_back\": 1.0 },\n    bonds:",
+        &["simulate", "--t-end", "1"],
+    );
+    assert!(
+        err.contains(
+            "two-rigid-masses.ron:14:16: error: `back` has no state `p_back`: it is in \
+             derivative causality, carried by state `p_front`"
+        ),
+        "{err}"
+    );
+}
+
+#[test]
 fn simulate_blow_up_exits_3_with_the_time() {
     // q̇ = q² from q = 1 blows up at t = 1.
     let text = r#"Model(

@@ -9,7 +9,7 @@ pub mod simulate;
 
 use std::path::Path;
 
-use bondgraph::equations::Equations;
+use bondgraph::equations::{Equations, explain_initial};
 use bondgraph::model::BondGraph;
 use bondgraph::model::file::locate;
 
@@ -26,7 +26,7 @@ pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
 /// Reads a model file and derives its equations.
 pub fn load_and_derive(path: &Path) -> Result<(BondGraph, Equations), Failure> {
     let (model, text) = load(path)?;
-    let equations =
-        Equations::derive(&model).map_err(|e| Failure::model(path, &text, locate(&text, e)))?;
+    let equations = Equations::derive(&model)
+        .map_err(|e| Failure::model(path, &text, locate(&text, explain_initial(&model, e))))?;
     Ok((model, equations))
 }

@@ -151,6 +151,7 @@ fn failure(file: &std::path::Path, states: &str, e: Error) -> Failure {
             what: "state",
             name,
         } => Failure::input(format!("--initial: no state `{name}` (states: {states})")),
+        Error::DerivativeState { .. } => Failure::input(format!("--initial: {e}")),
         Error::UnknownName {
             what: "input",
             name,

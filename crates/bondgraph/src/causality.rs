@@ -81,6 +81,10 @@ pub struct Causality {
     effort_by: Vec<End>,
     /// Storage elements (C, I) left in derivative causality, in the order added.
     pub derivative: Vec<ElementId>,
+    /// For each element of `derivative`, in the same order, the variable its
+    /// bond imposes on it (the flow of an I, the effort of a C): what its
+    /// would-be state follows from.
+    pub derivative_inputs: Vec<Var>,
     /// Bonds whose causality was an arbitrary choice (steps 4 and 5).
     pub arbitrary: Vec<BondId>,
     /// Conflicts; empty for a well-posed model.
@@ -99,25 +103,29 @@ impl Causality {
             .iter()
             .map(|a| a.unwrap_or(End::From))
             .collect();
-        let derivative = graph
-            .elements()
-            .filter(|(id, el)| {
-                let (bond, end) = graph.bonds_at(*id)[0];
-                match el.kind.causal_role() {
-                    CausalRole::PrefersEffort => effort_by[bond.index()] != end,
-                    CausalRole::PrefersFlow => effort_by[bond.index()] == end,
-                    _ => false,
-                }
-            })
-            .map(|(id, _)| id)
-            .collect();
         let mut causality = Causality {
             effort_by,
-            derivative,
+            derivative: Vec::new(),
+            derivative_inputs: Vec::new(),
             arbitrary: scap.arbitrary,
             conflicts: scap.conflicts,
             algebraic_loops: Vec::new(),
         };
+        for (id, el) in graph.elements() {
+            let Some(&at) = graph.bonds_at(id).first() else {
+                continue;
+            };
+            let sets_effort = causality.effort_by(at.0) == at.1;
+            let derivative = match el.kind.causal_role() {
+                CausalRole::PrefersEffort => !sets_effort,
+                CausalRole::PrefersFlow => sets_effort,
+                _ => false,
+            };
+            if derivative {
+                causality.derivative.push(id);
+                causality.derivative_inputs.push(causality.received(at));
+            }
+        }
         if causality.conflicts.is_empty() {
             causality.algebraic_loops = find_loops(graph, &causality);
         }
@@ -137,6 +145,25 @@ impl Causality {
         }
     }
 
+    /// What the element at `end` of bond `b` computes there: the effort when
+    /// it sets it, else the flow.
+    fn computed(&self, (b, end): (BondId, End)) -> Var {
+        if self.effort_by(b) == end {
+            Var::Effort(b)
+        } else {
+            Var::Flow(b)
+        }
+    }
+
+    /// What the element at `end` of bond `b` receives there: the other one.
+    fn received(&self, (b, end): (BondId, End)) -> Var {
+        if self.effort_by(b) == end {
+            Var::Flow(b)
+        } else {
+            Var::Effort(b)
+        }
+    }
+
     /// True when the model is well posed: no conflict.
     pub fn is_well_posed(&self) -> bool {
         self.conflicts.is_empty()
@@ -147,21 +174,8 @@ impl Causality {
     /// sources depend on nothing here).
     pub fn dependencies(&self, graph: &BondGraph, element: ElementId) -> Vec<(Var, Vec<Var>)> {
         let bonds = graph.bonds_at(element);
-        // What this element computes on a bond, and what it receives there.
-        let out = |(b, end): (BondId, End)| {
-            if self.effort_by(b) == end {
-                Var::Effort(b)
-            } else {
-                Var::Flow(b)
-            }
-        };
-        let inp = |(b, end): (BondId, End)| {
-            if self.effort_by(b) == end {
-                Var::Flow(b)
-            } else {
-                Var::Effort(b)
-            }
-        };
+        let out = |at| self.computed(at);
+        let inp = |at| self.received(at);
         match graph.element(element).kind.causal_role() {
             CausalRole::SetsEffort | CausalRole::SetsFlow => vec![(out(bonds[0]), vec![])],
             CausalRole::PrefersEffort | CausalRole::PrefersFlow => {

@@ -126,6 +126,21 @@ pub enum Error {
         /// Every conflict found.
         conflicts: Vec<ConflictReport>,
     },
+    /// An initial value for the state of a storage element in derivative
+    /// causality: such an element has no state, its variable follows from the
+    /// states of the storage it is rigidly tied to.
+    #[error("{}", derivative_state(state, element, tied_to, states))]
+    DerivativeState {
+        /// The state named (`p_back`).
+        state: String,
+        /// The element in derivative causality (`back`).
+        element: String,
+        /// The states its variable is computed from (`p_front`); empty when
+        /// none are.
+        tied_to: Vec<String>,
+        /// Every state of the model.
+        states: Vec<String>,
+    },
     /// A storage element in derivative causality whose law is not linear.
     #[error("`{element}` is in derivative causality, which needs a linear law")]
     NonlinearDerivative {
@@ -187,6 +202,27 @@ pub enum Error {
         /// How many were given.
         found: usize,
     },
+}
+
+/// The message of [`Error::DerivativeState`].
+fn derivative_state(state: &str, element: &str, tied_to: &[String], states: &[String]) -> String {
+    let list = |names: &[String]| {
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let head = format!("`{element}` has no state `{state}`: it is in derivative causality");
+    match tied_to {
+        [] if states.is_empty() => format!("{head}, and the model has no states"),
+        [] => format!("{head}; the states are {}", list(states)),
+        [one] => format!("{head}, carried by state `{one}`: give the initial value there"),
+        many => format!(
+            "{head}, carried by states {}: give the initial values there",
+            list(many)
+        ),
+    }
 }
 
 /// Why causality could not be assigned consistently.

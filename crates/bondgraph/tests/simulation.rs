@@ -164,6 +164,47 @@ fn unknown_names_are_errors_naming_them() {
 }
 
 #[test]
+fn a_storage_element_in_derivative_causality_has_no_state_to_start() {
+    // `back` moves with `front`: its momentum follows from `p_front`.
+    let mut eq = Equations::derive(&model("two-rigid-masses")).unwrap();
+    let e = eq.simulate(1.0).initial("p_back", 1.0).run().unwrap_err();
+    let expected = Error::DerivativeState {
+        state: "p_back".into(),
+        element: "back".into(),
+        tied_to: vec!["p_front".into()],
+        states: vec!["p_front".into()],
+    };
+    assert_eq!(e, expected);
+    assert_eq!(
+        e.to_string(),
+        "`back` has no state `p_back`: it is in derivative causality, carried by state \
+         `p_front`: give the initial value there"
+    );
+    // The model's own initial values: the derivation's error, explained.
+    let mut g = model("two-rigid-masses");
+    g.initial("p_back", 1.0).unwrap();
+    let e = Equations::derive(&g).unwrap_err();
+    assert_eq!(bondgraph::equations::explain_initial(&g, e), expected);
+    // A name that would be no state anyway stays unknown.
+    let e = eq.simulate(1.0).initial("p_drag", 1.0).run().unwrap_err();
+    assert!(matches!(e, Error::UnknownName { what: "state", .. }), "{e}");
+    // Two capacitors on one effort: the second's charge follows the first's.
+    let mut g = BondGraph::new("two capacitors");
+    g.add("node", ElementKind::Zero).unwrap();
+    g.add("c1", ElementKind::compliance("1")).unwrap();
+    g.add("c2", ElementKind::compliance("2")).unwrap();
+    g.add("leak", ElementKind::resistance("1")).unwrap();
+    for end in ["c1", "c2", "leak"] {
+        g.bond("node", end).unwrap();
+    }
+    let mut eq = Equations::derive(&g).unwrap();
+    match eq.simulate(1.0).initial("q_c2", 1.0).run().unwrap_err() {
+        Error::DerivativeState { tied_to, .. } => assert_eq!(tied_to, ["q_c1"]),
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
 fn bad_settings_and_failures_are_told_apart() {
     let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
     let e = eq.simulate(1.0).every(-1.0).run().unwrap_err();

@@ -27,8 +27,9 @@ pub use energy::Energy;
 pub use linear::LinearModel;
 pub use names::Names;
 
-use crate::causality::Causality;
-use crate::model::ElementId;
+use crate::causality::{Causality, Var};
+use crate::error::Error;
+use crate::model::{BondGraph, ElementId};
 use symbolic::{Arena, ExprId};
 
 /// Whether a state is a displacement (C, displacement sensor) or a momentum (I,
@@ -174,6 +175,44 @@ impl Equations {
             .collect()
     }
 
+    /// Why `name`, given an initial value, is not one of these equations'
+    /// states: [`Error::DerivativeState`] when it names a storage element in
+    /// derivative causality (with the states its imposed variable is computed
+    /// from, the states of the storage it is rigidly tied to), else
+    /// [`Error::UnknownName`].
+    pub fn not_a_state(&self, name: &str) -> Error {
+        let element_of = |id: &ElementId| &self.element_names[id.index()];
+        let own = name.strip_prefix("p_").or_else(|| name.strip_prefix("q_"));
+        let derivative = self
+            .causality
+            .derivative
+            .iter()
+            .zip(&self.causality.derivative_inputs)
+            .find(|(id, _)| own == Some(element_of(id)));
+        let Some((id, imposed)) = derivative else {
+            return Error::UnknownName {
+                what: "state",
+                name: name.to_string(),
+            };
+        };
+        let value = match *imposed {
+            Var::Effort(b) => self.efforts[b.index()],
+            Var::Flow(b) => self.flows[b.index()],
+        };
+        let free = self.arena.free_symbols(value);
+        Error::DerivativeState {
+            state: name.to_string(),
+            element: element_of(id).to_string(),
+            tied_to: self
+                .states
+                .iter()
+                .filter(|s| free.contains(&s.symbol))
+                .map(|s| s.name.clone())
+                .collect(),
+            states: self.states.iter().map(|s| s.name.clone()).collect(),
+        }
+    }
+
     /// Initial values of the states, in order.
     pub fn initial_state(&self) -> Vec<f64> {
         self.states.iter().map(|s| s.initial).collect()
@@ -215,5 +254,26 @@ impl Equations {
                 text: text.to_string(),
                 error: Box::new(error),
             })
+    }
+}
+
+/// An error of [`Equations::derive`] on `model`, explained: an initial value
+/// the model gives to a storage element in derivative causality becomes
+/// [`Error::DerivativeState`] (see [`Equations::not_a_state`]) rather than an
+/// unknown state; any other error is returned as it is.
+///
+/// The derivation meets initial values before it has the equations that tell
+/// what ties such an element, so the explanation derives the model again
+/// without them, on this error's path only.
+pub fn explain_initial(model: &BondGraph, error: Error) -> Error {
+    match &error {
+        Error::UnknownName {
+            what: "state",
+            name,
+        } => match Equations::derive(&model.without_initial_values()) {
+            Ok(eq) => eq.not_a_state(name),
+            Err(_) => error,
+        },
+        _ => error,
     }
 }

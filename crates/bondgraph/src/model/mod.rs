@@ -341,6 +341,15 @@ impl BondGraph {
         Ok(())
     }
 
+    /// The same model with no initial values given.
+    pub(crate) fn without_initial_values(&self) -> BondGraph {
+        BondGraph {
+            initial: Vec::new(),
+            initial_names: Default::default(),
+            ..self.clone()
+        }
+    }
+
     /// The element with this name.
     pub fn element_id(&self, name: &str) -> Result<ElementId> {
         self.by_name

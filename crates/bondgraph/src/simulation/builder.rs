@@ -184,6 +184,8 @@ impl Simulation<'_> {
     ///
     /// # Errors
     /// [`Error::UnknownName`] for an input or state the equations do not have;
+    /// [`Error::DerivativeState`] for the state of a storage element in
+    /// derivative causality, which has none;
     /// [`Error::InExpression`] for an input law that does not parse;
     /// [`Error::InputWithoutValue`] for an input left without a value;
     /// [`Error::SimulationSettings`] for settings the integrator refuses;
@@ -267,10 +269,7 @@ impl Simulation<'_> {
                 .states
                 .iter()
                 .position(|s| s.name == *name)
-                .ok_or_else(|| Error::UnknownName {
-                    what: "state",
-                    name: name.clone(),
-                })?;
+                .ok_or_else(|| self.eq.not_a_state(name))?;
             if let Some(slot) = x0.get_mut(i) {
                 *slot = *value;
             }

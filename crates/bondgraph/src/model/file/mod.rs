@@ -297,7 +297,8 @@ impl<'a> Places<'a> {
             Error::UnknownName {
                 what: "state",
                 name,
-            } => self.initial(name),
+            }
+            | Error::DerivativeState { state: name, .. } => self.initial(name),
             Error::InputWithoutValue { input } => self.input(input),
             Error::UnknownElement { name } => self.bond_end_named(name),
             Error::SelfBond { element } => {
