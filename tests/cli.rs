@@ -399,6 +399,24 @@ fn an_initial_value_for_storage_in_derivative_causality_names_the_state_that_car
 }
 
 #[test]
+fn an_input_without_a_value_is_shown_at_its_entry() {
+    let err = refused_example(
+        "dc-motor.ron",
+        "\"T_load\": \"0\"",
+        "\"T_load\": None",
+        &["simulate", "--t-end", "1"],
+    );
+    assert!(
+        err.contains(
+            "dc-motor.ron:6:25: error: input `T_load` has no value: give it an expression of t \
+             in the model, or one when simulating (`--input T_load=EXPR`)"
+        ),
+        "{err}"
+    );
+    assert!(err.ends_with("  |                         ^\n"), "{err}");
+}
+
+#[test]
 fn simulate_blow_up_exits_3_with_the_time() {
     // q̇ = q² from q = 1 blows up at t = 1.
     let text = r#"Model(

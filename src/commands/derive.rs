@@ -24,7 +24,7 @@ enum Format {
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let (_, mut eq) = super::load_and_derive(&args.file)?;
+    let (mut eq, _) = super::load_and_derive(&args.file)?;
     let out = match args.format {
         Format::Text => eq.to_text(),
         Format::Latex => eq.to_latex(),

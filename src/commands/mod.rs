@@ -23,10 +23,11 @@ pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
     Ok((model, text))
 }
 
-/// Reads a model file and derives its equations.
-pub fn load_and_derive(path: &Path) -> Result<(BondGraph, Equations), Failure> {
+/// Reads a model file and derives its equations; returns them with the file's
+/// text.
+pub fn load_and_derive(path: &Path) -> Result<(Equations, String), Failure> {
     let (model, text) = load(path)?;
     let equations = Equations::derive(&model)
         .map_err(|e| Failure::model(path, &text, locate(&text, explain_initial(&model, e))))?;
-    Ok((model, equations))
+    Ok((equations, text))
 }

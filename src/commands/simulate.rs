@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use bondgraph::Error;
+use bondgraph::model::file::locate;
 use bondgraph::simulation::Method;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -65,7 +66,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.t_end
         )));
     }
-    let (_, mut eq) = super::load_and_derive(&args.file)?;
+    let (mut eq, text) = super::load_and_derive(&args.file)?;
     let states = state_list(&eq);
     let method = match args.method {
         MethodArg::Rk4 => Method::Rk4,
@@ -101,7 +102,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         bar.set_message(format!("{t:.4}"));
     });
     bar.finish_and_clear();
-    let trajectory = trajectory.map_err(|e| failure(&args.file, &states, e))?;
+    let trajectory = trajectory.map_err(|e| failure(&args.file, &text, &states, e))?;
     let mut csv = Vec::new();
     trajectory
         .write_csv(&mut csv)
@@ -143,8 +144,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 }
 
 /// The command's words for a simulation error: a failure of the integration
-/// exits 3, bad settings and unknown names exit 1.
-fn failure(file: &std::path::Path, states: &str, e: Error) -> Failure {
+/// exits 3, bad settings and unknown names exit 1; an error about the model
+/// (an input it leaves without a value) is shown at its place in the file.
+fn failure(file: &std::path::Path, text: &str, states: &str, e: Error) -> Failure {
     match e {
         Error::Simulation { .. } => Failure::solver(e.to_string()),
         Error::UnknownName {
@@ -160,7 +162,7 @@ fn failure(file: &std::path::Path, states: &str, e: Error) -> Failure {
             Failure::input(format!("--input {element}: {error}"))
         }
         Error::SimulationSettings(e) => Failure::input(e.to_string()),
-        other => Failure::input(format!("{}: {other}", file.display())),
+        other => Failure::model(file, text, locate(text, other)),
     }
 }
 
