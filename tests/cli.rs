@@ -443,6 +443,78 @@ fn simulate_blow_up_exits_3_with_the_time() {
     assert!((t - 1.0).abs() < 1e-2, "{err}");
 }
 
+#[test]
+fn dopri5_out_of_steps_on_a_stiff_model_suggests_rodas4() {
+    // The motor with an armature time constant of a microsecond, some 10⁵
+    // times shorter than the rotor's.
+    let text = std::fs::read_to_string("examples/models/dc-motor.ron")
+        .unwrap()
+        .replace("\"La\": 0.5", "\"La\": 1e-6");
+    let path = temp_file("stiff-motor.ron", &text);
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            path.to_str().unwrap(),
+            "--t-end",
+            "2",
+            "--every",
+            "1",
+        ];
+        args.extend_from_slice(extra);
+        bondkit(&args)
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("more than 100000 steps needed"), "{err}");
+    assert!(
+        err.contains("hint: the model looks stiff") && err.contains("try `--method rodas4`"),
+        "{err}"
+    );
+    let o = run(&["--method", "rodas4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn max_steps_lets_rk4_take_the_steps_its_dt_asks_for() {
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "examples/models/mass-spring-damper.ron",
+            "--t-end",
+            "1.5",
+            "--every",
+            "0.5",
+            "--method",
+            "rk4",
+            "--dt",
+            "1e-5",
+        ];
+        args.extend_from_slice(extra);
+        bondkit(&args)
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "hint: rk4 takes 150000 steps of 0.00001: raise `--max-steps` to 150000, or give a \
+             larger `--dt`"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["--max-steps", "150000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("steps 150000 (rejected 0)"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stdout(&o).lines().last().unwrap().starts_with("1.5,"));
+    // No steps at all is a usage error.
+    assert_eq!(run(&["--max-steps", "0"]).status.code(), Some(2));
+}
+
 /// Two robots: the leader tracks a path 100 m long in 2 s, and its follower is
 /// tied to it by a link far too soft to keep up.
 const LEFT_BEHIND: &str = r#"Scenario(

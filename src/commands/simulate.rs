@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use bondgraph::Error;
 use bondgraph::model::file::locate;
-use bondgraph::simulation::Method;
+use bondgraph::simulation::{DEFAULT_RK4_STEPS, Method};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::failure::Failure;
@@ -29,6 +29,10 @@ pub struct Args {
     /// Step size: the fixed step of rk4 (default t_end/10 000), else the first step.
     #[arg(long)]
     dt: Option<f64>,
+    /// The most steps the integrator may take, rejected ones included
+    /// (default 100 000).
+    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    max_steps: Option<usize>,
     /// Output interval (default t_end/500).
     #[arg(long)]
     every: Option<f64>,
@@ -84,6 +88,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if let Some(every) = args.every {
         simulation = simulation.every(every);
     }
+    if let Some(n) = args.max_steps {
+        simulation = simulation.max_steps(n);
+    }
     for pair in &args.initial {
         let (name, value) = split(pair)?;
         let value = value
@@ -102,7 +109,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         bar.set_message(format!("{t:.4}"));
     });
     bar.finish_and_clear();
-    let trajectory = trajectory.map_err(|e| failure(&args.file, &text, &states, e))?;
+    let trajectory = trajectory.map_err(|e| failure(args, &text, &states, e))?;
     let mut csv = Vec::new();
     trajectory
         .write_csv(&mut csv)
@@ -146,9 +153,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 /// The command's words for a simulation error: a failure of the integration
 /// exits 3, bad settings and unknown names exit 1; an error about the model
 /// (an input it leaves without a value) is shown at its place in the file.
-fn failure(file: &std::path::Path, text: &str, states: &str, e: Error) -> Failure {
+fn failure(args: &Args, text: &str, states: &str, e: Error) -> Failure {
+    let file = &args.file;
     match e {
-        Error::Simulation { .. } => Failure::solver(e.to_string()),
+        Error::Simulation { ref error, .. } => match gave_up(args, error) {
+            Some(hint) => Failure::solver(format!("{e}\nhint: {hint}")),
+            None => Failure::solver(e.to_string()),
+        },
         Error::UnknownName {
             what: "state",
             name,
@@ -164,6 +175,32 @@ fn failure(file: &std::path::Path, text: &str, states: &str, e: Error) -> Failur
         Error::SimulationSettings(e) => Failure::input(e.to_string()),
         other => Failure::model(file, text, locate(text, other)),
     }
+}
+
+/// What to try when the integrator ran out of steps: for Dormand–Prince, the
+/// stiff method, since running out is what it does on a stiff model (its
+/// steps stay tiny however smooth the solution; a step size shrinking to
+/// nothing is a blow-up or a singularity instead, and gets no hint); for rk4,
+/// the steps its `--dt` takes; else more steps.
+fn gave_up(args: &Args, error: &solver::Error) -> Option<String> {
+    let &solver::Error::TooManySteps { max, .. } = error else {
+        return None;
+    };
+    Some(match args.method {
+        MethodArg::Dopri5 => "the model looks stiff (time scales far apart, which Dormand–Prince \
+                              crosses only in tiny steps): try `--method rodas4`, or raise \
+                              `--max-steps`"
+            .to_string(),
+        MethodArg::Rk4 => {
+            let dt = args.dt.unwrap_or(args.t_end / f64::from(DEFAULT_RK4_STEPS));
+            // The steps of the grid, a step's rounding aside.
+            let steps = (args.t_end / dt - 1e-9).ceil();
+            format!(
+                "rk4 takes {steps} steps of {dt}: raise `--max-steps` to {steps}, or give a larger `--dt`"
+            )
+        }
+        MethodArg::Rodas4 => format!("raise `--max-steps` (now {max})"),
+    })
 }
 
 fn state_list(eq: &bondgraph::equations::Equations) -> String {
