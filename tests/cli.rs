@@ -162,8 +162,9 @@ fn ill_posed_model_fails_check_naming_the_sources() {
         (name: "a", kind: Se(effort: "1")),
         (name: "b", kind: Se(effort: "2")),
         (name: "node", kind: Zero),
+        (name: "r", kind: R(Resistance("1"))),
     ],
-    bonds: [(from: "a", to: "node"), (from: "b", to: "node")],
+    bonds: [(from: "a", to: "node"), (from: "b", to: "node"), (from: "node", to: "r")],
 )"#;
     let path = temp_file("conflict.ron", text);
     let o = bondkit(&["check", path.to_str().unwrap()]);
@@ -172,6 +173,52 @@ fn ill_posed_model_fails_check_naming_the_sources() {
     assert!(
         err.contains("two efforts imposed") && err.contains("`a`") && err.contains("`b`"),
         "{err}"
+    );
+    // The table marks the two bonds whose efforts collide, not the third.
+    let table: Vec<String> = stdout(&o)
+        .lines()
+        .skip(1)
+        .take(4)
+        .map(String::from)
+        .collect();
+    assert_eq!(
+        table,
+        [
+            "bond  from -> to  effort set by",
+            "b1    a -> node   a              ! conflict at `node`",
+            "b2    b -> node   node           ! conflict at `node`",
+            "b3    node -> r   node",
+        ]
+    );
+}
+
+#[test]
+fn check_widens_its_columns_for_long_names() {
+    let text = r#"Model(
+    name: "long names",
+    parameters: { "R": 1.0, "C": 1.0 },
+    elements: [
+        (name: "the_capacitor_that_holds_the_charge", kind: C(Compliance("C"))),
+        (name: "common_voltage_node", kind: Zero),
+        (name: "leak", kind: R(Resistance("R"))),
+    ],
+    bonds: [
+        (from: "common_voltage_node", to: "the_capacitor_that_holds_the_charge", name: "a_bond_with_a_long_name"),
+        (from: "common_voltage_node", to: "leak"),
+    ],
+)"#;
+    let path = temp_file("long-names.ron", text);
+    let o = bondkit(&["check", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let table: Vec<&str> = out.lines().skip(1).take(3).collect();
+    assert_eq!(
+        table,
+        [
+            "bond                     from -> to                                                  effort set by",
+            "a_bond_with_a_long_name  common_voltage_node -> the_capacitor_that_holds_the_charge  the_capacitor_that_holds_the_charge",
+            "b2                       common_voltage_node -> leak                                 common_voltage_node",
+        ]
     );
 }
 
