@@ -562,6 +562,79 @@ fn max_steps_lets_rk4_take_the_steps_its_dt_asks_for() {
     assert_eq!(run(&["--max-steps", "0"]).status.code(), Some(2));
 }
 
+#[test]
+fn refused_settings_are_told_in_the_flags_words() {
+    let refused = |model: &str, args: &[&str]| {
+        let mut all = vec!["simulate", model, "--t-end", "1"];
+        all.extend_from_slice(args);
+        let o = bondkit(&all);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            !err.contains("Options::") && !err.contains("Method::"),
+            "{err}"
+        );
+        err
+    };
+    let msd = "examples/models/mass-spring-damper.ron";
+    for method in ["rk4", "dopri5"] {
+        let err = refused(msd, &["--method", method, "--dt", "0"]);
+        assert_eq!(err, "--dt must be a positive, finite step, got 0\n");
+    }
+    let err = refused(msd, &["--every", "0"]);
+    assert_eq!(err, "--every must be a positive interval, got 0\n");
+    let err = refused(msd, &["--rtol", "2"]);
+    assert!(
+        err.starts_with("--rtol 2 with --atol 1e-9: --rtol must lie in [0, 1)"),
+        "{err}"
+    );
+    // Five momenta tied by a sixth mass: the mass matrix is kept.
+    let mut elements = String::new();
+    let mut bonds = String::new();
+    for i in 1..=5 {
+        elements +=
+            &format!("(name: \"v{i}\", kind: One), (name: \"m{i}\", kind: I(Inertance(\"1\"))),");
+        bonds += &format!("(from: \"v{i}\", to: \"m{i}\"), (from: \"v{i}\", to: \"n\"),");
+    }
+    let text = format!(
+        "Model(name: \"coupled\", elements: [{elements} (name: \"n\", kind: Zero), \
+         (name: \"w\", kind: One), (name: \"extra\", kind: I(Inertance(\"1\")))], \
+         bonds: [{bonds} (from: \"n\", to: \"w\"), (from: \"w\", to: \"extra\")])"
+    );
+    let path = temp_file("mass-matrix.ron", &text);
+    let err = refused(path.to_str().unwrap(), &[]);
+    assert_eq!(
+        err,
+        "the model keeps a mass matrix (derivative causality not eliminated), which --method \
+         dopri5 cannot integrate: use --method rodas4\n"
+    );
+    let o = bondkit(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--t-end",
+        "1",
+        "--method",
+        "rodas4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn a_name_t_is_told_it_means_time() {
+    let err = refused_example(
+        "mass-spring-damper.ron",
+        "\"b\": 3.0",
+        "\"b\": 3.0, \"t\": 1.0",
+        &["derive"],
+    );
+    assert!(
+        err.contains(
+            "mass-spring-damper.ron:5:50: error: `t` is reserved for time: choose another name"
+        ),
+        "{err}"
+    );
+}
+
 /// Two robots: the leader tracks a path 100 m long in 2 s, and its follower is
 /// tied to it by a link far too soft to keep up.
 const LEFT_BEHIND: &str = r#"Scenario(

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use bondgraph::Error;
 use bondgraph::model::file::locate;
 use bondgraph::simulation::{DEFAULT_RK4_STEPS, Method};
+use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::failure::Failure;
@@ -172,8 +173,57 @@ fn failure(args: &Args, text: &str, states: &str, e: Error) -> Failure {
         Error::InExpression { element, error, .. } => {
             Failure::input(format!("--input {element}: {error}"))
         }
-        Error::SimulationSettings(e) => Failure::input(e.to_string()),
+        Error::SimulationSettings(e) => Failure::input(settings(args, e)),
         other => Failure::model(file, text, locate(text, other)),
+    }
+}
+
+/// The command's words for settings the integrator refuses: its flags, not the
+/// solver's option names.
+fn settings(args: &Args, e: solver::Error) -> String {
+    use solver::Error as E;
+    match e {
+        E::BadTolerance { rtol, atol } => format!(
+            "--rtol {} with --atol {}: --rtol must lie in [0, 1), --atol be at least 0, both \
+             finite and not both 0",
+            shortest(rtol),
+            shortest(atol)
+        ),
+        E::BadOption {
+            name: "fixed_step" | "initial_step",
+            value,
+        } => format!("--dt must be a positive, finite step, got {value}"),
+        E::BadOption {
+            name: "output interval",
+            value,
+        } => format!("--every must be a positive interval, got {value}"),
+        E::BadOption { name, value } if name.starts_with("output times") => format!(
+            "--every gives {value:.0} output times up to --t-end, more than 10⁷: give a larger --every"
+        ),
+        E::FixedStepRequired => "rk4 needs a step: give --dt".to_string(),
+        E::MassMatrixUnsupported { .. } => {
+            let method = args
+                .method
+                .to_possible_value()
+                .map(|v| v.get_name().to_string());
+            format!(
+                "the model keeps a mass matrix (derivative causality not eliminated), which \
+                 --method {} cannot integrate: use --method rodas4",
+                method.unwrap_or_default()
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
+/// A number as written in the shorter of its plain and scientific forms
+/// (`1e-9`, not `0.000000001`).
+fn shortest(v: f64) -> String {
+    let (plain, scientific) = (v.to_string(), format!("{v:e}"));
+    if scientific.len() < plain.len() {
+        scientific
+    } else {
+        plain
     }
 }
 

@@ -219,7 +219,7 @@ fn derivative_state(state: &str, element: &str, tied_to: &[String], states: &[St
         [] => format!("{head}; the states are {}", list(states)),
         [one] => format!("{head}, carried by state `{one}`: give the initial value there"),
         many => format!(
-            "{head}, carried by states {}: give the initial values there",
+            "{head}, carried by states {}: set those instead",
             list(many)
         ),
     }
