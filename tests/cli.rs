@@ -635,6 +635,32 @@ fn a_name_t_is_told_it_means_time() {
     );
 }
 
+#[test]
+fn a_negative_number_is_told_its_range_not_read_as_a_flag() {
+    let msd = "examples/models/mass-spring-damper.ron";
+    for (args, message) in [
+        (
+            &["--t-end", "-1"][..],
+            "--t-end must be a positive time, got -1",
+        ),
+        (&["--t-end=-1"], "--t-end must be a positive time, got -1"),
+        (
+            &["--t-end", "1", "--every", "-0.1"],
+            "--every must be a positive interval, got -0.1",
+        ),
+        (
+            &["--t-end", "1", "--dt", "-1"],
+            "--dt must be a positive, finite step, got -1",
+        ),
+    ] {
+        let mut all = vec!["simulate", msd];
+        all.extend_from_slice(args);
+        let o = bondkit(&all);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert_eq!(stderr(&o), format!("{message}\n"), "{args:?}");
+    }
+}
+
 /// Two robots: the leader tracks a path 100 m long in 2 s, and its follower is
 /// tied to it by a link far too soft to keep up.
 const LEFT_BEHIND: &str = r#"Scenario(

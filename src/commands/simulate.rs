@@ -11,31 +11,33 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::failure::Failure;
 
+/// The numeric flags take negative numbers (`--t-end -1`), so that a value out
+/// of range is told what range it must lie in rather than read as a flag.
 #[derive(clap::Args)]
 pub struct Args {
     /// The model file (RON).
     file: PathBuf,
     /// End time of the simulation (it starts at t = 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     t_end: f64,
     /// Integration method.
     #[arg(long, value_enum, default_value_t = MethodArg::Dopri5)]
     method: MethodArg,
     /// Relative tolerance (adaptive methods).
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
     rtol: f64,
     /// Absolute tolerance (adaptive methods).
-    #[arg(long, default_value_t = 1e-9)]
+    #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
     atol: f64,
     /// Step size: the fixed step of rk4 (default t_end/10 000), else the first step.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     dt: Option<f64>,
     /// The most steps the integrator may take, rejected ones included
     /// (default 100 000).
     #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     max_steps: Option<usize>,
     /// Output interval (default t_end/500).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     every: Option<f64>,
     /// Write the CSV here instead of standard output.
     #[arg(long)]
