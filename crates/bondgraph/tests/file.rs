@@ -233,6 +233,33 @@ fn a_bond_error_points_at_the_bond_entry() {
 }
 
 #[test]
+fn a_name_given_twice_points_at_the_second_definition() {
+    // A parameter named like the spring's state: shown at the spring, which
+    // brings the state in after the parameter.
+    let (line, column, error, _) = located("\"mass\": 2.0", "\"mass\": 2.0, \"q_spring\": 1.0");
+    assert!(
+        matches!(error, Error::DuplicateName { what: "name", .. }),
+        "{error}"
+    );
+    assert_eq!((line, column), (9, 16));
+    let (line, column, error, _) = located(
+        "(name: \"v\", kind: One),",
+        "(name: \"v\", kind: One), (name: \"v\", kind: Zero),",
+    );
+    assert!(
+        matches!(
+            error,
+            Error::DuplicateName {
+                what: "element",
+                ..
+            }
+        ),
+        "{error}"
+    );
+    assert_eq!((line, column), (7, 40));
+}
+
+#[test]
 fn a_parameter_error_points_at_its_key() {
     let (line, column, error, rest) = located("\"spring\": 50.0", "\"spring\": inf");
     assert!(matches!(error, Error::NonFinite { .. }), "{error}");
