@@ -544,7 +544,7 @@ fn max_steps_lets_rk4_take_the_steps_its_dt_asks_for() {
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(
         stderr(&o).contains(
-            "hint: rk4 takes 150000 steps of 0.00001: raise `--max-steps` to 150000, or give a \
+            "hint: rk4 takes 150000 steps of 1e-5: raise `--max-steps` to 150000, or give a \
              larger `--dt`"
         ),
         "{}",

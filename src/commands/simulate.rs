@@ -248,7 +248,9 @@ fn gave_up(args: &Args, error: &solver::Error) -> Option<String> {
             // The steps of the grid, a step's rounding aside.
             let steps = (args.t_end / dt - 1e-9).ceil();
             format!(
-                "rk4 takes {steps} steps of {dt}: raise `--max-steps` to {steps}, or give a larger `--dt`"
+                "rk4 takes {steps} steps of {}: raise `--max-steps` to {steps}, or give a larger \
+                 `--dt`",
+                shortest(dt)
             )
         }
         MethodArg::Rodas4 => format!("raise `--max-steps` (now {max})"),
