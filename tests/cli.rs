@@ -224,6 +224,68 @@ fn unknown_name_reports_file_line_column_and_caret() {
     assert!(err.lines().last().unwrap().ends_with('^'), "{err}");
 }
 
+/// `command` on the example `model` with `from` replaced by `to`: it must fail
+/// with exit code 1; its message is returned.
+fn refused_example(model: &str, from: &str, to: &str, command: &[&str]) -> String {
+    let text = std::fs::read_to_string(format!("examples/models/{model}")).unwrap();
+    assert!(text.contains(from), "{from}");
+    let path = temp_file(model, &text.replace(from, to));
+    let mut args = vec![command[0], path.to_str().unwrap()];
+    args.extend_from_slice(&command[1..]);
+    let o = bondkit(&args);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    stderr(&o)
+}
+
+#[test]
+fn a_bond_pointing_the_wrong_way_is_shown_at_the_bond() {
+    // `Ra` is also a parameter, written first: the caret is on the bond.
+    let err = refused_example(
+        "dc-motor.ron",
+        "(from: \"armature\", to: \"Ra\")",
+        "(from: \"Ra\", to: \"armature\")",
+        &["check"],
+    );
+    assert!(
+        err.contains("dc-motor.ron:20:9: error: bond `b2` at `Ra` must point into the element"),
+        "{err}"
+    );
+    assert!(
+        err.ends_with("20 |         (from: \"Ra\", to: \"armature\"),\n   |         ^\n"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_number_for_a_law_says_what_the_element_takes() {
+    let err = refused_example(
+        "dc-motor.ron",
+        "R(Resistance(\"bm\"))",
+        "R(2.0)",
+        &["derive"],
+    );
+    assert!(
+        err.contains(
+            "dc-motor.ron:15:36: error: `R` takes a law: `R(Resistance(\"2.0\"))`, `R(Effort(\"…\"))`"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.ends_with("   |                                    ^\n"),
+        "{err}"
+    );
+    let err = refused_example(
+        "dc-motor.ron",
+        "Se(effort: \"V\")",
+        "Se(effort: 2.0)",
+        &["derive"],
+    );
+    assert!(
+        err.contains("dc-motor.ron:8:43: error: write the expression as a string: \"2.0\""),
+        "{err}"
+    );
+}
+
 #[test]
 fn ill_posed_model_fails_check_naming_the_sources() {
     let text = r#"Model(
@@ -232,8 +294,9 @@ fn ill_posed_model_fails_check_naming_the_sources() {
         (name: "a", kind: Se(effort: "1")),
         (name: "b", kind: Se(effort: "2")),
         (name: "node", kind: Zero),
+        (name: "r", kind: R(Resistance("1"))),
     ],
-    bonds: [(from: "a", to: "node"), (from: "b", to: "node")],
+    bonds: [(from: "a", to: "node"), (from: "b", to: "node"), (from: "node", to: "r")],
 )"#;
     let path = temp_file("conflict.ron", text);
     let o = bondkit(&["check", path.to_str().unwrap()]);
@@ -242,6 +305,52 @@ fn ill_posed_model_fails_check_naming_the_sources() {
     assert!(
         err.contains("two efforts imposed") && err.contains("`a`") && err.contains("`b`"),
         "{err}"
+    );
+    // The table marks the two bonds whose efforts collide, not the third.
+    let table: Vec<String> = stdout(&o)
+        .lines()
+        .skip(1)
+        .take(4)
+        .map(String::from)
+        .collect();
+    assert_eq!(
+        table,
+        [
+            "bond  from -> to  effort set by",
+            "b1    a -> node   a              ! conflict at `node`",
+            "b2    b -> node   node           ! conflict at `node`",
+            "b3    node -> r   node",
+        ]
+    );
+}
+
+#[test]
+fn check_widens_its_columns_for_long_names() {
+    let text = r#"Model(
+    name: "long names",
+    parameters: { "R": 1.0, "C": 1.0 },
+    elements: [
+        (name: "the_capacitor_that_holds_the_charge", kind: C(Compliance("C"))),
+        (name: "common_voltage_node", kind: Zero),
+        (name: "leak", kind: R(Resistance("R"))),
+    ],
+    bonds: [
+        (from: "common_voltage_node", to: "the_capacitor_that_holds_the_charge", name: "a_bond_with_a_long_name"),
+        (from: "common_voltage_node", to: "leak"),
+    ],
+)"#;
+    let path = temp_file("long-names.ron", text);
+    let o = bondkit(&["check", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let table: Vec<&str> = out.lines().skip(1).take(3).collect();
+    assert_eq!(
+        table,
+        [
+            "bond                     from -> to                                                  effort set by",
+            "a_bond_with_a_long_name  common_voltage_node -> the_capacitor_that_holds_the_charge  the_capacitor_that_holds_the_charge",
+            "b2                       common_voltage_node -> leak                                 common_voltage_node",
+        ]
     );
 }
 
@@ -437,6 +546,56 @@ fn simulate_overrides_initial_values_and_inputs() {
 }
 
 #[test]
+fn an_initial_value_for_storage_in_derivative_causality_names_the_state_that_carries_it() {
+    let o = bondkit(&[
+        "simulate",
+        "examples/models/two-rigid-masses.ron",
+        "--t-end",
+        "1",
+        "--initial",
+        "p_back=1",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        "--initial: `back` has no state `p_back`: it is in derivative causality, carried by \
+         state `p_front`: give the initial value there\n"
+    );
+    // Given in the model file: shown at its key.
+    let err = refused_example(
+        "two-rigid-masses.ron",
+        "    bonds:",
+        "    initial: { \"p_back\": 1.0 },\n    bonds:",
+        &["simulate", "--t-end", "1"],
+    );
+    assert!(
+        err.contains(
+            "two-rigid-masses.ron:14:16: error: `back` has no state `p_back`: it is in \
+             derivative causality, carried by state `p_front`"
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_input_without_a_value_is_shown_at_its_entry() {
+    let err = refused_example(
+        "dc-motor.ron",
+        "\"T_load\": \"0\"",
+        "\"T_load\": None",
+        &["simulate", "--t-end", "1"],
+    );
+    assert!(
+        err.contains(
+            "dc-motor.ron:6:25: error: input `T_load` has no value: give it an expression of t \
+             in the model, or one when simulating (`--input T_load=EXPR`)"
+        ),
+        "{err}"
+    );
+    assert!(err.ends_with("  |                         ^\n"), "{err}");
+}
+
+#[test]
 fn simulate_blow_up_exits_3_with_the_time() {
     // q̇ = q² from q = 1 blows up at t = 1.
     let text = r#"Model(
@@ -461,6 +620,177 @@ fn simulate_blow_up_exits_3_with_the_time() {
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("{err}"));
     assert!((t - 1.0).abs() < 1e-2, "{err}");
+}
+
+#[test]
+fn dopri5_out_of_steps_on_a_stiff_model_suggests_rodas4() {
+    // The motor with an armature time constant of a microsecond, some 10⁵
+    // times shorter than the rotor's.
+    let text = std::fs::read_to_string("examples/models/dc-motor.ron")
+        .unwrap()
+        .replace("\"La\": 0.5", "\"La\": 1e-6");
+    let path = temp_file("stiff-motor.ron", &text);
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            path.to_str().unwrap(),
+            "--t-end",
+            "2",
+            "--every",
+            "1",
+        ];
+        args.extend_from_slice(extra);
+        bondkit(&args)
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("more than 100000 steps needed"), "{err}");
+    assert!(
+        err.contains("hint: the model looks stiff") && err.contains("try `--method rodas4`"),
+        "{err}"
+    );
+    let o = run(&["--method", "rodas4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn max_steps_lets_rk4_take_the_steps_its_dt_asks_for() {
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "examples/models/mass-spring-damper.ron",
+            "--t-end",
+            "1.5",
+            "--every",
+            "0.5",
+            "--method",
+            "rk4",
+            "--dt",
+            "1e-5",
+        ];
+        args.extend_from_slice(extra);
+        bondkit(&args)
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "hint: rk4 takes 150000 steps of 1e-5: raise `--max-steps` to 150000, or give a \
+             larger `--dt`"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["--max-steps", "150000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("steps 150000 (rejected 0)"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stdout(&o).lines().last().unwrap().starts_with("1.5,"));
+    // No steps at all is a usage error.
+    assert_eq!(run(&["--max-steps", "0"]).status.code(), Some(2));
+}
+
+#[test]
+fn refused_settings_are_told_in_the_flags_words() {
+    let refused = |model: &str, args: &[&str]| {
+        let mut all = vec!["simulate", model, "--t-end", "1"];
+        all.extend_from_slice(args);
+        let o = bondkit(&all);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            !err.contains("Options::") && !err.contains("Method::"),
+            "{err}"
+        );
+        err
+    };
+    let msd = "examples/models/mass-spring-damper.ron";
+    for method in ["rk4", "dopri5"] {
+        let err = refused(msd, &["--method", method, "--dt", "0"]);
+        assert_eq!(err, "--dt must be a positive, finite step, got 0\n");
+    }
+    let err = refused(msd, &["--every", "0"]);
+    assert_eq!(err, "--every must be a positive interval, got 0\n");
+    let err = refused(msd, &["--rtol", "2"]);
+    assert!(
+        err.starts_with("--rtol 2 with --atol 1e-9: --rtol must lie in [0, 1)"),
+        "{err}"
+    );
+    // Five momenta tied by a sixth mass: the mass matrix is kept.
+    let mut elements = String::new();
+    let mut bonds = String::new();
+    for i in 1..=5 {
+        elements +=
+            &format!("(name: \"v{i}\", kind: One), (name: \"m{i}\", kind: I(Inertance(\"1\"))),");
+        bonds += &format!("(from: \"v{i}\", to: \"m{i}\"), (from: \"v{i}\", to: \"n\"),");
+    }
+    let text = format!(
+        "Model(name: \"coupled\", elements: [{elements} (name: \"n\", kind: Zero), \
+         (name: \"w\", kind: One), (name: \"extra\", kind: I(Inertance(\"1\")))], \
+         bonds: [{bonds} (from: \"n\", to: \"w\"), (from: \"w\", to: \"extra\")])"
+    );
+    let path = temp_file("mass-matrix.ron", &text);
+    let err = refused(path.to_str().unwrap(), &[]);
+    assert_eq!(
+        err,
+        "the model keeps a mass matrix (derivative causality not eliminated), which --method \
+         dopri5 cannot integrate: use --method rodas4\n"
+    );
+    let o = bondkit(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--t-end",
+        "1",
+        "--method",
+        "rodas4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn a_name_t_is_told_it_means_time() {
+    let err = refused_example(
+        "mass-spring-damper.ron",
+        "\"b\": 3.0",
+        "\"b\": 3.0, \"t\": 1.0",
+        &["derive"],
+    );
+    assert!(
+        err.contains(
+            "mass-spring-damper.ron:5:50: error: `t` is reserved for time: choose another name"
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_negative_number_is_told_its_range_not_read_as_a_flag() {
+    let msd = "examples/models/mass-spring-damper.ron";
+    for (args, message) in [
+        (
+            &["--t-end", "-1"][..],
+            "--t-end must be a positive time, got -1",
+        ),
+        (&["--t-end=-1"], "--t-end must be a positive time, got -1"),
+        (
+            &["--t-end", "1", "--every", "-0.1"],
+            "--every must be a positive interval, got -0.1",
+        ),
+        (
+            &["--t-end", "1", "--dt", "-1"],
+            "--dt must be a positive, finite step, got -1",
+        ),
+    ] {
+        let mut all = vec!["simulate", msd];
+        all.extend_from_slice(args);
+        let o = bondkit(&all);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert_eq!(stderr(&o), format!("{message}\n"), "{args:?}");
+    }
 }
 
 /// Two robots: the leader tracks a path 100 m long in 2 s, and its follower is

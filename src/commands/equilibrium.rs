@@ -29,7 +29,7 @@ enum Format {
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let (_, mut eq) = super::load_and_derive(&args.file)?;
+    let (mut eq, _) = super::load_and_derive(&args.file)?;
     let x = initial_state(&args.file, &mut eq, &HashMap::new())?;
     let state: Vec<(&str, f64)> = eq.states.iter().map(|s| s.name.as_str()).zip(x).collect();
     let mut out = String::new();

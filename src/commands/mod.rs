@@ -10,7 +10,7 @@ pub mod simulate;
 
 use std::path::Path;
 
-use bondgraph::equations::Equations;
+use bondgraph::equations::{Equations, explain_initial};
 use bondgraph::model::BondGraph;
 use bondgraph::model::file::locate;
 
@@ -24,10 +24,11 @@ pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
     Ok((model, text))
 }
 
-/// Reads a model file and derives its equations.
-pub fn load_and_derive(path: &Path) -> Result<(BondGraph, Equations), Failure> {
+/// Reads a model file and derives its equations; returns them with the file's
+/// text.
+pub fn load_and_derive(path: &Path) -> Result<(Equations, String), Failure> {
     let (model, text) = load(path)?;
-    let equations =
-        Equations::derive(&model).map_err(|e| Failure::model(path, &text, locate(&text, e)))?;
-    Ok((model, equations))
+    let equations = Equations::derive(&model)
+        .map_err(|e| Failure::model(path, &text, locate(&text, explain_initial(&model, e))))?;
+    Ok((equations, text))
 }

@@ -4,32 +4,40 @@
 use std::path::PathBuf;
 
 use bondgraph::Error;
-use bondgraph::simulation::Method;
+use bondgraph::model::file::locate;
+use bondgraph::simulation::{DEFAULT_RK4_STEPS, Method};
+use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::failure::Failure;
 
+/// The numeric flags take negative numbers (`--t-end -1`), so that a value out
+/// of range is told what range it must lie in rather than read as a flag.
 #[derive(clap::Args)]
 pub struct Args {
     /// The model file (RON).
     file: PathBuf,
     /// End time of the simulation (it starts at t = 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     t_end: f64,
     /// Integration method.
     #[arg(long, value_enum, default_value_t = MethodArg::Dopri5)]
     method: MethodArg,
     /// Relative tolerance (adaptive methods).
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
     rtol: f64,
     /// Absolute tolerance (adaptive methods).
-    #[arg(long, default_value_t = 1e-9)]
+    #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
     atol: f64,
     /// Step size: the fixed step of rk4 (default t_end/10 000), else the first step.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     dt: Option<f64>,
+    /// The most steps the integrator may take, rejected ones included
+    /// (default 100 000).
+    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    max_steps: Option<usize>,
     /// Output interval (default t_end/500).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     every: Option<f64>,
     /// Write the CSV here instead of standard output.
     #[arg(long)]
@@ -65,7 +73,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.t_end
         )));
     }
-    let (_, mut eq) = super::load_and_derive(&args.file)?;
+    let (mut eq, text) = super::load_and_derive(&args.file)?;
     let states = state_list(&eq);
     let method = match args.method {
         MethodArg::Rk4 => Method::Rk4,
@@ -82,6 +90,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     if let Some(every) = args.every {
         simulation = simulation.every(every);
+    }
+    if let Some(n) = args.max_steps {
+        simulation = simulation.max_steps(n);
     }
     for pair in &args.initial {
         let (name, value) = split(pair)?;
@@ -101,7 +112,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         bar.set_message(format!("{t:.4}"));
     });
     bar.finish_and_clear();
-    let trajectory = trajectory.map_err(|e| failure(&args.file, &states, e))?;
+    let trajectory = trajectory.map_err(|e| failure(args, &text, &states, e))?;
     let mut csv = Vec::new();
     trajectory
         .write_csv(&mut csv)
@@ -143,14 +154,20 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 }
 
 /// The command's words for a simulation error: a failure of the integration
-/// exits 3, bad settings and unknown names exit 1.
-fn failure(file: &std::path::Path, states: &str, e: Error) -> Failure {
+/// exits 3, bad settings and unknown names exit 1; an error about the model
+/// (an input it leaves without a value) is shown at its place in the file.
+fn failure(args: &Args, text: &str, states: &str, e: Error) -> Failure {
+    let file = &args.file;
     match e {
-        Error::Simulation { .. } => Failure::solver(e.to_string()),
+        Error::Simulation { ref error, .. } => match gave_up(args, error) {
+            Some(hint) => Failure::solver(format!("{e}\nhint: {hint}")),
+            None => Failure::solver(e.to_string()),
+        },
         Error::UnknownName {
             what: "state",
             name,
         } => Failure::input(format!("--initial: no state `{name}` (states: {states})")),
+        Error::DerivativeState { .. } => Failure::input(format!("--initial: {e}")),
         Error::UnknownName {
             what: "input",
             name,
@@ -158,9 +175,86 @@ fn failure(file: &std::path::Path, states: &str, e: Error) -> Failure {
         Error::InExpression { element, error, .. } => {
             Failure::input(format!("--input {element}: {error}"))
         }
-        Error::SimulationSettings(e) => Failure::input(e.to_string()),
-        other => Failure::input(format!("{}: {other}", file.display())),
+        Error::SimulationSettings(e) => Failure::input(settings(args, e)),
+        other => Failure::model(file, text, locate(text, other)),
     }
+}
+
+/// The command's words for settings the integrator refuses: its flags, not the
+/// solver's option names.
+fn settings(args: &Args, e: solver::Error) -> String {
+    use solver::Error as E;
+    match e {
+        E::BadTolerance { rtol, atol } => format!(
+            "--rtol {} with --atol {}: --rtol must lie in [0, 1), --atol be at least 0, both \
+             finite and not both 0",
+            shortest(rtol),
+            shortest(atol)
+        ),
+        E::BadOption {
+            name: "fixed_step" | "initial_step",
+            value,
+        } => format!("--dt must be a positive, finite step, got {value}"),
+        E::BadOption {
+            name: "output interval",
+            value,
+        } => format!("--every must be a positive interval, got {value}"),
+        E::BadOption { name, value } if name.starts_with("output times") => format!(
+            "--every gives {value:.0} output times up to --t-end, more than 10⁷: give a larger --every"
+        ),
+        E::FixedStepRequired => "rk4 needs a step: give --dt".to_string(),
+        E::MassMatrixUnsupported { .. } => {
+            let method = args
+                .method
+                .to_possible_value()
+                .map(|v| v.get_name().to_string());
+            format!(
+                "the model keeps a mass matrix (derivative causality not eliminated), which \
+                 --method {} cannot integrate: use --method rodas4",
+                method.unwrap_or_default()
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
+/// A number as written in the shorter of its plain and scientific forms
+/// (`1e-9`, not `0.000000001`).
+fn shortest(v: f64) -> String {
+    let (plain, scientific) = (v.to_string(), format!("{v:e}"));
+    if scientific.len() < plain.len() {
+        scientific
+    } else {
+        plain
+    }
+}
+
+/// What to try when the integrator ran out of steps: for Dormand–Prince, the
+/// stiff method, since running out is what it does on a stiff model (its
+/// steps stay tiny however smooth the solution; a step size shrinking to
+/// nothing is a blow-up or a singularity instead, and gets no hint); for rk4,
+/// the steps its `--dt` takes; else more steps.
+fn gave_up(args: &Args, error: &solver::Error) -> Option<String> {
+    let &solver::Error::TooManySteps { max, .. } = error else {
+        return None;
+    };
+    Some(match args.method {
+        MethodArg::Dopri5 => "the model looks stiff (time scales far apart, which Dormand–Prince \
+                              crosses only in tiny steps): try `--method rodas4`, or raise \
+                              `--max-steps`"
+            .to_string(),
+        MethodArg::Rk4 => {
+            let dt = args.dt.unwrap_or(args.t_end / f64::from(DEFAULT_RK4_STEPS));
+            // The steps of the grid, a step's rounding aside.
+            let steps = (args.t_end / dt - 1e-9).ceil();
+            format!(
+                "rk4 takes {steps} steps of {}: raise `--max-steps` to {steps}, or give a larger \
+                 `--dt`",
+                shortest(dt)
+            )
+        }
+        MethodArg::Rodas4 => format!("raise `--max-steps` (now {max})"),
+    })
 }
 
 fn state_list(eq: &bondgraph::equations::Equations) -> String {

@@ -11,9 +11,15 @@ pub enum Error {
     Expression(#[from] symbolic::Error),
 
     // ----- model ---------------------------------------------------------------------
-    /// A name that is not an identifier (or is `t`, which means time).
+    /// A name that is not an identifier.
     #[error("`{name}` is not a valid name: use letters, digits and `_`, not starting with a digit")]
     InvalidName {
+        /// The name.
+        name: String,
+    },
+    /// A name that expressions already give a meaning: `t`, the time.
+    #[error("`{name}` is reserved for time: choose another name")]
+    ReservedName {
         /// The name.
         name: String,
     },
@@ -119,6 +125,21 @@ pub enum Error {
     CausalConflict {
         /// Every conflict found.
         conflicts: Vec<ConflictReport>,
+    },
+    /// An initial value for the state of a storage element in derivative
+    /// causality: such an element has no state, its variable follows from the
+    /// states of the storage it is rigidly tied to.
+    #[error("{}", derivative_state(state, element, tied_to, states))]
+    DerivativeState {
+        /// The state named (`p_back`).
+        state: String,
+        /// The element in derivative causality (`back`).
+        element: String,
+        /// The states its variable is computed from (`p_front`); empty when
+        /// none are.
+        tied_to: Vec<String>,
+        /// Every state of the model.
+        states: Vec<String>,
     },
     /// A storage element in derivative causality whose law is not linear.
     #[error("`{element}` is in derivative causality, which needs a linear law")]
@@ -297,6 +318,27 @@ fn entry_index(row: &str, column: Option<&str>) -> String {
     match column {
         Some(column) => format!("{row}, {column}"),
         None => row.to_string(),
+    }
+}
+
+/// The message of [`Error::DerivativeState`].
+fn derivative_state(state: &str, element: &str, tied_to: &[String], states: &[String]) -> String {
+    let list = |names: &[String]| {
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let head = format!("`{element}` has no state `{state}`: it is in derivative causality");
+    match tied_to {
+        [] if states.is_empty() => format!("{head}, and the model has no states"),
+        [] => format!("{head}; the states are {}", list(states)),
+        [one] => format!("{head}, carried by state `{one}`: give the initial value there"),
+        many => format!(
+            "{head}, carried by states {}: set those instead",
+            list(many)
+        ),
     }
 }
 
