@@ -10,7 +10,7 @@ pub mod simulate;
 
 use std::path::Path;
 
-use bondgraph::equations::{Equations, explain_initial};
+use bondgraph::equations::Equations;
 use bondgraph::model::BondGraph;
 use bondgraph::model::file::locate;
 
@@ -29,6 +29,6 @@ pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
 pub fn load_and_derive(path: &Path) -> Result<(Equations, String), Failure> {
     let (model, text) = load(path)?;
     let equations = Equations::derive(&model)
-        .map_err(|e| Failure::model(path, &text, locate(&text, explain_initial(&model, e))))?;
+        .map_err(|e| Failure::model(path, &text, locate(&text, e)))?;
     Ok((equations, text))
 }

@@ -180,11 +180,10 @@ fn a_storage_element_in_derivative_causality_has_no_state_to_start() {
         "`back` has no state `p_back`: it is in derivative causality, carried by state \
          `p_front`: give the initial value there"
     );
-    // The model's own initial values: the derivation's error, explained.
+    // The model's own initial values: the derivation says the same.
     let mut g = model("two-rigid-masses");
     g.initial("p_back", 1.0).unwrap();
-    let e = Equations::derive(&g).unwrap_err();
-    assert_eq!(bondgraph::equations::explain_initial(&g, e), expected);
+    assert_eq!(Equations::derive(&g).unwrap_err(), expected);
     // A name that would be no state anyway stays unknown.
     let e = eq.simulate(1.0).initial("p_drag", 1.0).run().unwrap_err();
     assert!(matches!(e, Error::UnknownName { what: "state", .. }), "{e}");

@@ -307,7 +307,8 @@ impl Equations {
     }
 }
 
-/// An error of [`Equations::derive`] on `model`, explained: an initial value
+/// An error of the derivation of `model`, explained (what
+/// [`Equations::derive`] returns): an initial value
 /// the model gives to a storage element in derivative causality becomes
 /// [`Error::DerivativeState`] (see [`Equations::not_a_state`]) rather than an
 /// unknown state; any other error is returned as it is.
@@ -315,7 +316,7 @@ impl Equations {
 /// The derivation meets initial values before it has the equations that tell
 /// what ties such an element, so the explanation derives the model again
 /// without them, on this error's path only.
-pub fn explain_initial(model: &BondGraph, error: Error) -> Error {
+pub(crate) fn explain_initial(model: &BondGraph, error: Error) -> Error {
     match &error {
         Error::UnknownName {
             what: "state",
