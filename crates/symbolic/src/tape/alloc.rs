@@ -6,9 +6,9 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::super::ExternalEval;
+use super::interpreter::{ExtCall, Ins, Kind, Program, Run};
 use super::lower::{Bin, Ir, Lowered, Op, Un};
 use super::order::{self, Plan};
-use super::{ExtCall, Ins, Kind, Program, Run};
 
 /// Shortest strided run worth its own instruction.
 const RUN_MIN: usize = 4;

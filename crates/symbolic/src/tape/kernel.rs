@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use super::{Kind, Run};
+use super::interpreter::{Kind, Run};
 
 /// Where the second operand of an operation comes from.
 #[derive(Clone, Copy)]

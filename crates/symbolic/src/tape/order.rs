@@ -6,7 +6,7 @@
 //! (`p_i / m_i` for every i) form families whose registers step evenly; such a
 //! batch is a *vector* batch and gets fresh consecutive destinations.
 
-use super::Kind;
+use super::interpreter::Kind;
 use super::lower::{Ir, Op};
 
 /// Batches at least this long are laid out for strided runs.
