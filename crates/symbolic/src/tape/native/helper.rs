@@ -21,8 +21,7 @@ use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-use super::ChunkFn;
-use super::ExtContext;
+use super::abi::{ChunkFn, ExtContext};
 use super::loops::{Job, Plan, run_job};
 
 /// Rows from which a loop is shared between the two threads (smaller in unit

@@ -22,7 +22,9 @@ use cranelift_jit::JITModule;
 use cranelift_module::Module;
 
 use super::super::lower::{Lowered, Op};
-use super::{ChunkFn, ExtContext, ExtSite, Helpers, Refs, Unavailable, begin, emit_op, offset};
+use super::Unavailable;
+use super::abi::{ChunkFn, ExtContext, Helpers};
+use super::emit::{ExtSite, Refs, begin, emit_op, offset};
 
 /// Fewest trees of one shape that make a loop.
 const FAMILY_MIN: usize = 8;

@@ -1,0 +1,121 @@
+//! Compilation of generated functions into JIT modules, on several threads
+//! for large tapes.
+
+use cranelift_codegen::ir::AbiParam;
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{Module, default_libcall_names};
+
+use super::Unavailable;
+use super::abi::{ChunkFn, HELPERS, Helpers, declare_helpers};
+use super::memory::CodeMemory;
+
+/// Fewest chunks per compiling thread (below this a thread costs more than it
+/// saves).
+const PARALLEL_MIN_CHUNKS: usize = 4;
+
+fn new_module() -> Result<JITModule, Unavailable> {
+    let mut flags = settings::builder();
+    // `speed` with the backtracking allocator: the single-pass allocator
+    // compiles twice as fast but its spills make the code 2–3× slower.
+    flags.set("opt_level", "speed")?;
+    flags.set("use_colocated_libcalls", "false")?;
+    flags.set("is_pic", "false")?;
+    flags.set(
+        "enable_verifier",
+        if cfg!(debug_assertions) {
+            "true"
+        } else {
+            "false"
+        },
+    )?;
+    let isa = cranelift_native::builder()
+        .map_err(Unavailable::from)?
+        .finish(settings::Flags::new(flags))?;
+    let mut builder = JITBuilder::with_isa(isa, default_libcall_names());
+    for (name, ptr) in HELPERS {
+        builder.symbol(name, ptr);
+    }
+    Ok(JITModule::new(builder))
+}
+
+/// Emits the function of one job into the module being built.
+pub(super) type EmitJob<'a, J> = dyn Fn(&mut FunctionBuilder, &mut JITModule, &Helpers, &J) -> Result<(), Unavailable>
+    + Sync
+    + 'a;
+
+/// Compiles `jobs`, one function each, into one module of their own.
+pub(super) fn compile_group<J>(
+    jobs: &[J],
+    emit: &EmitJob<J>,
+) -> Result<(CodeMemory, Vec<ChunkFn>), Unavailable> {
+    let mut module = new_module()?;
+    let helpers = declare_helpers(&mut module)?;
+    let ptr = module.target_config().pointer_type();
+    let mut ctx = module.make_context();
+    for _ in 0..5 {
+        ctx.func.signature.params.push(AbiParam::new(ptr));
+    }
+    let signature = ctx.func.signature.clone();
+    let mut fctx = FunctionBuilderContext::new();
+    let mut ids = Vec::new();
+    for job in jobs {
+        ctx.func.signature = signature.clone();
+        let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+        emit(&mut b, &mut module, &helpers, job)?;
+        b.finalize(module.target_config());
+        let id = module.declare_anonymous_function(&signature)?;
+        module.define_function(id, &mut ctx)?;
+        module.clear_context(&mut ctx);
+        ids.push(id);
+    }
+    module.finalize_definitions()?;
+    let chunks = ids
+        .iter()
+        .map(|&id| {
+            let code = module.get_finalized_function(id);
+            // SAFETY: `code` is a finalised function of exactly this
+            // signature (five pointer arguments, no result), made above.
+            unsafe { std::mem::transmute::<*const u8, ChunkFn>(code) }
+        })
+        .collect();
+    Ok((CodeMemory(Some(module)), chunks))
+}
+
+/// Compiles `jobs` in order. The functions are independent, so large tapes
+/// compile on several threads, each into a module of its own, leaving `busy`
+/// processors to other work.
+pub(super) fn compile_jobs<J: Sync>(
+    jobs: &[J],
+    emit: &EmitJob<J>,
+    busy: usize,
+) -> Result<(Vec<CodeMemory>, Vec<ChunkFn>), Unavailable> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .saturating_sub(busy)
+        .min(jobs.len().div_ceil(PARALLEL_MIN_CHUNKS))
+        .max(1);
+    let per_thread = jobs.len().div_ceil(threads).max(1);
+    let parts: Vec<Result<(CodeMemory, Vec<ChunkFn>), Unavailable>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs
+            .chunks(per_thread)
+            .map(|group| scope.spawn(|| compile_group(group, emit)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Unavailable("code generator panicked".into())))
+            })
+            .collect()
+    });
+    let mut memory = Vec::with_capacity(parts.len());
+    let mut chunks = Vec::new();
+    for part in parts {
+        let (m, c) = part?;
+        memory.push(m);
+        chunks.extend(c);
+    }
+    Ok((memory, chunks))
+}
