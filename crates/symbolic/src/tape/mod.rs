@@ -13,6 +13,8 @@ mod lower;
 mod native;
 mod order;
 #[cfg(test)]
+mod testing;
+#[cfg(test)]
 mod tests;
 #[cfg(feature = "native")]
 mod tiered;

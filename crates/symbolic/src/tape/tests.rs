@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use super::super::{Func1, SymbolKind, Tape};
 use super::interpreter::{Ins, Program};
+use super::testing::panic_message;
 use super::*;
 use crate::error::Error;
 
@@ -378,11 +379,11 @@ fn a_panicking_external_panics_the_evaluation() {
         assert_eq!(run(&tape, &[0.25]), vec![0.5]);
         let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&tape, &[2.0])));
         let payload = caught.expect_err("the external panicked");
-        let message = payload
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| payload.downcast_ref::<&str>().copied());
-        assert_eq!(message, Some("fragile: argument too large"), "{backend:?}");
+        assert_eq!(
+            panic_message(&*payload),
+            Some("fragile: argument too large"),
+            "{backend:?}"
+        );
         // The tape stays usable.
         assert_eq!(run(&tape, &[0.5]), vec![1.0]);
     }

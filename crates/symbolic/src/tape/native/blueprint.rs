@@ -121,7 +121,7 @@ impl Blueprint {
             true => Ok(()),
             false => Err(Unavailable("no longer wanted".into())),
         };
-        let (chunks, memory, mode) = match self.shape {
+        let (memory, mode) = match self.shape {
             Shape::Straight(layout) => {
                 let starts: Vec<usize> = (0..lowered.ops.len().max(1)).step_by(CHUNK).collect();
                 let emit =
@@ -131,7 +131,7 @@ impl Blueprint {
                         emit_chunk(b, m, h, lowered, &layout, range)
                     };
                 let (memory, chunks) = compile_jobs(&starts, &emit, busy)?;
-                (chunks, memory, Mode::Straight)
+                (memory, Mode::Straight(chunks))
             }
             Shape::Looped(plan) => {
                 let emit =
@@ -139,12 +139,11 @@ impl Blueprint {
                         still_wanted()?;
                         loops::emit_job(b, m, h, lowered, &plan, job)
                     };
-                let (memory, chunks) = compile_jobs(&plan.jobs, &emit, busy)?;
-                (chunks, memory, Mode::Looped(plan))
+                let (memory, jobs) = compile_jobs(&plan.jobs, &emit, busy)?;
+                (memory, Mode::Looped { plan, jobs })
             }
         };
         Ok(Native {
-            chunks,
             funcs,
             n_inputs: self.n_inputs,
             n_outputs: lowered.roots.len(),
@@ -152,8 +151,8 @@ impl Blueprint {
             frame_len,
             operations: self.operations,
             helper: match &mode {
-                Mode::Looped(plan) => helper::Helper::for_plan(plan),
-                Mode::Straight => None,
+                Mode::Looped { plan, .. } => helper::Helper::for_plan(plan),
+                Mode::Straight(_) => None,
             },
             mode,
             _memory: memory,

@@ -8,13 +8,14 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{Module, default_libcall_names};
 
 use super::Unavailable;
-use super::abi::{ChunkFn, HELPERS, Helpers, declare_helpers};
+use super::abi::{Convention, Helpers, declare_helpers, define_callbacks};
 use super::memory::CodeMemory;
 
 /// Fewest chunks per compiling thread (below this a thread costs more than it
 /// saves).
 const PARALLEL_MIN_CHUNKS: usize = 4;
 
+/// A module for generated code, on this host, that knows the callbacks.
 fn new_module() -> Result<JITModule, Unavailable> {
     let mut flags = settings::builder();
     // `speed` with the backtracking allocator: the single-pass allocator
@@ -34,9 +35,7 @@ fn new_module() -> Result<JITModule, Unavailable> {
         .map_err(Unavailable::from)?
         .finish(settings::Flags::new(flags))?;
     let mut builder = JITBuilder::with_isa(isa, default_libcall_names());
-    for (name, ptr) in HELPERS {
-        builder.symbol(name, ptr);
-    }
+    define_callbacks(&mut builder);
     Ok(JITModule::new(builder))
 }
 
@@ -45,16 +44,17 @@ pub(super) type EmitJob<'a, J> = dyn Fn(&mut FunctionBuilder, &mut JITModule, &H
     + Sync
     + 'a;
 
-/// Compiles `jobs`, one function each, into one module of their own.
-pub(super) fn compile_group<J>(
+/// Compiles `jobs`, one function of convention `F` each, into one module of
+/// their own.
+fn compile_group<J, F: Convention>(
     jobs: &[J],
     emit: &EmitJob<J>,
-) -> Result<(CodeMemory, Vec<ChunkFn>), Unavailable> {
+) -> Result<(CodeMemory, Vec<F>), Unavailable> {
     let mut module = new_module()?;
     let helpers = declare_helpers(&mut module)?;
     let ptr = module.target_config().pointer_type();
     let mut ctx = module.make_context();
-    for _ in 0..5 {
+    for _ in 0..F::POINTERS {
         ctx.func.signature.params.push(AbiParam::new(ptr));
     }
     let signature = ctx.func.signature.clone();
@@ -71,33 +71,34 @@ pub(super) fn compile_group<J>(
         ids.push(id);
     }
     module.finalize_definitions()?;
-    let chunks = ids
+    let functions = ids
         .iter()
         .map(|&id| {
             let code = module.get_finalized_function(id);
-            // SAFETY: `code` is a finalised function of exactly this
-            // signature (five pointer arguments, no result), made above.
-            unsafe { std::mem::transmute::<*const u8, ChunkFn>(code) }
+            // SAFETY: `code` is a finalised function of `signature`, the
+            // `F::POINTERS` pointer parameters and no result of convention
+            // `F`, emitted above for it.
+            unsafe { F::from_code(code) }
         })
         .collect();
-    Ok((CodeMemory(Some(module)), chunks))
+    Ok((CodeMemory(Some(module)), functions))
 }
 
-/// Compiles `jobs` in order. The functions are independent, so large tapes
-/// compile on several threads, each into a module of its own, leaving `busy`
-/// processors to other work.
-pub(super) fn compile_jobs<J: Sync>(
+/// Compiles `jobs` in order, one function of convention `F` each. The
+/// functions are independent, so large tapes compile on several threads, each
+/// into a module of its own, leaving `busy` processors to other work.
+pub(super) fn compile_jobs<J: Sync, F: Convention>(
     jobs: &[J],
     emit: &EmitJob<J>,
     busy: usize,
-) -> Result<(Vec<CodeMemory>, Vec<ChunkFn>), Unavailable> {
+) -> Result<(Vec<CodeMemory>, Vec<F>), Unavailable> {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .saturating_sub(busy)
         .min(jobs.len().div_ceil(PARALLEL_MIN_CHUNKS))
         .max(1);
     let per_thread = jobs.len().div_ceil(threads).max(1);
-    let parts: Vec<Result<(CodeMemory, Vec<ChunkFn>), Unavailable>> = std::thread::scope(|scope| {
+    let parts: Vec<Result<(CodeMemory, Vec<F>), Unavailable>> = std::thread::scope(|scope| {
         let handles: Vec<_> = jobs
             .chunks(per_thread)
             .map(|group| scope.spawn(|| compile_group(group, emit)))
@@ -111,11 +112,11 @@ pub(super) fn compile_jobs<J: Sync>(
             .collect()
     });
     let mut memory = Vec::with_capacity(parts.len());
-    let mut chunks = Vec::new();
+    let mut functions = Vec::new();
     for part in parts {
-        let (m, c) = part?;
+        let (m, f) = part?;
         memory.push(m);
-        chunks.extend(c);
+        functions.extend(f);
     }
-    Ok((memory, chunks))
+    Ok((memory, functions))
 }

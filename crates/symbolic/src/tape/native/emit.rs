@@ -2,7 +2,9 @@
 //! function.
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{FuncRef, InstBuilder, MemFlagsData, Value, types};
+use cranelift_codegen::ir::{
+    FuncRef, InstBuilder, MemFlagsData, StackSlot, StackSlotData, StackSlotKind, Type, Value, types,
+};
 use cranelift_frontend::FunctionBuilder;
 use cranelift_jit::JITModule;
 use cranelift_module::Module;
@@ -49,80 +51,78 @@ pub(super) fn offset(i: usize) -> Result<i32, Unavailable> {
     i32::try_from(i * 8).map_err(|_| Unavailable("buffer too large".into()))
 }
 
-/// The pointers a generated function receives. Looped code gets the table
-/// rows it runs in `inputs` and `outputs`, and writes the outputs that no
-/// other code reads to `results`; straight-line code leaves `results` alone.
-pub(super) struct Params {
-    pub(super) inputs: Value,
-    pub(super) outputs: Value,
-    pub(super) work: Value,
-    pub(super) results: Value,
-    pub(super) ctx: Value,
-}
-
-/// The helpers as callable from one function being built.
-pub(super) struct Refs {
+/// What one function being built calls back: the callbacks as callable from
+/// it, its context parameter, and the room for the arguments of its external
+/// calls.
+pub(super) struct Calls {
     f1: FuncRef,
     atan2: FuncRef,
     powi: FuncRef,
     powf: FuncRef,
     pow: FuncRef,
     external: FuncRef,
+    ctx: Value,
+    pointer: Type,
+    /// The arguments of an external call, in the function's own stack frame
+    /// rather than in the work buffer: two threads running the same loop
+    /// each have their own. Made at the first external call and grown to the
+    /// widest.
+    args: Option<StackSlot>,
 }
 
-impl Refs {
-    fn new(b: &mut FunctionBuilder, module: &mut JITModule, h: &Helpers) -> Refs {
-        let mut r = |f| module.declare_func_in_func(f, b.func);
-        Refs {
-            f1: r(h.f1),
-            atan2: r(h.atan2),
-            powi: r(h.powi),
-            powf: r(h.powf),
-            pow: r(h.pow),
-            external: r(h.external),
-        }
+impl Calls {
+    /// Room for `n` arguments.
+    fn arg_area(&mut self, b: &mut FunctionBuilder, n: usize) -> Result<StackSlot, Unavailable> {
+        let size = u32::try_from(n * 8).map_err(|_| Unavailable("too many arguments".into()))?;
+        Ok(match self.args {
+            Some(slot) => {
+                let data = &mut b.func.sized_stack_slots[slot];
+                data.size = data.size.max(size);
+                slot
+            }
+            None => *self
+                .args
+                .insert(b.create_sized_stack_slot(StackSlotData::new(
+                    StackSlotKind::ExplicitSlot,
+                    size,
+                    3,
+                ))),
+        })
     }
 }
 
-/// Where an external call finds its argument area and context.
-pub(super) struct ExtSite {
-    work: Value,
-    ctx: Value,
-    /// First slot of the argument area in the work buffer.
-    base: usize,
-}
-
-/// Starts a function of the [`ChunkFn`] signature: its entry block, its
-/// parameters, the helpers it may call, and its external-argument area (from
-/// slot `ext_base` of the work buffer).
-pub(super) fn begin(
+/// Starts a function of `N` pointer parameters, the last its context (the
+/// conventions of [`super::abi`] say what the others are): its entry block,
+/// its parameters, and the callbacks it may make.
+pub(super) fn begin<const N: usize>(
     b: &mut FunctionBuilder,
     module: &mut JITModule,
     helpers: &Helpers,
-    ext_base: usize,
-) -> (Params, Refs, ExtSite) {
+) -> ([Value; N], Calls) {
     let block = b.create_block();
     b.append_block_params_for_function_params(block);
     b.switch_to_block(block);
     b.seal_block(block);
-    let v = b.block_params(block);
-    let p = Params {
-        inputs: v[0],
-        outputs: v[1],
-        work: v[2],
-        results: v[3],
-        ctx: v[4],
+    let params: [Value; N] = b
+        .block_params(block)
+        .try_into()
+        .expect("the signature has N parameters");
+    let mut r = |f| module.declare_func_in_func(f, b.func);
+    let calls = Calls {
+        f1: r(helpers.f1),
+        atan2: r(helpers.atan2),
+        powi: r(helpers.powi),
+        powf: r(helpers.powf),
+        pow: r(helpers.pow),
+        external: r(helpers.external),
+        ctx: params[N - 1],
+        pointer: module.target_config().pointer_type(),
+        args: None,
     };
-    let refs = Refs::new(b, module, helpers);
-    let ext = ExtSite {
-        work: p.work,
-        ctx: p.ctx,
-        base: ext_base,
-    };
-    (p, refs, ext)
+    (params, calls)
 }
 
-pub(super) fn call(b: &mut FunctionBuilder, f: FuncRef, args: &[Value]) -> Value {
+fn call(b: &mut FunctionBuilder, f: FuncRef, args: &[Value]) -> Value {
     let inst = b.ins().call(f, args);
     b.inst_results(inst)[0]
 }
@@ -131,12 +131,10 @@ pub(super) fn call(b: &mut FunctionBuilder, f: FuncRef, args: &[Value]) -> Value
 /// [`Op::operands`]). Leaves are the caller's business.
 pub(super) fn emit_op(
     b: &mut FunctionBuilder,
-    refs: &Refs,
+    calls: &mut Calls,
     op: &Op,
     args: &[Value],
-    ext: &ExtSite,
 ) -> Result<Value, Unavailable> {
-    let mem = MemFlagsData::trusted();
     Ok(match op {
         Op::Input(_) | Op::Const(_) => unreachable!("leaves are loaded by the caller"),
         Op::Un(u, _) => {
@@ -151,7 +149,7 @@ pub(super) fn emit_op(
                 Un::Powi(n) if n.unsigned_abs() <= INLINE_POWI => powi_inline(b, x, *n),
                 Un::Powi(n) => {
                     let n = b.ins().iconst(types::I32, i64::from(*n));
-                    call(b, refs.powi, &[x, n])
+                    call(b, calls.powi, &[x, n])
                 }
                 Un::F1(Func1::Sqrt) => b.ins().sqrt(x),
                 Un::F1(Func1::Abs) => b.ins().fabs(x),
@@ -174,7 +172,7 @@ pub(super) fn emit_op(
                 Un::F1(f) => {
                     let code = Func1::ALL.iter().position(|g| g == f).expect("listed");
                     let code = b.ins().iconst(types::I32, code as i64);
-                    call(b, refs.f1, &[code, x])
+                    call(b, calls.f1, &[code, x])
                 }
             }
         }
@@ -185,9 +183,9 @@ pub(super) fn emit_op(
                 Bin::Sub => b.ins().fsub(x, y),
                 Bin::Mul => b.ins().fmul(x, y),
                 Bin::Div => b.ins().fdiv(x, y),
-                Bin::Powf => call(b, refs.powf, &[x, y]),
-                Bin::Pow => call(b, refs.pow, &[x, y]),
-                Bin::F2(Func2::Atan2) => call(b, refs.atan2, &[x, y]),
+                Bin::Powf => call(b, calls.powf, &[x, y]),
+                Bin::Pow => call(b, calls.pow, &[x, y]),
+                Bin::F2(Func2::Atan2) => call(b, calls.atan2, &[x, y]),
                 Bin::F2(Func2::Min) => {
                     let le = b.ins().fcmp(FloatCC::LessThanOrEqual, x, y);
                     b.ins().select(le, x, y)
@@ -211,13 +209,14 @@ pub(super) fn emit_op(
             acc
         }
         Op::Ext(func, _) => {
+            let area = calls.arg_area(b, args.len())?;
+            let at = b.ins().stack_addr(calls.pointer, area, 0);
             for (k, &y) in args.iter().enumerate() {
-                b.ins().store(mem, y, ext.work, offset(ext.base + k)?);
+                b.ins().store(MemFlagsData::trusted(), y, at, offset(k)?);
             }
-            let at = b.ins().iadd_imm_s(ext.work, i64::from(offset(ext.base)?));
             let func = b.ins().iconst(types::I32, i64::from(*func));
             let len = b.ins().iconst(types::I32, args.len() as i64);
-            call(b, refs.external, &[ext.ctx, func, at, len])
+            call(b, calls.external, &[calls.ctx, func, at, len])
         }
     })
 }

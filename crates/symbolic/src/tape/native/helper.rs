@@ -14,14 +14,20 @@
 //! helper takes is tuned per level as the tape runs: a little less after an
 //! evaluation in which the calling thread had to wait for it, a little more
 //! otherwise.
+//!
+//! A panic on either thread (a panicking external function, raised again once
+//! its job has returned) ends that thread's part of the evaluation and marks
+//! it abandoned, so that the other thread stops waiting for its levels; the
+//! panic then reaches the caller through [`Helper::pair`], and the helper
+//! waits for the next closure as usual.
 
 use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 
-use super::abi::{ChunkFn, ExtContext};
+use super::abi::{ExtContext, JobFn};
 use super::loops::{Job, Plan, run_job};
 
 /// Rows from which a loop is shared between the two threads (smaller in unit
@@ -41,14 +47,12 @@ const SPINS: u32 = 1 << 14;
 
 /// Whether the helper takes part of job `job`.
 fn is_shared(job: &Job) -> bool {
-    matches!(
-        job,
-        Job::Family {
-            external: false,
-            ..
-        }
-    ) && job.rows() >= SPLIT_ROWS
+    matches!(job, Job::Family { .. }) && job.rows() >= SPLIT_ROWS
 }
+
+/// The count of levels a thread has finished once it has abandoned the
+/// evaluation: more than any level the other thread waits for.
+const ABANDONED: usize = usize::MAX;
 
 /// A closure handed to the helper.
 type Part<'a> = &'a (dyn Fn() + Sync);
@@ -104,6 +108,24 @@ fn wait_for(counter: &AtomicUsize, value: usize) -> bool {
     true
 }
 
+/// Waits until the other thread has finished `levels` levels (`done` is its
+/// count); `Some(whether it had to)`, or `None` when it has abandoned the
+/// evaluation.
+fn wait_levels(done: &AtomicUsize, levels: usize) -> Option<bool> {
+    let waited = wait_for(done, levels);
+    (done.load(Ordering::Acquire) != ABANDONED).then_some(waited)
+}
+
+/// Runs one thread's part of an evaluation (`done` counting its levels); if
+/// it panics, marks it abandoned so that the other thread stops waiting for
+/// it, and lets the panic go on.
+fn or_abandon(done: &AtomicUsize, part: impl FnOnce()) {
+    if let Err(payload) = catch_unwind(AssertUnwindSafe(part)) {
+        done.store(ABANDONED, Ordering::Release);
+        resume_unwind(payload);
+    }
+}
+
 /// The helper's loop: wait for a closure, run it, report.
 fn serve(shared: &Shared) {
     let mut seen = 0;
@@ -129,10 +151,10 @@ fn serve(shared: &Shared) {
         // `started`, and keeps it (and all it refers to) alive until this
         // thread reports it finished.
         let part: Part = unsafe { *shared.part.load(Ordering::Acquire).cast::<Part>() };
-        if let Err(payload) = catch_unwind(AssertUnwindSafe(part))
-            && let Ok(mut slot) = shared.panic.lock()
-        {
-            *slot = Some(payload);
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(part)) {
+            // Never poisoned (nothing panics while holding it), and the
+            // payload must not be lost: the calling thread raises it.
+            *shared.panic.lock().unwrap_or_else(PoisonError::into_inner) = Some(payload);
         }
         shared.finished.store(seen, Ordering::Release);
     }
@@ -197,7 +219,11 @@ impl Helper {
         // borrows from this frame.
         let ours = catch_unwind(AssertUnwindSafe(ours));
         wait_for(&s.finished, ticket);
-        let theirs = s.panic.lock().ok().and_then(|mut p| p.take());
+        let theirs = s
+            .panic
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take();
         s.busy.store(false, Ordering::Release);
         if let Err(payload) = ours {
             resume_unwind(payload);
@@ -236,64 +262,71 @@ impl Helper {
     pub(super) fn run(
         &self,
         plan: &Plan,
-        chunks: &[ChunkFn],
+        jobs: &[JobFn],
         work: &mut [f64],
         outputs: &mut [f64],
-        ctx: &mut ExtContext,
+        ctx: &ExtContext,
     ) -> bool {
         let buffers = Buffers {
             work: work.as_mut_ptr(),
             outputs: outputs.as_mut_ptr(),
         };
-        // Levels each thread has finished.
+        // Levels each thread has finished, or `ABANDONED`.
         let main_done = AtomicUsize::new(0);
         let helper_done = AtomicUsize::new(0);
         let theirs = || {
-            let b = buffers;
-            // The helper calls no external function; its context is never read.
-            let mut ctx = ExtContext {
-                funcs: &[],
-                panic: None,
-            };
-            let mut start = 0;
-            for (level, &end) in plan.level_ends.iter().enumerate() {
-                wait_for(&main_done, level);
-                for j in (start..end).filter(|&j| is_shared(&plan.jobs[j])) {
-                    let rows = 0..self.helper_rows(level, &plan.jobs[j]);
-                    // SAFETY: the first part of this loop's rows, which the
-                    // other thread leaves alone; earlier levels are complete.
-                    unsafe { run_job(plan, chunks, j, rows, b.work, b.outputs, &mut ctx) };
+            or_abandon(&helper_done, || {
+                let b = buffers;
+                let mut start = 0;
+                for (level, &end) in plan.level_ends.iter().enumerate() {
+                    if wait_levels(&main_done, level).is_none() {
+                        return;
+                    }
+                    for j in (start..end).filter(|&j| is_shared(&plan.jobs[j])) {
+                        let rows = 0..self.helper_rows(level, &plan.jobs[j]);
+                        // SAFETY: the first part of this loop's rows, which
+                        // the other thread leaves alone; earlier levels are
+                        // complete on both threads.
+                        unsafe { run_job(plan, jobs, j, rows, b.work, b.outputs, ctx) };
+                    }
+                    helper_done.store(level + 1, Ordering::Release);
+                    start = end;
                 }
-                helper_done.store(level + 1, Ordering::Release);
-                start = end;
-            }
+            });
         };
         let ours = || {
-            let b = buffers;
-            let mut start = 0;
-            for (level, &end) in plan.level_ends.iter().enumerate() {
-                if level > 0 {
-                    self.tune(level - 1, wait_for(&helper_done, level));
+            or_abandon(&main_done, || {
+                let b = buffers;
+                let mut start = 0;
+                for (level, &end) in plan.level_ends.iter().enumerate() {
+                    if level > 0 {
+                        // An abandoning helper panicked: `pair` raises it.
+                        let Some(waited) = wait_levels(&helper_done, level) else {
+                            return;
+                        };
+                        self.tune(level - 1, waited);
+                    }
+                    for j in start..end {
+                        let job = &plan.jobs[j];
+                        let from = if is_shared(job) {
+                            self.helper_rows(level, job)
+                        } else {
+                            0
+                        };
+                        // SAFETY: the rows of this level the helper does not
+                        // run; earlier levels are complete on both threads.
+                        unsafe { run_job(plan, jobs, j, from..job.rows(), b.work, b.outputs, ctx) };
+                    }
+                    main_done.store(level + 1, Ordering::Release);
+                    start = end;
                 }
-                for j in start..end {
-                    let job = &plan.jobs[j];
-                    let from = if is_shared(job) {
-                        self.helper_rows(level, job)
-                    } else {
-                        0
-                    };
-                    // SAFETY: the rows of this level the helper does not run;
-                    // earlier levels are complete on both threads.
-                    unsafe { run_job(plan, chunks, j, from..job.rows(), b.work, b.outputs, ctx) };
+                let levels = plan.level_ends.len();
+                if let Some(waited) = wait_levels(&helper_done, levels)
+                    && levels > 0
+                {
+                    self.tune(levels - 1, waited);
                 }
-                main_done.store(level + 1, Ordering::Release);
-                start = end;
-            }
-            let levels = plan.level_ends.len();
-            let waited = wait_for(&helper_done, levels);
-            if levels > 0 {
-                self.tune(levels - 1, waited);
-            }
+            });
         };
         self.pair(&theirs, ours)
     }

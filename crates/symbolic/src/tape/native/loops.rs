@@ -23,8 +23,8 @@ use cranelift_module::Module;
 
 use super::super::lower::{Lowered, Op};
 use super::Unavailable;
-use super::abi::{ChunkFn, ExtContext, Helpers};
-use super::emit::{ExtSite, Refs, begin, emit_op, offset};
+use super::abi::{ExtContext, Helpers, JobFn, call_job};
+use super::emit::{Calls, begin, emit_op, offset};
 
 /// Fewest trees of one shape that make a loop.
 const FAMILY_MIN: usize = 8;
@@ -76,7 +76,6 @@ pub(super) struct Plan {
     /// Where each level's jobs end: the jobs of one level are independent of
     /// each other and read only what earlier levels wrote.
     pub(super) level_ends: Vec<usize>,
-    pub(super) ext_base: usize,
     pub(super) work_len: usize,
     /// `(output, slot)` and `(output, constant)` for the outputs not written
     /// in place: inputs, constants, and trees that other trees read or that
@@ -91,13 +90,11 @@ pub(super) enum Job {
     /// leaves in the work buffer and of its result (`row` entries a tree), in
     /// the outputs if `to_outputs`, else in the work buffer. The function runs
     /// the table rows between the pointers it gets as its first two arguments,
-    /// so that a loop can be shared between threads; `external` says whether
-    /// its trees call an external function.
+    /// so that a loop can be shared between threads.
     Family {
         tree: usize,
         table: Vec<u32>,
         row: usize,
-        external: bool,
         to_outputs: bool,
     },
     /// Trees run one after the other.
@@ -131,13 +128,9 @@ impl Plan {
     ) -> Result<Plan, Unavailable> {
         let ops = &lowered.ops;
         let mut uses = vec![0usize; ops.len()];
-        let mut ext_args = 0;
         for (_, op) in ops.iter().enumerate().filter(|&(i, _)| needed[i]) {
             for &a in op.operands() {
                 uses[a as usize] += 1;
-            }
-            if let Op::Ext(_, args) = op {
-                ext_args = ext_args.max(args.len());
             }
         }
         for &r in &lowered.roots {
@@ -227,12 +220,10 @@ impl Plan {
                     None => slot[m].expect("a tree has a place"),
                 })?);
             }
-            let external = k.2.iter().any(|p| matches!(p, Key::Node(Op::Ext(..))));
             families.push(Job::Family {
                 tree: members[0],
                 row: table.len() / members.len(),
                 table,
-                external,
                 to_outputs: k.1,
             });
         }
@@ -272,8 +263,7 @@ impl Plan {
             cut,
             jobs,
             level_ends,
-            ext_base: next,
-            work_len: next + ext_args,
+            work_len: next,
             out_slots,
             out_consts,
         })
@@ -288,8 +278,7 @@ fn byte_offset(n: usize) -> Result<i32, Unavailable> {
 /// non-constant leaf, in walk order.
 fn emit_tree(
     b: &mut FunctionBuilder,
-    refs: &Refs,
-    ext: &ExtSite,
+    calls: &mut Calls,
     ops: &[Op],
     visits: &[Visit],
     leaf: &mut dyn FnMut(&mut FunctionBuilder, usize) -> Result<Value, Unavailable>,
@@ -307,7 +296,7 @@ fn emit_tree(
             Visit::Node(n) => {
                 let k = ops[n].operands().len();
                 let args = values.split_off(values.len() - k);
-                let x = emit_op(b, refs, &ops[n], &args, ext)?;
+                let x = emit_op(b, calls, &ops[n], &args)?;
                 values.push(x);
             }
         }
@@ -315,7 +304,7 @@ fn emit_tree(
     Ok(values.pop().expect("a tree has a value"))
 }
 
-/// Emits the function of one job.
+/// Emits the function of one job, of the convention of [`JobFn`].
 pub(super) fn emit_job(
     b: &mut FunctionBuilder,
     module: &mut JITModule,
@@ -325,7 +314,8 @@ pub(super) fn emit_job(
     job: &Job,
 ) -> Result<(), Unavailable> {
     let ptr = module.target_config().pointer_type();
-    let (p, refs, ext) = begin(b, module, helpers, plan.ext_base);
+    // The convention of `JobFn`.
+    let ([rows, rows_end, work, results, _ctx], mut calls) = begin(b, module, helpers);
     let mem = MemFlagsData::trusted();
     let ops = &lowered.ops;
     let mut visits = Vec::new();
@@ -335,12 +325,12 @@ pub(super) fn emit_job(
                 walk(ops, &plan.cut, t, &mut visits);
                 let mut leaf = |b: &mut FunctionBuilder, l: usize| {
                     let s = plan.slot[l].expect("a leaf has a slot");
-                    Ok(b.ins().load(types::F64, mem, p.work, offset(s)?))
+                    Ok(b.ins().load(types::F64, mem, work, offset(s)?))
                 };
-                let v = emit_tree(b, &refs, &ext, ops, &visits, &mut leaf)?;
+                let v = emit_tree(b, &mut calls, ops, &visits, &mut leaf)?;
                 let (base, at) = match plan.result[t] {
-                    Some(o) => (p.results, o),
-                    None => (p.work, plan.slot[t].expect("a tree has a place")),
+                    Some(o) => (results, o),
+                    None => (work, plan.slot[t].expect("a tree has a place")),
                 };
                 b.ins().store(mem, v, base, offset(at)?);
             }
@@ -356,7 +346,7 @@ pub(super) fn emit_job(
             let params = row - 1;
             // Rows `[start, end)` of the table, which outlives the code (both
             // belong to the same `Native`).
-            let (start, end) = (p.inputs, p.outputs);
+            let (start, end) = (rows, rows_end);
             let body = b.create_block();
             let row_ptr = b.append_block_param(body, ptr);
             let exit = b.create_block();
@@ -368,12 +358,12 @@ pub(super) fn emit_job(
             let mut leaf = |b: &mut FunctionBuilder, _l: usize| {
                 let at = b.ins().uload32(mem, row_ptr, byte_offset(4 * k)?);
                 k += 1;
-                let addr = b.ins().iadd(p.work, at);
+                let addr = b.ins().iadd(work, at);
                 Ok(b.ins().load(types::F64, mem, addr, 0))
             };
-            let v = emit_tree(b, &refs, &ext, ops, &visits, &mut leaf)?;
+            let v = emit_tree(b, &mut calls, ops, &visits, &mut leaf)?;
             let at = b.ins().uload32(mem, row_ptr, byte_offset(4 * params)?);
-            let base = if *to_outputs { p.results } else { p.work };
+            let base = if *to_outputs { results } else { work };
             let addr = b.ins().iadd(base, at);
             b.ins().store(mem, v, addr, 0);
             let next = b.ins().iadd_imm_s(row_ptr, 4 * *row as i64);
@@ -398,25 +388,24 @@ pub(super) fn emit_job(
 /// these rows read or write.
 pub(super) unsafe fn run_job(
     plan: &Plan,
-    chunks: &[ChunkFn],
+    jobs: &[JobFn],
     j: usize,
     rows: std::ops::Range<usize>,
     work: *mut f64,
     outputs: *mut f64,
-    ctx: *mut ExtContext,
+    ctx: &ExtContext,
 ) {
-    let (begin, end) = match &plan.jobs[j] {
+    let rows = match &plan.jobs[j] {
         Job::Family { table, row, .. } => {
-            let at = |r: usize| table[r * row..].as_ptr().cast::<f64>();
-            (at(rows.start), at(rows.end).cast_mut())
+            let at = |r: usize| table[r * row..].as_ptr();
+            (at(rows.start), at(rows.end))
         }
-        Job::Singles(_) => (std::ptr::null(), std::ptr::null_mut()),
+        Job::Singles(_) => (std::ptr::null(), std::ptr::null()),
     };
-    // SAFETY: the code runs the table rows in [begin, end) and reads and writes
-    // the work buffer and the outputs only at the offsets its table and its
-    // trees hold, all below their lengths; the caller keeps other threads off
-    // them.
-    unsafe { chunks[j](begin, end, work, outputs, ctx) };
+    // SAFETY: `rows` are row boundaries of this job's table, which lives in
+    // `plan` as long as the code; the caller keeps the rest of the invariants
+    // of `JobFn` (buffers, levels, other threads).
+    unsafe { call_job(jobs[j], rows, work, outputs, ctx) };
 }
 
 impl Job {
@@ -433,14 +422,14 @@ impl Job {
 /// `outputs`.
 pub(super) fn run(
     plan: &Plan,
-    chunks: &[ChunkFn],
+    jobs: &[JobFn],
     work: &mut [f64],
     outputs: &mut [f64],
-    ctx: &mut ExtContext,
+    ctx: &ExtContext,
 ) {
     let (work, outputs) = (work.as_mut_ptr(), outputs.as_mut_ptr());
     for (j, job) in plan.jobs.iter().enumerate() {
         // SAFETY: one thread, the jobs in plan order, on the checked buffers.
-        unsafe { run_job(plan, chunks, j, 0..job.rows(), work, outputs, ctx) };
+        unsafe { run_job(plan, jobs, j, 0..job.rows(), work, outputs, ctx) };
     }
 }

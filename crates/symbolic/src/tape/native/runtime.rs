@@ -1,35 +1,35 @@
 //! A tape compiled to machine code, and its evaluation.
 
-use std::panic::resume_unwind;
-
 use super::super::super::ExternalEval;
-use super::abi::{ChunkFn, ExtContext};
+use super::abi::{ChunkFn, ExtContext, JobFn, call_chunk};
 use super::memory::CodeMemory;
 use super::{helper, loops};
 
 /// A tape compiled to machine code.
 pub(crate) struct Native {
-    pub(super) chunks: Vec<ChunkFn>,
     pub(super) funcs: Vec<ExternalEval>,
     pub(super) n_inputs: usize,
     pub(super) n_outputs: usize,
     pub(super) work_len: usize,
     pub(super) frame_len: usize,
     pub(super) operations: usize,
+    /// The generated functions, and how they use the buffers.
     pub(super) mode: Mode,
     /// A second thread for large looped tapes.
     pub(super) helper: Option<helper::Helper>,
-    // Declared last: dropped after the pointers above.
+    // Declared last: dropped after the function pointers above.
     pub(super) _memory: Vec<CodeMemory>,
 }
 
-/// How the generated functions use the buffers.
+/// The generated functions, and how they use the buffers.
 pub(super) enum Mode {
-    /// Reading inputs, writing outputs, passing values through the work buffer.
-    Straight,
-    /// Inputs copied to the front of the work buffer, every value kept there,
-    /// outputs gathered at the end. The plan holds the tables the loops read.
-    Looped(loops::Plan),
+    /// Chunks of straight-line code, run in order: reading inputs, writing
+    /// outputs, passing values through the work buffer.
+    Straight(Vec<ChunkFn>),
+    /// The jobs of a looped plan, one function each: inputs copied to the
+    /// front of the work buffer, every value kept there, outputs gathered at
+    /// the end. The plan holds the tables the loops read.
+    Looped { plan: loops::Plan, jobs: Vec<JobFn> },
 }
 
 impl Native {
@@ -60,10 +60,10 @@ impl Native {
             [self.n_inputs, self.n_outputs, self.work_len],
         );
         match &self.mode {
-            Mode::Straight => self.run_straight(inputs, outputs, work),
-            Mode::Looped(plan) => {
+            Mode::Straight(chunks) => self.run_straight(chunks, inputs, outputs, work),
+            Mode::Looped { plan, jobs } => {
                 work[..self.n_inputs].copy_from_slice(inputs);
-                self.run_looped(plan, outputs, work);
+                self.run_looped(plan, jobs, outputs, work);
             }
         }
     }
@@ -76,11 +76,11 @@ impl Native {
             [self.n_inputs, self.n_outputs, self.frame_len()],
         );
         match &self.mode {
-            Mode::Straight => {
+            Mode::Straight(chunks) => {
                 let (inputs, work) = frame.split_at_mut(self.n_inputs);
-                self.run_straight(inputs, outputs, work);
+                self.run_straight(chunks, inputs, outputs, work);
             }
-            Mode::Looped(plan) => self.run_looped(plan, outputs, frame),
+            Mode::Looped { plan, jobs } => self.run_looped(plan, jobs, outputs, frame),
         }
     }
 
@@ -97,47 +97,49 @@ impl Native {
         }
     }
 
-    /// Runs `code` with a context for external calls, re-raising a panic of
-    /// an external function once the generated code has returned.
-    fn with_context(&self, code: impl FnOnce(&mut ExtContext)) {
-        let mut ctx = ExtContext {
-            funcs: &self.funcs,
-            panic: None,
-        };
-        code(&mut ctx);
-        if let Some(payload) = ctx.panic {
-            resume_unwind(payload);
-        }
-    }
-
     /// Straight-line code on buffers of the checked lengths.
-    fn run_straight(&self, inputs: &[f64], outputs: &mut [f64], work: &mut [f64]) {
-        self.with_context(|ctx| {
-            for chunk in &self.chunks {
-                // SAFETY: the code reads inputs, and reads and writes outputs
-                // and work, only at offsets below the lengths the callers
-                // checked (the layout fixed them at compile time); `ctx`
-                // outlives the call.
-                unsafe {
-                    let outputs = outputs.as_mut_ptr();
-                    chunk(inputs.as_ptr(), outputs, work.as_mut_ptr(), outputs, ctx);
-                }
+    fn run_straight(
+        &self,
+        chunks: &[ChunkFn],
+        inputs: &[f64],
+        outputs: &mut [f64],
+        work: &mut [f64],
+    ) {
+        let ctx = ExtContext { funcs: &self.funcs };
+        for &chunk in chunks {
+            // SAFETY: the invariants of `ChunkFn`: the callers checked the
+            // buffers' lengths against the tape's, the borrows keep other code
+            // off them, the chunks run in order, `ctx` holds the tape's
+            // functions and `self` the memory of the code.
+            unsafe {
+                call_chunk(
+                    chunk,
+                    inputs.as_ptr(),
+                    outputs.as_mut_ptr(),
+                    work.as_mut_ptr(),
+                    &ctx,
+                );
             }
-        });
+        }
     }
 
     /// The looped plan on a work buffer of the checked length that starts with
     /// the inputs.
-    fn run_looped(&self, plan: &loops::Plan, outputs: &mut [f64], work: &mut [f64]) {
-        self.with_context(|ctx| {
-            let helped = self
-                .helper
-                .as_ref()
-                .is_some_and(|h| h.run(plan, &self.chunks, work, outputs, ctx));
-            if !helped {
-                loops::run(plan, &self.chunks, work, outputs, ctx);
-            }
-        });
+    fn run_looped(
+        &self,
+        plan: &loops::Plan,
+        jobs: &[JobFn],
+        outputs: &mut [f64],
+        work: &mut [f64],
+    ) {
+        let ctx = ExtContext { funcs: &self.funcs };
+        let helped = self
+            .helper
+            .as_ref()
+            .is_some_and(|h| h.run(plan, jobs, work, outputs, &ctx));
+        if !helped {
+            loops::run(plan, jobs, work, outputs, &ctx);
+        }
         for &(o, s) in &plan.out_slots {
             outputs[o] = work[s];
         }

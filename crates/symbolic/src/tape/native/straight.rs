@@ -14,8 +14,8 @@ use super::emit::{begin, emit_op, offset};
 /// Operations per generated function.
 pub(super) const CHUNK: usize = 4096;
 
-/// Where each computed value lives between chunks, and the work buffer layout:
-/// `[cross-chunk slots | external arguments]`.
+/// Where each computed value lives between chunks; the work buffer holds
+/// nothing else.
 pub(super) struct Layout {
     /// Per IR value: whether a root depends on it.
     pub(super) needed: Vec<bool>,
@@ -23,7 +23,6 @@ pub(super) struct Layout {
     pub(super) slot: Vec<Option<usize>>,
     /// Per IR value: the outputs it is stored to.
     pub(super) outputs: Vec<Vec<usize>>,
-    pub(super) ext_base: usize,
     pub(super) work_len: usize,
 }
 
@@ -35,11 +34,7 @@ pub(super) fn layout(lowered: &Lowered, needed: Vec<bool>) -> Layout {
     let ops = &lowered.ops;
     let mut slot = vec![None; ops.len()];
     let mut slots = 0;
-    let mut ext_args = 0;
     for (i, op) in ops.iter().enumerate().filter(|&(i, _)| needed[i]) {
-        if let Op::Ext(_, args) = op {
-            ext_args = ext_args.max(args.len());
-        }
         for &a in op.operands() {
             let a = a as usize;
             let computed = !matches!(ops[a], Op::Input(_) | Op::Const(_));
@@ -57,12 +52,12 @@ pub(super) fn layout(lowered: &Lowered, needed: Vec<bool>) -> Layout {
         needed,
         slot,
         outputs,
-        ext_base: slots,
-        work_len: slots + ext_args,
+        work_len: slots,
     }
 }
 
-/// Emits the function for IR operations `range`.
+/// Emits the function for IR operations `range`, of the convention of
+/// [`ChunkFn`](super::abi::ChunkFn).
 pub(super) fn emit_chunk(
     b: &mut FunctionBuilder,
     module: &mut JITModule,
@@ -71,7 +66,8 @@ pub(super) fn emit_chunk(
     layout: &Layout,
     range: std::ops::Range<usize>,
 ) -> Result<(), Unavailable> {
-    let (p, refs, ext) = begin(b, module, helpers, layout.ext_base);
+    // The convention of `ChunkFn`.
+    let ([inputs, outputs, work, _ctx], mut calls) = begin(b, module, helpers);
     let mem = MemFlagsData::trusted();
     let ops = &lowered.ops;
     let mut value: Vec<Option<Value>> = vec![None; ops.len()];
@@ -85,11 +81,11 @@ pub(super) fn emit_chunk(
                 return Ok(v);
             }
             Ok(match ops[i] {
-                Op::Input(s) => b.ins().load(types::F64, mem, p.inputs, offset(s as usize)?),
+                Op::Input(s) => b.ins().load(types::F64, mem, inputs, offset(s as usize)?),
                 Op::Const(bits) => b.ins().f64const(f64::from_bits(bits)),
                 _ => {
                     let s = layout.slot[i].expect("a value read by a later chunk has a slot");
-                    b.ins().load(types::F64, mem, p.work, offset(s)?)
+                    b.ins().load(types::F64, mem, work, offset(s)?)
                 }
             })
         };
@@ -102,15 +98,15 @@ pub(super) fn emit_chunk(
                 for &a in op.operands() {
                     args.push(fetch(b, &value, a)?);
                 }
-                emit_op(b, &refs, op, &args, &ext)?
+                emit_op(b, &mut calls, op, &args)?
             }
         };
         value[i] = Some(v);
         if let Some(s) = layout.slot[i] {
-            b.ins().store(mem, v, p.work, offset(s)?);
+            b.ins().store(mem, v, work, offset(s)?);
         }
         for &o in &layout.outputs[i] {
-            b.ins().store(mem, v, p.outputs, offset(o)?);
+            b.ins().store(mem, v, outputs, offset(o)?);
         }
     }
     b.ins().return_(&[]);

@@ -1,4 +1,7 @@
-//! Native code against tree evaluation, in both modes.
+//! Native code against tree evaluation, in both modes; panics in a module of
+//! their own.
+
+mod panics;
 
 use std::sync::Arc;
 
@@ -32,8 +35,8 @@ fn check_both_modes(a: &Arena, roots: &[ExprId], inputs: &[ExprId], point: &[f64
     for looped in [false, true] {
         let code =
             compile_as(&lowered, inputs.len(), funcs.clone(), Some(looped)).expect("compiles");
-        assert_eq!(matches!(code.mode, Mode::Looped(_)), looped);
-        if let Mode::Looped(plan) = &code.mode {
+        assert_eq!(matches!(code.mode, Mode::Looped { .. }), looped);
+        if let Mode::Looped { plan, .. } = &code.mode {
             let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
             if roots.len() >= 4000 && cpus >= 2 {
                 assert!(code.helper.is_some(), "a helper thread");
@@ -165,19 +168,6 @@ fn halves_run_on_the_helper_and_here() {
         assert_eq!(ran.iter().map(|&(h, _)| h).collect::<Vec<_>>(), [0, 1]);
         assert_eq!(ran[1].1, here, "the second half runs on the caller");
         assert_eq!(ran[0].1 != here, code.helper.is_some(), "looped {looped}");
-        if code.helper.is_some() {
-            // A panic on the helper reaches the caller, and the helper
-            // carries on.
-            let failed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                code.in_halves(&|h| assert!(h != 0, "half 0 fails"));
-            }));
-            assert!(failed.is_err());
-            let count = std::sync::atomic::AtomicUsize::new(0);
-            code.in_halves(&|_| {
-                count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            });
-            assert_eq!(count.into_inner(), 2);
-        }
     }
 }
 
