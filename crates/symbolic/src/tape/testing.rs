@@ -1,5 +1,6 @@
-//! What tests of tapes share: a guard against deadlock (for the threads of
-//! native code), and the message of a panic.
+//! What tests of tapes share: a guard against deadlock and a process of a
+//! test's own (for the threads and the memory of native code), and the
+//! message of a panic.
 
 use std::any::Any;
 
@@ -24,6 +25,33 @@ pub(super) fn within_a_minute(test: impl FnOnce() + Send + 'static) {
             }
         }
     }
+}
+
+/// Runs `check`, the body of the test at `path` (as `module_path!()` and the
+/// test's name give it), in a process of its own: this test binary again,
+/// running that test alone. For checks of counts kept per process, which tests
+/// running alongside would disturb.
+#[cfg(feature = "native")]
+pub(super) fn alone(path: &str, check: impl FnOnce()) {
+    const ALONE: &str = "SYMBOLIC_TEST_ALONE";
+    if std::env::var_os(ALONE).is_some() {
+        check();
+        return;
+    }
+    // Test names leave out the crate.
+    let (_, name) = path.split_once("::").expect("a path in the crate");
+    let binary = std::env::current_exe().expect("the test binary");
+    let run = std::process::Command::new(binary)
+        .args([name, "--exact", "--test-threads=1"])
+        .env(ALONE, "1")
+        .output()
+        .expect("the test binary runs");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success() && stdout.contains("1 passed"),
+        "{name}, alone:\n{stdout}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
 }
 
 /// The message a panic was raised with.

@@ -6,6 +6,8 @@ use std::sync::Arc;
 use super::super::{Func1, SymbolKind, Tape};
 use super::interpreter::{Ins, Program};
 use super::testing::panic_message;
+#[cfg(feature = "native")]
+use super::testing::{alone, within_a_minute};
 use super::*;
 use crate::error::Error;
 
@@ -113,6 +115,43 @@ fn tiered_tapes_switch_to_native_code_without_changing_a_bit() {
         // A clone shares the generated code.
         assert!(tape.clone().code.settled());
     }
+}
+
+#[cfg(feature = "native")]
+#[test]
+fn a_tiered_tape_dropped_at_once_stops_generating_code_and_frees_it() {
+    let path = concat!(
+        module_path!(),
+        "::a_tiered_tape_dropped_at_once_stops_generating_code_and_frees_it"
+    );
+    alone(path, || {
+        within_a_minute(|| {
+            let mut a = Arena::new();
+            let g: ExternalEval = Arc::new(|v: &[f64]| v[0].sin());
+            let g_id = a.register_external("g", 1, Arc::clone(&g)).expect("new");
+            // Straight-line code of some 30 000 operations (looped code
+            // first): it takes the generating thread long enough that the
+            // tape is gone before the code is ready.
+            let y = a.symbol(SymbolKind::Input, "y");
+            let mut inputs = vec![y];
+            let mut roots = Vec::new();
+            for i in 0..10_000 {
+                let x = a.symbol(SymbolKind::State, &format!("x{i}"));
+                inputs.push(x);
+                let xy = a.mul(x, y);
+                let call = a.external(g_id, &[xy]).expect("one argument");
+                roots.push(a.add(call, x));
+            }
+            let tape = Tape::compile_with(&a, &roots, &inputs, Backend::Tiered).expect("bound");
+            assert!(matches!(tape.code, Code::Tiered(_)));
+            drop(tape);
+            // Once the generating thread has ended, `g` is held here and by
+            // the arena alone, and no module is left.
+            while Arc::strong_count(&g) > 2 || native::live_modules() > 0 {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+        });
+    });
 }
 
 #[test]

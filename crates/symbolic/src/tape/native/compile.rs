@@ -1,5 +1,10 @@
 //! Compilation of generated functions into JIT modules, on several threads
-//! for large tapes.
+//! for large tapes. A compilation that fails, panics or is given up frees the
+//! modules it has made so far, and its other threads stop at their next
+//! function.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use cranelift_codegen::ir::AbiParam;
 use cranelift_codegen::settings::{self, Configurable};
@@ -15,8 +20,10 @@ use super::memory::CodeMemory;
 /// saves).
 const PARALLEL_MIN_CHUNKS: usize = 4;
 
-/// A module for generated code, on this host, that knows the callbacks.
-fn new_module() -> Result<JITModule, Unavailable> {
+/// A module for generated code, on this host, that knows the callbacks:
+/// owned at once, so that its memory is freed whichever way the compilation
+/// ends.
+fn new_module() -> Result<CodeMemory, Unavailable> {
     let mut flags = settings::builder();
     // `speed` with the backtracking allocator: the single-pass allocator
     // compiles twice as fast but its spills make the code 2–3× slower.
@@ -36,7 +43,7 @@ fn new_module() -> Result<JITModule, Unavailable> {
         .finish(settings::Flags::new(flags))?;
     let mut builder = JITBuilder::with_isa(isa, default_libcall_names());
     define_callbacks(&mut builder);
-    Ok(JITModule::new(builder))
+    Ok(CodeMemory::new(JITModule::new(builder)))
 }
 
 /// Emits the function of one job into the module being built.
@@ -45,13 +52,16 @@ pub(super) type EmitJob<'a, J> = dyn Fn(&mut FunctionBuilder, &mut JITModule, &H
     + 'a;
 
 /// Compiles `jobs`, one function of convention `F` each, into one module of
-/// their own.
+/// their own; gives up before the next function once `failed` is set.
 fn compile_group<J, F: Convention>(
     jobs: &[J],
     emit: &EmitJob<J>,
+    failed: &AtomicBool,
 ) -> Result<(CodeMemory, Vec<F>), Unavailable> {
-    let mut module = new_module()?;
-    let helpers = declare_helpers(&mut module)?;
+    // Any error below drops `memory`, which frees what was defined so far.
+    let mut memory = new_module()?;
+    let module = memory.module();
+    let helpers = declare_helpers(module)?;
     let ptr = module.target_config().pointer_type();
     let mut ctx = module.make_context();
     for _ in 0..F::POINTERS {
@@ -61,9 +71,12 @@ fn compile_group<J, F: Convention>(
     let mut fctx = FunctionBuilderContext::new();
     let mut ids = Vec::new();
     for job in jobs {
+        if failed.load(Ordering::Relaxed) {
+            return Err(Unavailable("another part failed".into()));
+        }
         ctx.func.signature = signature.clone();
         let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
-        emit(&mut b, &mut module, &helpers, job)?;
+        emit(&mut b, module, &helpers, job)?;
         b.finalize(module.target_config());
         let id = module.declare_anonymous_function(&signature)?;
         module.define_function(id, &mut ctx)?;
@@ -81,7 +94,7 @@ fn compile_group<J, F: Convention>(
             unsafe { F::from_code(code) }
         })
         .collect();
-    Ok((CodeMemory(Some(module)), functions))
+    Ok((memory, functions))
 }
 
 /// Compiles `jobs` in order, one function of convention `F` each. The
@@ -98,10 +111,22 @@ pub(super) fn compile_jobs<J: Sync, F: Convention>(
         .min(jobs.len().div_ceil(PARALLEL_MIN_CHUNKS))
         .max(1);
     let per_thread = jobs.len().div_ceil(threads).max(1);
+    // Set by the first part to fail, so that the others give up too.
+    let failed = AtomicBool::new(false);
+    let compile = |group: &[J]| {
+        // A panic is a failure like any other; the module it was building
+        // is freed as it unwinds.
+        let part = catch_unwind(AssertUnwindSafe(|| compile_group(group, emit, &failed)))
+            .unwrap_or_else(|_| Err(Unavailable("code generator panicked".into())));
+        if part.is_err() {
+            failed.store(true, Ordering::Relaxed);
+        }
+        part
+    };
     let parts: Vec<Result<(CodeMemory, Vec<F>), Unavailable>> = std::thread::scope(|scope| {
         let handles: Vec<_> = jobs
             .chunks(per_thread)
-            .map(|group| scope.spawn(|| compile_group(group, emit)))
+            .map(|group| scope.spawn(|| compile(group)))
             .collect();
         handles
             .into_iter()
@@ -111,6 +136,8 @@ pub(super) fn compile_jobs<J: Sync, F: Convention>(
             })
             .collect()
     });
+    // On an error the parts made so far, and those after it, are dropped,
+    // which frees their memory.
     let mut memory = Vec::with_capacity(parts.len());
     let mut functions = Vec::new();
     for part in parts {

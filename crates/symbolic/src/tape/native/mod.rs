@@ -42,6 +42,8 @@ mod straight;
 mod tests;
 
 pub(crate) use blueprint::Blueprint;
+#[cfg(test)]
+pub(crate) use memory::live_modules;
 pub(crate) use runtime::Native;
 
 /// Why native compilation did not happen; the caller falls back to the

@@ -1,6 +1,7 @@
-//! Native code against tree evaluation, in both modes; panics in a module of
-//! their own.
+//! Native code against tree evaluation, in both modes; panics and the
+//! freeing of code in modules of their own.
 
+mod freeing;
 mod panics;
 
 use std::sync::Arc;
