@@ -614,13 +614,13 @@ pub enum Backend {
     /// the moment a thread of the tape's own has generated it (as
     /// [`Backend::Auto`] when it cannot): for tapes evaluated right after
     /// compiling, where generating code takes as long as the first part of the
-    /// run. What runs first is the interpreter, or from 2·10⁴ operations looped
-    /// native code, generated before returning (many times faster to make than
-    /// straight-line code, and several times faster to run than the
-    /// interpreter). Results do not change at the switch. Tapes large enough to
-    /// run looped for good (10⁵ operations) generate that code before
-    /// returning, as with [`Backend::Auto`]. [`Tape::backend`] tells which
-    /// backend runs now.
+    /// run. What runs first is the interpreter, or from `tape::LOOPED_FIRST`
+    /// operations looped native code, generated before returning (many times
+    /// faster to make than straight-line code, and several times faster to run
+    /// than the interpreter). Results do not change at the switch. Tapes large
+    /// enough to run looped for good (from `tape::native::LOOPS_MIN`
+    /// operations) generate that code before returning, as with
+    /// [`Backend::Auto`]. [`Tape::backend`] tells which backend runs now.
     Tiered,
 }
 

@@ -114,7 +114,7 @@ pub(super) struct ExtCall {
     pub(super) len: u32,
 }
 
-/// The compiled program behind [`super::Tape`].
+/// The compiled program behind an interpreted [`Tape`](crate::Tape).
 ///
 /// Work buffer layout: `[inputs | register constants | outputs | temporaries |
 /// external arguments]`. Roots are computed straight into the output area, so

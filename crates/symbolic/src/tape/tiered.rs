@@ -5,10 +5,11 @@
 //! Generating straight-line machine code takes a few milliseconds for a model
 //! of a few hundred operations, and a fifth of a second for one of 100 000: as
 //! long as a short simulation itself. Until it is ready, small tapes run on the
-//! interpreter, and larger ones on looped native code, which is generated many
-//! times faster and runs several times faster than the interpreter. All
-//! backends compute the same bits, so the switch cannot show in any result: it
-//! only keeps the first evaluations from waiting for the code generator.
+//! interpreter, and those of [`LOOPED_FIRST`](super::LOOPED_FIRST) operations
+//! or more on looped native code, which is generated many times faster and runs
+//! several times faster than the interpreter. All backends compute the same
+//! bits, so the switch cannot show in any result: it only keeps the first
+//! evaluations from waiting for the code generator.
 
 use std::sync::{Arc, OnceLock};
 

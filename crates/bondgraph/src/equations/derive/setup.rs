@@ -182,7 +182,6 @@ fn register_functions(arena: &mut Arena, model: &BondGraph) -> Result<()> {
     Ok(())
 }
 
-/// Parses an element's expression, wrapping errors with the element and field.
 /// The initial values the model gives, by state name.
 fn set_initial_values(model: &BondGraph, states: &mut [State]) -> Result<()> {
     if model.initial_values().is_empty() {
@@ -241,6 +240,7 @@ fn global_names<'a>(
     Ok(globals)
 }
 
+/// Parses an element's expression, wrapping errors with the element and field.
 fn parse_in(
     arena: &mut Arena,
     text: &str,

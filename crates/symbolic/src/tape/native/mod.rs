@@ -2,14 +2,15 @@
 //!
 //! The interpreter pays a dispatch and a memory round trip per operation; here
 //! every IR value becomes an SSA value and Cranelift's register allocator keeps
-//! it in a machine register. The IR is cut into chunks of at most [`CHUNK`](straight::CHUNK)
-//! operations, each compiled to its own function, so that compile time stays
-//! linear for models with hundreds of thousands of operations; a value computed
-//! in one chunk and used in a later one passes through a slot of the work
-//! buffer. Tapes of [`LOOPS_MIN`](blueprint::LOOPS_MIN) operations and more run instead as loops over
-//! families of alike trees ([`loops`]): straight-line code for them would be
-//! megabytes long, and fetching it at every evaluation would cost more than the
-//! arithmetic.
+//! it in a machine register. The IR is cut into chunks of at most
+//! [`CHUNK`](straight::CHUNK) operations, each compiled to its own function, so
+//! that compile time stays linear for models with hundreds of thousands of
+//! operations; a value computed in one chunk and used in a later one passes
+//! through a slot of the work buffer. Tapes of
+//! [`LOOPS_MIN`](blueprint::LOOPS_MIN) operations and more run instead as loops
+//! over families of alike trees ([`loops`]): straight-line code for them would
+//! be megabytes long, and fetching it at every evaluation would cost more than
+//! the arithmetic.
 //!
 //! The generated code performs exactly the interpreter's floating-point
 //! operations in the same order (Cranelift does not reassociate or fuse), and
@@ -26,7 +27,8 @@
 //! looped tapes).
 
 // The one place in bondkit that needs `unsafe`: calling generated code and the
-// callbacks it makes. The invariants are stated at each block.
+// callbacks it makes. Each block states why it holds (`// SAFETY:`, which
+// clippy::undocumented_unsafe_blocks enforces).
 #![allow(unsafe_code)]
 
 mod abi;
