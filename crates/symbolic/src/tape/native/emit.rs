@@ -85,6 +85,7 @@ impl Calls {
                 .insert(b.create_sized_stack_slot(StackSlotData::new(
                     StackSlotKind::ExplicitSlot,
                     size,
+                    // Aligned for `f64`: 2³ bytes.
                     3,
                 ))),
         })
