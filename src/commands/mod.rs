@@ -28,7 +28,7 @@ pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
 /// text.
 pub fn load_and_derive(path: &Path) -> Result<(Equations, String), Failure> {
     let (model, text) = load(path)?;
-    let equations = Equations::derive(&model)
-        .map_err(|e| Failure::model(path, &text, locate(&text, e)))?;
+    let equations =
+        Equations::derive(&model).map_err(|e| Failure::model(path, &text, locate(&text, e)))?;
     Ok((equations, text))
 }
