@@ -61,9 +61,10 @@
 //!
 //! # Large systems
 //!
-//! The explicit methods work on blocks of 256 states that stay in the
-//! processor's first-level cache across a step's stages, and form dense output
-//! only when it is asked for. From about 32 000 states they hand their vector
+//! The explicit methods work on blocks of states (the constant `BLOCK` of
+//! `scheme.rs`, 256) that stay in the processor's first-level cache across a
+//! step's stages, and form dense output only when it is asked for. From
+//! `HALVES_MIN` states (same file, 2¹⁵ = 32 768) they hand their vector
 //! work to [`System::in_halves`] in two halves: a system that owns a second
 //! thread runs them at once (bondgraph's compiled formation models do), with
 //! the same bits as one after the other.
