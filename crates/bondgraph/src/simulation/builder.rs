@@ -222,6 +222,7 @@ impl Simulation<'_> {
                 error,
                 cause: sys.take_failure().map(Box::new),
             })?;
+        let integrating = clock.elapsed();
         let mut compiled = sys.compiled();
         let width = compiled.output_count() + compiled.input_count();
         let mut observed = Vec::with_capacity(solution.t.len());
@@ -245,7 +246,7 @@ impl Simulation<'_> {
             solution.x,
             observed,
             solution.stats,
-            [compiling, clock.elapsed()],
+            [compiling, integrating],
         ))
     }
 

@@ -130,8 +130,9 @@ impl Trajectory {
         self.stats
     }
 
-    /// Wall-clock time spent compiling the equations and integrating them
-    /// (with the evaluation of outputs and inputs), in that order.
+    /// Wall-clock time spent compiling the equations and integrating them, in
+    /// that order (the outputs and inputs, evaluated afterwards at the output
+    /// times, are in neither).
     pub fn timings(&self) -> [Duration; 2] {
         self.timings
     }
