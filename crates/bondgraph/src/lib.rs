@@ -9,8 +9,7 @@
 //! come out with no hand derivation.
 //!
 //! ```
-//! use bondgraph::equations::Equations;
-//! use bondgraph::model::{BondGraph, ElementKind};
+//! use bondgraph::prelude::*;
 //!
 //! // A series RLC circuit: one current, so one 1-junction.
 //! let mut g = BondGraph::new("rlc");
@@ -28,12 +27,21 @@
 //!     g.bond("loop", element)?;
 //! }
 //!
-//! let eq = Equations::derive(&g)?;
+//! let mut eq = Equations::derive(&g)?;
 //! let text = eq.to_text();
 //! assert!(text.contains("d/dt q_capacitor = p_inductor / L"));
 //! assert!(text.contains("d/dt p_inductor = V - q_capacitor / C - R * p_inductor / L"));
+//!
+//! // Simulated, and read by name. Driven far below its resonance (100 rad/s),
+//! // the capacitor follows the source: q ≈ C·V = 1e-3·sin(t).
+//! let run = eq.simulate(1.0).run()?;
+//! let q = *run.state("q_capacitor").unwrap().last().unwrap();
+//! assert!((q - 1e-3 * 1f64.sin()).abs() < 0.02e-3);
 //! # Ok::<(), bondgraph::Error>(())
 //! ```
+//!
+//! `docs/rust-tutorial.md` (run as the doc tests of `formation::tutorial`)
+//! goes further: energy, laws composed as expressions, a formation.
 //!
 //! # Conventions
 //!
