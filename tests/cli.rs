@@ -1003,3 +1003,38 @@ fn formation_model_writes_the_virtual_bond_graph_for_the_other_commands() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("potential field"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_formation_run_whose_integration_fails_exits_3_with_the_time() {
+    let s1 = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper/s1.ron"),
+    )
+    .unwrap();
+    let from = "solver: (method: Dopri5, rtol: 1e-9, atol: 1e-9)";
+    assert!(s1.contains(from));
+    // RK4 steps of 1 µs over 30 s: far more than the integrator's step limit.
+    let text = s1.replace(
+        from,
+        "solver: (method: Rk4, rtol: 1e-9, atol: 1e-9, step: 1e-6)",
+    );
+    let path = temp_file("s1-too-many-steps.ron", &text);
+    let out = temp_file("s1-too-many-steps-out", "");
+    let _ = std::fs::remove_file(&out);
+    let o = bondkit(&[
+        "formation",
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    let t: f64 = err
+        .split("more than 100000 steps needed, stopped at t = ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no time in {err}"));
+    // 100 000 steps of 1 µs.
+    assert!((t - 0.1).abs() < 1e-9, "{err}");
+}

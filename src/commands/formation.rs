@@ -116,7 +116,9 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     });
     bar.finish_and_clear();
     let run = result.map_err(|e| match e {
-        formation::Error::Solver(s) => Failure::solver(format!("{}: {s}", path.display())),
+        formation::Error::BondGraph(s @ bondgraph::Error::Simulation { .. }) => {
+            Failure::solver(format!("{}: {s}", path.display()))
+        }
         other => Failure::input(format!("{}: {other}", path.display())),
     })?;
     let metrics = Metrics::of(&run).map_err(|e| Failure::input(e.to_string()))?;

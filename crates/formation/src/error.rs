@@ -83,9 +83,6 @@ pub enum Error {
     /// An expression (a force law, a desired path) that does not parse or evaluate.
     #[error(transparent)]
     Expression(#[from] bondgraph::symbolic::Error),
-    /// The integrator failed.
-    #[error("simulation failed: {0}")]
-    Solver(#[from] solver::Error),
     // ----- potential fields ----------------------------------------------------------
     /// A grid, tolerance or solver setting that is out of range.
     #[error("bad potential-field setting `{name}` = {value}")]

@@ -38,7 +38,7 @@
 //! - [`potential`], [`field_spec`]: harmonic potential fields on grids (Gauss–Seidel,
 //!   SOR, multigrid), gradients, field lines, contours, the force laws of strategies
 //!   2 and 3.
-//! - [`scenario`], [`run`], [`metrics`]: scenario files, runs, and what a run is
+//! - [`scenario`], [`run`](mod@run), [`metrics`]: scenario files, runs, and what a run is
 //!   judged by; [`source`]: the line and column in a scenario file that an error is
 //!   about.
 //!

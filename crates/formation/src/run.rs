@@ -73,8 +73,9 @@ fn seconds(d: Duration) -> f64 {
 /// virtual bond graph, integrates it.
 ///
 /// # Errors
-/// The scenario's and the formation's errors, the field's, and [`Error::Solver`]
-/// when the integration fails (with the time).
+/// The scenario's and the formation's errors, the field's, and
+/// [`crate::Error::BondGraph`] holding `bondgraph::Error::Simulation` when the
+/// integration fails (with the time).
 pub fn run(scenario: &Scenario) -> Result<Run> {
     run_with_progress(scenario, |_| {})
 }

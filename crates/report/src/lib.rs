@@ -2,7 +2,7 @@
 //! SVG and PNG, an animation as GIF, time-series plots, and the paper's whole
 //! reproduction as a markdown report.
 //!
-//! The `formation` crate runs scenarios and measures them ([`formation::run`],
+//! The `formation` crate runs scenarios and measures them ([`formation::run()`],
 //! [`formation::metrics`]); this crate turns a run into files. It is the part of
 //! bondkit that needs a plotting library and image encoders, kept apart so that
 //! checking a control law does not compile them.

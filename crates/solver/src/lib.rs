@@ -91,6 +91,8 @@ pub use error::Error;
 pub use event::{Direction, Event};
 pub use integrator::{Integrator, StepOutcome};
 pub use options::{Atol, Method, Options};
-pub use solution::{EventRecord, MAX_OUTPUT_TIMES, Solution, output_times, solve, solve_at};
+pub use solution::{
+    DECIMALS, EventRecord, MAX_OUTPUT_TIMES, Solution, output_times, solve, solve_at,
+};
 pub use stats::Stats;
 pub use system::{Mass, System};
