@@ -21,6 +21,7 @@ pub fn animate(run: &Run, path: &Path) -> Result<()> {
 
 fn frames(scene: &Scene<'_>, path: &Path) -> Drawn {
     let run = scene.run;
+    crate::fonts::register()?;
     let root = BitMapBackend::gif(path, (480, 480), 100)
         .map_err(|e| DrawError(e.to_string()))?
         .into_drawing_area();

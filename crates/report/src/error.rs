@@ -23,7 +23,7 @@ pub enum Error {
         source: std::io::Error,
     },
     /// Drawing a figure or an animation failed (its file could not be created or
-    /// encoded, or a font could not be found).
+    /// encoded, or the embedded font could not be read).
     #[error("cannot draw `{}`: {message}", path.display())]
     Draw {
         /// The figure's file.

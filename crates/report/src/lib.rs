@@ -53,6 +53,7 @@ pub mod animation;
 pub mod error;
 pub mod export;
 pub mod figures;
+mod fonts;
 pub mod paper;
 pub mod plot;
 mod scene;

@@ -57,6 +57,7 @@ pub(crate) fn svg(figure: &impl Figure, size: (u32, u32), path: &Path) -> Result
 }
 
 fn draw_on<DB: DrawingBackend>(figure: &impl Figure, root: DrawingArea<DB, Shift>) -> Drawn {
+    crate::fonts::register()?;
     root.fill(&WHITE)?;
     figure.draw(&root)?;
     root.present()?;
