@@ -1,4 +1,7 @@
-//! `bondkit dot FILE [--svg OUT]`: Graphviz output with causal strokes.
+//! `bondkit dot FILE [--svg OUT] [--engine builtin|graphviz]`: Graphviz DOT with
+//! causal strokes, or an SVG drawn in Rust ([`svg`]) or by Graphviz's `dot`.
+
+mod svg;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -14,9 +17,22 @@ use crate::failure::Failure;
 pub struct Args {
     /// The model file (RON).
     file: PathBuf,
-    /// Also render an SVG with Graphviz's `dot` (needs graphviz installed).
+    /// Write an SVG drawing instead of printing DOT.
     #[arg(long)]
     svg: Option<PathBuf>,
+    /// What draws the SVG: the built-in renderer, or Graphviz's `dot` (needs
+    /// graphviz installed).
+    #[arg(long, value_enum, default_value_t = Engine::Builtin)]
+    engine: Engine,
+}
+
+/// The SVG renderers.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Engine {
+    /// Layered layout and bond-graph notation drawn in Rust, no external program.
+    Builtin,
+    /// Graphviz's `dot` on the DOT output.
+    Graphviz,
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
@@ -25,20 +41,21 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .validate()
         .map_err(|e| Failure::model(&args.file, &text, locate(&text, e)))?;
     let causality = Causality::assign(&model);
-    let dot = to_dot(&model, &causality);
-    match &args.svg {
-        None => {
+    match (&args.svg, args.engine) {
+        (None, _) => {
             #[allow(clippy::print_stdout)] // the command's output
             {
-                print!("{dot}");
+                print!("{}", to_dot(&model, &causality));
             }
             Ok(())
         }
-        Some(out) => render_svg(&dot, out),
+        (Some(out), Engine::Builtin) => std::fs::write(out, svg::render(&model, &causality))
+            .map_err(|e| Failure::input(format!("{}: cannot write: {e}", out.display()))),
+        (Some(out), Engine::Graphviz) => graphviz_svg(&to_dot(&model, &causality), out),
     }
 }
 
-fn render_svg(dot: &str, out: &PathBuf) -> Result<(), Failure> {
+fn graphviz_svg(dot: &str, out: &PathBuf) -> Result<(), Failure> {
     let mut child = Command::new("dot")
         .args(["-Tsvg", "-o"])
         .arg(out)
@@ -46,7 +63,7 @@ fn render_svg(dot: &str, out: &PathBuf) -> Result<(), Failure> {
         .spawn()
         .map_err(|e| {
             Failure::input(format!(
-                "cannot run Graphviz `dot` ({e}); install graphviz (apt-get install graphviz) or use the DOT output"
+                "cannot run Graphviz `dot` ({e}); install graphviz (apt-get install graphviz) or use `--engine builtin`"
             ))
         })?;
     child
