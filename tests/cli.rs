@@ -396,14 +396,23 @@ fn dot_draws_strokes_at_the_receiving_end() {
 }
 
 #[test]
-fn dot_renders_an_svg_with_every_element_and_bond() {
-    // Graphviz is one of the packages `.ci/run` installs.
+fn dot_renders_an_svg_through_graphviz_where_it_is_installed() {
+    // Graphviz is optional (`--engine graphviz`): a machine without it skips.
+    if Command::new("dot").arg("-V").output().is_err() {
+        #[allow(clippy::print_stderr)] // says why the test did nothing
+        {
+            eprintln!("skipped: Graphviz `dot` not found");
+        }
+        return;
+    }
     let out = std::env::temp_dir().join(format!("bondkit-lever-{}.svg", std::process::id()));
     let o = bondkit(&[
         "dot",
         "examples/models/lever.ron",
         "--svg",
         out.to_str().unwrap(),
+        "--engine",
+        "graphviz",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let svg = std::fs::read_to_string(&out).unwrap();
@@ -419,6 +428,89 @@ fn dot_renders_an_svg_with_every_element_and_bond() {
         );
     }
     std::fs::remove_file(out).unwrap();
+}
+
+/// The elements (label, name) and the bond count of a model, read from its DOT
+/// output, which the built-in SVG must draw the same.
+fn dot_contents(model: &str) -> (Vec<(String, String)>, usize) {
+    let o = bondkit(&["dot", model]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dot = stdout(&o);
+    let attr = |line: &str, key: &str| {
+        let from = line.find(&format!("{key}=\"")).unwrap() + key.len() + 2;
+        line[from..from + line[from..].find('"').unwrap()].to_string()
+    };
+    let elements = dot
+        .lines()
+        .filter(|l| l.contains("tooltip="))
+        .map(|l| (attr(l, "label"), attr(l, "tooltip")))
+        .collect();
+    (elements, dot.lines().filter(|l| l.contains(" -> ")).count())
+}
+
+/// Every tag of `svg` closed in order (`<a>…</a>` or `<a/>`), the XML well-formedness
+/// a viewer needs, checked without an XML parser.
+fn assert_balanced(svg: &str) {
+    let mut open: Vec<&str> = Vec::new();
+    let mut rest = svg;
+    while let Some(start) = rest.find('<') {
+        let end = start + rest[start..].find('>').expect("every tag ends");
+        let tag = &rest[start + 1..end];
+        rest = &rest[end + 1..];
+        if let Some(name) = tag.strip_prefix('/') {
+            assert_eq!(open.pop(), Some(name), "unbalanced </{name}>");
+        } else if !tag.ends_with('/') {
+            open.push(tag.split_whitespace().next().unwrap());
+        }
+    }
+    assert!(open.is_empty(), "unclosed: {open:?}");
+}
+
+fn assert_builtin_svg(model: &str) {
+    let (elements, bonds) = dot_contents(model);
+    let out = std::env::temp_dir().join(format!(
+        "bondkit-builtin-{}-{}.svg",
+        std::process::id(),
+        bonds
+    ));
+    // The default engine: no Graphviz needed.
+    let o = bondkit(&["dot", model, "--svg", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(&out).unwrap();
+    std::fs::remove_file(&out).unwrap();
+    assert!(svg.starts_with("<svg"), "{svg}");
+    assert_balanced(&svg);
+    for (label, name) in &elements {
+        assert!(svg.contains(&format!(">{label}</text>")), "{label} missing");
+        assert!(
+            svg.contains(&format!("<title>{name}</title>")),
+            "{name} missing"
+        );
+    }
+    assert!(bonds > 0);
+    assert_eq!(svg.matches("class=\"bond\"").count(), bonds);
+    assert_eq!(svg.matches("class=\"half-arrow\"").count(), bonds);
+    assert_eq!(svg.matches("class=\"causal-stroke\"").count(), bonds);
+}
+
+#[test]
+fn dot_draws_an_svg_without_graphviz() {
+    assert_builtin_svg("examples/models/dc-motor.ron");
+}
+
+#[test]
+fn dot_draws_a_formation_model_without_graphviz() {
+    let model = std::env::temp_dir().join(format!("bondkit-s1-{}.ron", std::process::id()));
+    let o = bondkit(&[
+        "formation",
+        "model",
+        "scenarios/paper/s1.ron",
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_builtin_svg(model.to_str().unwrap());
+    std::fs::remove_file(model).unwrap();
 }
 
 #[test]

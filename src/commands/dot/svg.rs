@@ -300,3 +300,30 @@ fn escape(text: &str) -> String {
         .replace('>', "&gt;")
         .replace('"', "&quot;")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_power_cycle_is_layered_without_its_closing_bond() {
+        // 0 -> 1 -> 2 -> 0: the back edge 2 -> 0 is ignored for the layers.
+        assert_eq!(layers(3, &[(0, 1), (1, 2), (2, 0)]), [0, 1, 2]);
+    }
+
+    #[test]
+    fn a_source_sits_just_before_the_node_it_feeds() {
+        // 0 -> 1 -> 2 -> 3 and a source 4 -> 3: 4 goes to layer 2, not 0.
+        assert_eq!(
+            layers(5, &[(0, 1), (1, 2), (2, 3), (4, 3)]),
+            [0, 1, 2, 3, 2]
+        );
+    }
+
+    #[test]
+    fn barycentres_uncross_two_parallel_bonds() {
+        // 0 -> 3 and 1 -> 2 cross when the layer {2, 3} keeps its order.
+        let row = rows(&[0, 0, 1, 1], &[(0, 3), (1, 2)]);
+        assert!(row[3] < row[2], "{row:?}");
+    }
+}
