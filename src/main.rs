@@ -32,7 +32,7 @@ enum Command {
     /// held at their values at t = 0); exit 1 when there is none or it is not
     /// unique.
     Equilibrium(commands::equilibrium::Args),
-    /// Write the bond graph as Graphviz DOT with half-arrows and causal strokes.
+    /// Write the bond graph as Graphviz DOT with half-arrows and causal strokes, or draw it as SVG.
     Dot(commands::dot::Args),
     /// Simulate a model: CSV of states and outputs over time, optional SVG plot.
     Simulate(commands::simulate::Args),

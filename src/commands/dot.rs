@@ -22,7 +22,7 @@ pub struct Args {
     svg: Option<PathBuf>,
     /// What draws the SVG: the built-in renderer, or Graphviz's `dot` (needs
     /// graphviz installed).
-    #[arg(long, value_enum, default_value_t = Engine::Builtin)]
+    #[arg(long, value_enum, default_value_t = Engine::Builtin, requires = "svg")]
     engine: Engine,
 }
 
