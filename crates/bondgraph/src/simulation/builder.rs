@@ -267,9 +267,7 @@ impl Simulation<'_> {
         for (name, value) in &self.initial {
             let i = self
                 .eq
-                .states
-                .iter()
-                .position(|s| s.name == *name)
+                .state_index(name)
                 .ok_or_else(|| self.eq.not_a_state(name))?;
             if let Some(slot) = x0.get_mut(i) {
                 *slot = *value;
