@@ -17,6 +17,14 @@ impl Failure {
         Failure { message, code: 1 }
     }
 
+    /// An end with nothing to say (a reader that closed the pipe).
+    pub fn quiet(code: u8) -> Self {
+        Failure {
+            message: String::new(),
+            code,
+        }
+    }
+
     /// A solver failure: exit code 3.
     pub fn solver(message: String) -> Self {
         Failure { message, code: 3 }

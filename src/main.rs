@@ -5,6 +5,7 @@
 
 mod commands;
 mod failure;
+mod output;
 
 use std::process::ExitCode;
 
@@ -57,9 +58,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(failure) => {
-            #[allow(clippy::print_stderr)] // the binary is where messages are printed
-            {
-                eprintln!("{}", failure.message);
+            if !failure.message.is_empty() {
+                output::stderr(&failure.message);
             }
             ExitCode::from(failure.code)
         }

@@ -1130,3 +1130,78 @@ fn a_formation_run_whose_integration_fails_exits_3_with_the_time() {
     // 100 000 steps of 1 µs.
     assert!((t - 0.1).abs() < 1e-9, "{err}");
 }
+
+/// Runs bondkit with its standard output into a pipe that is closed after the
+/// first line is read; returns the exit code and what went to standard error.
+fn with_stdout_closed_early(args: &[&str]) -> (Option<i32>, String) {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bondkit"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(!first.is_empty(), "a first line was written");
+    // The reader is gone: the rest of the output meets a closed pipe.
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    (child.wait().unwrap().code(), err)
+}
+
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    // Far more rows than a pipe buffers, so the writer meets the closed end.
+    let (code, err) = with_stdout_closed_early(&[
+        "simulate",
+        "examples/models/pendulum.ron",
+        "--t-end",
+        "50",
+        "--every",
+        "0.001",
+    ]);
+    assert_eq!(code, Some(141), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    // The statistics still reach standard error.
+    assert!(err.starts_with("steps "), "{err}");
+}
+
+#[test]
+fn a_full_disk_is_an_error_not_a_panic() {
+    let full = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
+    let o = Command::new(env!("CARGO_BIN_EXE_bondkit"))
+        .args(["derive", "examples/models/pendulum.ron"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(full())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).starts_with("cannot write to standard output: No space left on device"),
+        "{}",
+        stderr(&o)
+    );
+    // With standard error full too, the failure is still an exit code, not a panic.
+    let o = Command::new(env!("CARGO_BIN_EXE_bondkit"))
+        .args(["derive", "missing.ron"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stderr(full())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+}

@@ -99,10 +99,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     for l in &causality.algebraic_loops {
         let _ = writeln!(out, "algebraic loop through: {}", list(&l.elements));
     }
-    #[allow(clippy::print_stdout)] // the command's output
-    {
-        print!("{out}");
-    }
+    crate::output::stdout(&out)?;
     if causality.is_well_posed() {
         return Ok(());
     }

@@ -47,11 +47,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             serde_json::to_string_pretty(&json).expect("plain data serialises") + "\n"
         }
     };
-    #[allow(clippy::print_stdout)] // the command's output
-    {
-        print!("{out}");
-    }
-    Ok(())
+    crate::output::stdout(&out)
 }
 
 /// The JSON document of `derive --format json` (documented in docs/cli.md).

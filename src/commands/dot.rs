@@ -42,13 +42,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .map_err(|e| Failure::model(&args.file, &text, locate(&text, e)))?;
     let causality = Causality::assign(&model);
     match (&args.svg, args.engine) {
-        (None, _) => {
-            #[allow(clippy::print_stdout)] // the command's output
-            {
-                print!("{}", to_dot(&model, &causality));
-            }
-            Ok(())
-        }
+        (None, _) => crate::output::stdout(&to_dot(&model, &causality)),
         (Some(out), Engine::Builtin) => std::fs::write(out, svg::render(&model, &causality))
             .map_err(|e| Failure::input(format!("{}: cannot write: {e}", out.display()))),
         (Some(out), Engine::Graphviz) => graphviz_svg(&to_dot(&model, &causality), out),

@@ -52,11 +52,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             out.push_str("},\n");
         }
     }
-    #[allow(clippy::print_stdout)] // the command's output
-    {
-        print!("{out}");
-    }
-    Ok(())
+    crate::output::stdout(&out)
 }
 
 /// The equilibrium of a model, for a run to start from: inputs held at their

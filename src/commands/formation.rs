@@ -3,6 +3,7 @@
 //! the scenario's virtual bond graph as a model file, for `derive`, `check`,
 //! `dot` and `simulate`.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use formation::metrics::Metrics;
@@ -55,13 +56,7 @@ fn write_model(path: &Path, out: Option<&Path>) -> Result<(), Failure> {
     match out {
         Some(file) => std::fs::write(file, text)
             .map_err(|e| Failure::input(format!("{}: cannot write: {e}", file.display()))),
-        None => {
-            #[allow(clippy::print_stdout)] // the command's output
-            {
-                print!("{text}");
-            }
-            Ok(())
-        }
+        None => crate::output::stdout(&text),
     }
 }
 
@@ -123,48 +118,38 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     })?;
     let metrics = Metrics::of(&run).map_err(|e| Failure::input(e.to_string()))?;
     let files = report::write(&run, &metrics, out).map_err(|e| Failure::input(e.to_string()))?;
-    #[allow(clippy::print_stdout)] // the command's report
-    {
-        println!(
-            "{}: {} robots, {} states, {} steps",
-            scenario.name,
-            run.robots.len(),
-            run.states,
-            run.stats.steps
-        );
-        println!(
-            "  final goal error      {}",
-            metres(metrics.final_goal_error)
-        );
-        if let Some(e) = metrics.max_tracking_error {
-            println!("  max tracking error    {}", metres(e));
+    let mut summary = format!(
+        "{}: {} robots, {} states, {} steps\n",
+        scenario.name,
+        run.robots.len(),
+        run.states,
+        run.stats.steps
+    );
+    let mut line = |what: &str, value: Option<f64>| {
+        if let Some(v) = value {
+            let _ = writeln!(summary, "  {what:<21} {}", metres(v));
         }
-        if let Some(c) = metrics.min_clearance {
-            println!("  least clearance       {}", metres(c));
-        }
-        println!(
-            "  final shape error     {}",
-            metres(metrics.final_shape_error)
-        );
-        if let Some(d) = metrics.min_pair_distance {
-            println!("  closest approach      {}", metres(d));
-        }
-        for f in files {
-            println!("  wrote {}", f.display());
-        }
+    };
+    line("final goal error", Some(metrics.final_goal_error));
+    line("max tracking error", metrics.max_tracking_error);
+    line("least clearance", metrics.min_clearance);
+    line("final shape error", Some(metrics.final_shape_error));
+    line("closest approach", metrics.min_pair_distance);
+    for f in files {
+        let _ = writeln!(summary, "  wrote {}", f.display());
     }
+    crate::output::stdout(&summary)?;
     let longest = run.scenario.topology().map_or(0.0, |t| {
         t.links.iter().map(|l| l.length).fold(0.0, f64::max)
     });
-    #[allow(clippy::print_stderr)] // a warning for the user
     if longest > 0.0 && metrics.max_shape_error > COME_APART * longest {
-        eprintln!(
+        crate::output::stderr(&format!(
             "warning: {}: the formation came apart (a link stretched by {}, over {COME_APART} times \
              the longest natural length): its links are too soft, or a deep cascade of unidirectional \
              links amplifies motion level by level (see docs/paper-reproduction.md)",
             path.display(),
             metres(metrics.max_shape_error)
-        );
+        ));
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `bondkit paper --out DIR`: the whole reproduction — every scenario of
 //! `scenarios/paper/` into `DIR/NAME/`, and `DIR/report.md`.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -89,21 +90,20 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let path = args.out.join("report.md");
     std::fs::write(&path, report)
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
-    #[allow(clippy::print_stdout)] // the command's report
-    {
-        for e in &entries {
-            let m = &e.metrics;
-            println!(
-                "{:<10} goal error {:.4} m, least clearance {}, closest approach {}, final shape error {:.3} m",
-                e.run.scenario.name,
-                m.final_goal_error,
-                m.min_clearance.map_or("–".into(), |c| format!("{c:.3} m")),
-                m.min_pair_distance
-                    .map_or("–".into(), |d| format!("{d:.3} m")),
-                m.final_shape_error
-            );
-        }
-        println!("wrote {} in {seconds:.1} s", path.display());
+    let mut summary = String::new();
+    for e in &entries {
+        let m = &e.metrics;
+        let _ = writeln!(
+            summary,
+            "{:<10} goal error {:.4} m, least clearance {}, closest approach {}, final shape error {:.3} m",
+            e.run.scenario.name,
+            m.final_goal_error,
+            m.min_clearance.map_or("–".into(), |c| format!("{c:.3} m")),
+            m.min_pair_distance
+                .map_or("–".into(), |d| format!("{d:.3} m")),
+            m.final_shape_error
+        );
     }
-    Ok(())
+    let _ = writeln!(summary, "wrote {} in {seconds:.1} s", path.display());
+    crate::output::stdout(&summary)
 }

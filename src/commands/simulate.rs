@@ -117,16 +117,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     trajectory
         .write_csv(&mut csv)
         .map_err(|e| Failure::input(format!("cannot write the CSV: {e}")))?;
-    match &args.out {
+    // A reader that stops early (`| head`) ends the output, not the command:
+    // the plot is still drawn.
+    let printed = match &args.out {
         Some(path) => std::fs::write(path, &csv)
-            .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?,
-        None => {
-            #[allow(clippy::print_stdout)] // the command's output
-            {
-                print!("{}", String::from_utf8_lossy(&csv));
-            }
-        }
-    }
+            .map_err(|e| Failure::input(format!("{}: {e}", path.display()))),
+        None => crate::output::stdout(&String::from_utf8_lossy(&csv)),
+    };
     if let Some(path) = &args.plot {
         let series: Vec<(String, Vec<f64>)> = trajectory
             .names()
@@ -143,14 +140,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .map_err(|e| Failure::input(e.to_string()))?;
     }
     let s = trajectory.stats();
-    #[allow(clippy::print_stderr)] // solver statistics are a report for the user
-    {
-        eprintln!(
-            "steps {} (rejected {}), rhs evaluations {}, Jacobians {}, LU factorisations {}",
-            s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.lu_decompositions
-        );
-    }
-    Ok(())
+    crate::output::stderr(&format!(
+        "steps {} (rejected {}), rhs evaluations {}, Jacobians {}, LU factorisations {}",
+        s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.lu_decompositions
+    ));
+    printed
 }
 
 /// The command's words for a simulation error: a failure of the integration
