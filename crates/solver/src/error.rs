@@ -45,7 +45,7 @@ pub enum Error {
         found: usize,
     },
     /// The step size shrank below what floating point can resolve at `t`.
-    #[error("step size underflow at t = {t} (h = {h:e})")]
+    #[error("step size underflow at t = {} (h = {h:e})", Time(*t))]
     StepSizeUnderflow {
         /// Time of the failure.
         t: f64,
@@ -53,13 +53,13 @@ pub enum Error {
         h: f64,
     },
     /// The state or right-hand side became NaN or infinite and no smaller step helped.
-    #[error("non-finite state or derivative at t = {t}")]
+    #[error("non-finite state or derivative at t = {}", Time(*t))]
     NonFinite {
         /// Time of the failure.
         t: f64,
     },
     /// [`Options::max_steps`](crate::Options) steps were taken without reaching the end.
-    #[error("more than {max} steps needed, stopped at t = {t}")]
+    #[error("more than {max} steps needed, stopped at t = {}", Time(*t))]
     TooManySteps {
         /// Time reached.
         t: f64,
@@ -67,13 +67,13 @@ pub enum Error {
         max: usize,
     },
     /// The iteration matrix `M/(γh) − J` stayed singular even for smaller steps.
-    #[error("singular iteration matrix at t = {t}")]
+    #[error("singular iteration matrix at t = {}", Time(*t))]
     SingularMatrix {
         /// Time of the failure.
         t: f64,
     },
     /// Dense output was asked for outside the last step.
-    #[error("t = {t} is outside the last step [{start}, {end}]")]
+    #[error("t = {} is outside the last step [{}, {}]", Time(*t), Time(*start), Time(*end))]
     OutsideStep {
         /// The requested time.
         t: f64,
@@ -82,4 +82,33 @@ pub enum Error {
         /// End of the last step.
         end: f64,
     },
+}
+
+/// A time as messages show it: ten significant digits at most, in scientific
+/// notation when very small or large, so that `0.09999999999999999` reads `0.1`
+/// and a time next to zero does not print hundreds of digits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Time(pub f64);
+
+impl std::fmt::Display for Time {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let t = self.0;
+        let magnitude = t.abs();
+        if t == 0.0 || !t.is_finite() {
+            write!(f, "{t}")
+        } else if !(1e-4..1e10).contains(&magnitude) {
+            // Trailing zeros of the mantissa say nothing.
+            let text = format!("{t:.9e}");
+            let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            write!(f, "{mantissa}e{exponent}")
+        } else {
+            // Ten significant digits, then the shortest form of that value.
+            let digits = 9 - magnitude.log10().floor() as i32;
+            let rounded: f64 = format!("{t:.*}", digits.max(0) as usize)
+                .parse()
+                .unwrap_or(t);
+            write!(f, "{rounded}")
+        }
+    }
 }

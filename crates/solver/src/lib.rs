@@ -87,7 +87,7 @@ mod solution;
 mod stats;
 mod system;
 
-pub use error::Error;
+pub use error::{Error, Time};
 pub use event::{Direction, Event};
 pub use integrator::{Integrator, StepOutcome};
 pub use options::{Atol, Method, Options};

@@ -234,3 +234,24 @@ fn output_times_step_to_the_end_and_refuse_what_cannot_be_held() {
         "{too_many:?}"
     );
 }
+
+#[test]
+fn times_in_messages_read_with_sensible_precision() {
+    use solver::Time;
+    let shown = |t: f64| Time(t).to_string();
+    assert_eq!(shown(0.09999999999999999), "0.1");
+    assert_eq!(shown(12.5), "12.5");
+    assert_eq!(shown(0.0), "0");
+    assert_eq!(shown(1e-300), "1e-300");
+    // Ten digits at most, even for a subnormal time (once 320 digits).
+    assert_eq!(shown(1e-320), "9.999888672e-321");
+    assert_eq!(shown(-3.25e-7), "-3.25e-7");
+    assert_eq!(shown(2.0 / 3.0), "0.6666666667");
+    assert_eq!(shown(1.5e12), "1.5e12");
+    let message = Error::TooManySteps {
+        t: 0.09999999999999999,
+        max: 10,
+    }
+    .to_string();
+    assert_eq!(message, "more than 10 steps needed, stopped at t = 0.1");
+}
