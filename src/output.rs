@@ -3,6 +3,7 @@
 //! panics, as `print!` would.
 
 use std::io::{ErrorKind, Write};
+use std::path::{Path, PathBuf};
 
 use crate::failure::Failure;
 
@@ -29,4 +30,46 @@ pub fn stdout(text: &str) -> Result<(), Failure> {
 pub fn stderr(text: &str) {
     let mut err = std::io::stderr().lock();
     let _ = writeln!(err, "{text}");
+}
+
+/// Refuses a run whose outputs would overwrite one of its inputs or each other
+/// (`simulate m.ron --out m.ron`), before anything is written. Paths are
+/// compared as the files they name, so `./m.ron` and `m.ron` are one file.
+pub fn distinct_files(inputs: &[&Path], outputs: &[(&str, &Path)]) -> Result<(), Failure> {
+    let inputs: Vec<(PathBuf, &Path)> = inputs.iter().map(|p| (identity(p), *p)).collect();
+    let mut seen: Vec<(PathBuf, &str)> = Vec::with_capacity(outputs.len());
+    for &(flag, path) in outputs {
+        let id = identity(path);
+        if let Some((_, input)) = inputs.iter().find(|(i, _)| *i == id) {
+            return Err(Failure::input(format!(
+                "{flag} {}: that is the input file `{}`; refusing to overwrite it",
+                path.display(),
+                input.display()
+            )));
+        }
+        if let Some((_, other)) = seen.iter().find(|(o, _)| *o == id) {
+            return Err(Failure::input(format!(
+                "{flag} {}: {other} writes that file already; give each output its own",
+                path.display()
+            )));
+        }
+        seen.push((id, flag));
+    }
+    Ok(())
+}
+
+/// The file a path names: its canonical form, or for a file not there yet,
+/// its folder's canonical form joined with its name.
+fn identity(path: &Path) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match (folder.canonicalize(), path.file_name()) {
+        (Ok(f), Some(name)) => f.join(name),
+        _ => path.to_path_buf(),
+    }
 }

@@ -1205,3 +1205,45 @@ fn a_full_disk_is_an_error_not_a_panic() {
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
 }
+
+#[test]
+fn no_output_overwrites_an_input_or_another_output() {
+    let model = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models/pendulum.ron"),
+    )
+    .unwrap();
+    let path = temp_file("keep-me.ron", &model);
+    let file = path.to_str().unwrap();
+    let o = bondkit(&["simulate", file, "--t-end", "1", "--out", file]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("that is the input file"),
+        "{}",
+        stderr(&o)
+    );
+    let o = bondkit(&["simulate", file, "--t-end", "1", "--plot", file]);
+    assert_eq!(o.status.code(), Some(1));
+    let both = path.with_file_name("both.svg");
+    let both = both.to_str().unwrap();
+    let o = bondkit(&[
+        "simulate", file, "--t-end", "1", "--out", both, "--plot", both,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--out writes that file already"),
+        "{}",
+        stderr(&o)
+    );
+    // The input is untouched.
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), model);
+
+    let scenario = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper/s1.ron"),
+    )
+    .unwrap();
+    let s1 = temp_file("keep-s1.ron", &scenario);
+    let s1 = s1.to_str().unwrap();
+    let o = bondkit(&["formation", "model", s1, "--out", s1]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(std::fs::read_to_string(s1).unwrap(), scenario);
+}

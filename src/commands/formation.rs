@@ -40,6 +40,8 @@ pub fn run(command: &Command) -> Result<(), Failure> {
 }
 
 fn write_model(path: &Path, out: Option<&Path>) -> Result<(), Failure> {
+    let outputs: Vec<(&str, &Path)> = out.map(|o| ("--out", o)).into_iter().collect();
+    crate::output::distinct_files(&[path], &outputs)?;
     let scenario = load(path)?;
     let input = |e: formation::Error| Failure::input(format!("{}: {e}", path.display()));
     let formation = scenario.formation().map_err(input)?;

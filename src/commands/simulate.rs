@@ -73,6 +73,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.t_end
         )));
     }
+    let outputs: Vec<(&str, &std::path::Path)> = [("--out", &args.out), ("--plot", &args.plot)]
+        .into_iter()
+        .filter_map(|(flag, path)| path.as_deref().map(|p| (flag, p)))
+        .collect();
+    crate::output::distinct_files(&[&args.file], &outputs)?;
     let (mut eq, text) = super::load_and_derive(&args.file)?;
     let states = state_list(&eq);
     let method = match args.method {
