@@ -1247,3 +1247,23 @@ fn no_output_overwrites_an_input_or_another_output() {
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(std::fs::read_to_string(s1).unwrap(), scenario);
 }
+
+#[test]
+fn check_and_dot_refuse_a_law_that_does_not_parse() {
+    let model = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/models/mass-spring-damper.ron"),
+    )
+    .unwrap()
+    .replace("Inertance(\"m\")", "Inertance(\"m *\")");
+    let path = temp_file("bad-law.ron", &model);
+    for command in ["check", "dot"] {
+        let o = bondkit(&[command, path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{command}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("in inertance of `mass`: unexpected end of expression"),
+            "{command}: {}",
+            stderr(&o)
+        );
+    }
+}

@@ -100,14 +100,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let _ = writeln!(out, "algebraic loop through: {}", list(&l.elements));
     }
     crate::output::stdout(&out)?;
-    if causality.is_well_posed() {
-        return Ok(());
-    }
-    let conflicts = bondgraph::equations::Equations::derive(&model)
-        .err()
-        .map(|e| locate(&text, e));
-    match conflicts {
-        Some(e) => Err(Failure::model(&args.file, &text, e)),
-        None => Err(Failure::input("ill-posed model".into())),
+    // Deriving checks what the table cannot show: every law parses and names
+    // what exists, and the conflicts are named.
+    match bondgraph::equations::Equations::derive(&model) {
+        Err(e) => Err(Failure::model(&args.file, &text, locate(&text, e))),
+        Ok(_) if causality.is_well_posed() => Ok(()),
+        Ok(_) => Err(Failure::input("ill-posed model".into())),
     }
 }

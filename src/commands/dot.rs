@@ -41,6 +41,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .validate()
         .map_err(|e| Failure::model(&args.file, &text, locate(&text, e)))?;
     let causality = Causality::assign(&model);
+    // A well-posed model's laws are checked by deriving it (an ill-posed one is
+    // still drawn: its picture shows where the conflict is).
+    if causality.is_well_posed() {
+        bondgraph::equations::Equations::derive(&model)
+            .map_err(|e| Failure::model(&args.file, &text, locate(&text, e)))?;
+    }
     match (&args.svg, args.engine) {
         (None, _) => crate::output::stdout(&to_dot(&model, &causality)),
         (Some(out), Engine::Builtin) => std::fs::write(out, svg::render(&model, &causality))
