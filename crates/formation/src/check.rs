@@ -26,6 +26,16 @@ pub(crate) fn non_negative(what: &str, field: &'static str, value: f64) -> Resul
     }
 }
 
+/// Both coordinates of `point`, the scenario field `field` of `what`, must be
+/// finite: a NaN or infinite position would run, or hang a figure, instead of
+/// failing.
+pub(crate) fn finite_point(what: &str, field: &'static str, point: [f64; 2]) -> Result<()> {
+    match point.into_iter().find(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(value) => Err(bad_value(what, field, "finite", value)),
+    }
+}
+
 fn bad_value(what: &str, field: &'static str, expected: &'static str, value: f64) -> Error {
     Error::BadValue {
         what: what.to_string(),

@@ -10,7 +10,7 @@
 use bondgraph::symbolic::{Arena, ExprId};
 use serde::{Deserialize, Serialize};
 
-use crate::check::{non_negative, positive};
+use crate::check::{finite_point, non_negative, positive};
 use crate::error::Result;
 
 /// The shape of an obstacle, centred on its position.
@@ -131,8 +131,11 @@ impl Obstacle {
     /// Checks the size.
     ///
     /// # Errors
-    /// [`crate::Error::BadValue`] for a non-positive side or radius.
+    /// [`crate::Error::BadValue`] for a non-positive side or radius, or a
+    /// centre or velocity that is not finite.
     pub fn validate(&self) -> Result<()> {
+        finite_point("centre of an obstacle", "center", self.center)?;
+        finite_point("velocity of an obstacle", "velocity", self.velocity())?;
         match self.shape {
             Shape::Square { side } => positive("side of an obstacle", "side", side),
             Shape::Disc { radius } => positive("radius of an obstacle", "radius", radius),

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::check::positive;
+use crate::check::{finite_point, positive};
 use crate::error::{Error, Result};
 use crate::field_spec::FieldSpec;
 use crate::formation::{ForceLaw, Formation, LeaderControl};
@@ -236,6 +236,7 @@ impl Scenario {
     /// As [`Scenario::topology`], and the formation's own checks (masses, gains,
     /// obstacles; [`Formation::validate`]).
     pub fn formation(&self) -> Result<Formation> {
+        finite_point("goal", "goal", self.goal)?;
         let f = Formation {
             topology: self.topology()?,
             mass: self.mass,

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use bondgraph::symbolic::{Arena, Backend, ExprId, Tape};
 
-use crate::check::positive;
+use crate::check::{finite_point, positive};
 use crate::error::{Error, Result};
 
 /// A desired path for the leader.
@@ -75,8 +75,14 @@ impl Trajectory {
     /// than two points or a duration count that does not match.
     pub fn validate(&self) -> Result<()> {
         match self {
-            Trajectory::Constant { .. } => Ok(()),
-            Trajectory::MinimumJerk { durations, .. } => {
+            Trajectory::Constant { point } => finite_point("desired point", "point", *point),
+            Trajectory::MinimumJerk {
+                from,
+                to,
+                durations,
+            } => {
+                finite_point("start of the path", "from", *from)?;
+                finite_point("end of the path", "to", *to)?;
                 positive("duration of the x axis", "durations", durations[0])?;
                 positive("duration of the y axis", "durations", durations[1])
             }
@@ -88,6 +94,9 @@ impl Trajectory {
                         expected: "one duration per pair of consecutive points",
                         value: durations.len() as f64,
                     });
+                }
+                for &p in points {
+                    finite_point("point of the path", "points", p)?;
                 }
                 durations
                     .iter()

@@ -195,3 +195,34 @@ fn a_deep_pyramid_holds_together_only_with_string_stable_friction() {
         "b_r = 12: the pyramid stays whole ({stable} m)"
     );
 }
+
+#[test]
+fn non_finite_positions_are_refused_at_their_field_before_anything_runs() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper/s1.ron");
+    let s1 = std::fs::read_to_string(path).unwrap();
+    for (from, to, field, line) in [
+        ("goal: (9.0, 9.0)", "goal: (inf, 9.0)", "goal", 24),
+        ("goal: (9.0, 9.0)", "goal: (9.0, NaN)", "goal", 24),
+        ("center: (3.5, 3.5)", "center: (NaN, 3.5)", "center", 25),
+        ("to: (9.0, 9.0)", "to: (9.0, -inf)", "to", 20),
+    ] {
+        assert!(s1.contains(from), "{from}");
+        let text = s1.replace(from, to);
+        let scenario = Scenario::from_ron(&text).unwrap();
+        let e = formation::run(&scenario).unwrap_err();
+        match &e {
+            Error::BadValue {
+                field: f,
+                expected: "finite",
+                value,
+                ..
+            } => {
+                assert_eq!(*f, field);
+                assert!(!value.is_finite());
+            }
+            other => panic!("{to}: {other}"),
+        }
+        let (at_line, _) = formation::source::locate(&text, &e).expect("located");
+        assert_eq!(at_line, line, "{to}");
+    }
+}

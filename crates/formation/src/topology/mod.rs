@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::check::{non_negative, positive};
+use crate::check::{finite_point, non_negative, positive};
 use crate::error::{Error, Result};
 
 mod shapes;
@@ -96,6 +96,8 @@ impl Topology {
     pub fn validate(&self) -> Result<()> {
         let mut seen = std::collections::HashSet::new();
         for r in &self.robots {
+            finite_point("start of a robot", "position", r.position)?;
+            finite_point("start velocity of a robot", "velocity", r.velocity)?;
             if !seen.insert(r.name.as_str()) {
                 return Err(Error::DuplicateRobot {
                     name: r.name.clone(),
