@@ -46,6 +46,16 @@ pub enum Error {
     /// No robot marked as leader.
     #[error("the formation has no leader")]
     NoLeader,
+    /// A setting that the others make necessary is missing (RK4 without a step).
+    #[error("`{field}` is needed: {why}")]
+    MissingSetting {
+        /// The scenario-file field that is missing.
+        field: &'static str,
+        /// What needs it.
+        why: &'static str,
+        /// The field whose value needs it (where an error is shown).
+        at: &'static str,
+    },
     /// A mass, gain, length or time that must be positive (or non-negative).
     #[error("{what} must be {expected}, got {value}")]
     BadValue {

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::check::{finite_point, positive};
+use crate::check::{finite_point, non_negative, positive};
 use crate::error::{Error, Result};
 use crate::field_spec::FieldSpec;
 use crate::formation::{ForceLaw, Formation, LeaderControl};
@@ -76,6 +76,42 @@ impl Default for SolverSpec {
 }
 
 impl SolverSpec {
+    /// Checks the settings in the scenario file's own words.
+    ///
+    /// # Errors
+    /// [`Error::BadValue`] for a tolerance that is negative, not finite or (for
+    /// `rtol`) not below 1, both tolerances zero, or a step that is not positive
+    /// and finite; [`Error::MissingSetting`] for RK4 without a step.
+    pub fn validate(&self) -> Result<()> {
+        non_negative("relative tolerance", "rtol", self.rtol)?;
+        non_negative("absolute tolerance", "atol", self.atol)?;
+        if self.rtol >= 1.0 {
+            return Err(Error::BadValue {
+                what: "relative tolerance".into(),
+                field: "rtol",
+                expected: "below 1",
+                value: self.rtol,
+            });
+        }
+        if self.rtol == 0.0 && self.atol == 0.0 {
+            return Err(Error::BadValue {
+                what: "tolerances".into(),
+                field: "atol",
+                expected: "positive when rtol is 0",
+                value: self.atol,
+            });
+        }
+        match (self.method, self.step) {
+            (_, Some(h)) => positive("step", "step", h),
+            (MethodSpec::Rk4, None) => Err(Error::MissingSetting {
+                field: "step",
+                why: "method Rk4 runs on fixed steps",
+                at: "method",
+            }),
+            (_, None) => Ok(()),
+        }
+    }
+
     /// The solver's options.
     pub fn options(&self) -> solver::Options {
         let method = match self.method {
@@ -237,6 +273,7 @@ impl Scenario {
     /// obstacles; [`Formation::validate`]).
     pub fn formation(&self) -> Result<Formation> {
         finite_point("goal", "goal", self.goal)?;
+        self.solver.validate()?;
         let f = Formation {
             topology: self.topology()?,
             mass: self.mass,

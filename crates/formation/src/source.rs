@@ -22,6 +22,7 @@ pub fn locate(text: &str, error: &Error) -> Option<(usize, usize)> {
             .next()
             .or_else(|| key(text, "obstacles").next()),
         Error::UnidirectionalCycle { .. } => key(text, "links").next(),
+        Error::MissingSetting { at, .. } => key(text, at).next(),
         _ => None,
     }?;
     Some(line_column(text, offset))

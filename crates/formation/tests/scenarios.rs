@@ -226,3 +226,41 @@ fn non_finite_positions_are_refused_at_their_field_before_anything_runs() {
         assert_eq!(at_line, line, "{to}");
     }
 }
+
+#[test]
+fn bad_solver_settings_are_bad_input_in_the_files_own_words() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper/s1.ron");
+    let s1 = std::fs::read_to_string(path).unwrap();
+    let from = "method: Dopri5, rtol: 1e-9, atol: 1e-9";
+    assert!(s1.contains(from));
+    for (settings, message) in [
+        (
+            "method: Rk4, rtol: 1e-9, atol: 1e-9",
+            "`step` is needed: method Rk4 runs on fixed steps",
+        ),
+        (
+            "method: Rk4, rtol: 1e-9, atol: 1e-9, step: 0.0",
+            "step must be positive, got 0",
+        ),
+        (
+            "method: Dopri5, rtol: -1.0, atol: 1e-9",
+            "relative tolerance must be zero or positive, got -1",
+        ),
+        (
+            "method: Dopri5, rtol: 1e-9, atol: inf",
+            "absolute tolerance must be zero or positive, got inf",
+        ),
+        (
+            "method: Dopri5, rtol: 0.0, atol: 0.0",
+            "tolerances must be positive when rtol is 0, got 0",
+        ),
+    ] {
+        let text = s1.replace(from, settings);
+        let e = formation::run(&Scenario::from_ron(&text).unwrap()).unwrap_err();
+        assert_eq!(e.to_string(), message);
+        let (line, column) = formation::source::locate(&text, &e).expect("located");
+        // On the `solver:` line, inside its settings.
+        assert_eq!(line, 28, "{settings}");
+        assert!(column > 13, "{settings}: {column}");
+    }
+}
