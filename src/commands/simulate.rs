@@ -79,7 +79,6 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .collect();
     crate::output::distinct_files(&[&args.file], &outputs)?;
     let (mut eq, text) = super::load_and_derive(&args.file)?;
-    let states = state_list(&eq);
     let method = match args.method {
         MethodArg::Rk4 => Method::Rk4,
         MethodArg::Dopri5 => Method::Dopri5,
@@ -117,7 +116,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         bar.set_message(format!("{t:.4}"));
     });
     bar.finish_and_clear();
-    let trajectory = trajectory.map_err(|e| failure(args, &text, &states, e))?;
+    // The state list is written only into a message about an unknown state.
+    let trajectory = trajectory.map_err(|e| failure(args, &text, &state_list(&eq), e))?;
     let mut csv = Vec::new();
     trajectory
         .write_csv(&mut csv)

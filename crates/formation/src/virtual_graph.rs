@@ -298,12 +298,12 @@ fn position_of(g: &mut BondGraph, r: &str) -> Result<[ExprId; 2]> {
 }
 
 impl Formation {
-    /// The formation's virtual bond graph (checked first).
+    /// The formation's virtual bond graph ([`bond_graph`], which checks the
+    /// formation first).
     ///
     /// # Errors
-    /// As [`Formation::validate`] and [`bond_graph`].
+    /// As [`bond_graph`].
     pub fn bond_graph(&self) -> Result<bondgraph::model::BondGraph> {
-        self.validate()?;
         bond_graph(self)
     }
 
