@@ -4,16 +4,14 @@
 //! expressions of `t`, and every right-hand side, residual and Jacobian entry is
 //! compiled into one [`Tape`] each (right-hand sides and Jacobians with common
 //! factors pulled out of their sums first). Implicit algebraic unknowns are solved by
-//! Newton's method at every evaluation, warm-started from the previous solution.
+//! a globalised Newton's method at every evaluation, warm-started from the previous
+//! solution.
 
 use std::collections::HashMap;
 
-use super::Equations;
+use super::{Equations, root};
 use crate::error::{Error, Result};
 use symbolic::{Backend, ExprId, Tape};
-
-/// Newton iterations allowed for the algebraic unknowns at one evaluation.
-const NEWTON_ITERATIONS: usize = 50;
 
 /// Equations ready for numeric evaluation: `E(x)·ẋ = f(x, t)` (E = identity unless
 /// [`Compiled::has_mass_matrix`]).
@@ -45,8 +43,29 @@ struct Algebraic {
     residual: Tape,
     jacobian: Tape,
     z: Vec<f64>,
-    r: Vec<f64>,
-    j: Vec<f64>,
+}
+
+/// The algebraic residuals as [`root::solve`] sees them: z written into the
+/// frame beside x and t, then the tapes run.
+struct Unknowns<'a> {
+    frame: &'a mut [f64],
+    n: usize,
+    residual: &'a Tape,
+    jacobian: &'a Tape,
+}
+
+impl root::Residual for Unknowns<'_> {
+    fn residual(&mut self, z: &[f64], r: &mut [f64]) {
+        self.frame[self.n..self.n + z.len()].copy_from_slice(z);
+        let len = self.residual.frame_len();
+        self.residual.eval_frame(&mut self.frame[..len], r);
+    }
+
+    fn jacobian(&mut self, z: &[f64], j: &mut [f64]) {
+        self.frame[self.n..self.n + z.len()].copy_from_slice(z);
+        let len = self.jacobian.frame_len();
+        self.jacobian.eval_frame(&mut self.frame[..len], j);
+    }
 }
 
 /// What [`Equations::compile_with`] builds, beyond the right-hand side.
@@ -175,8 +194,6 @@ impl Equations {
                 residual: Tape::compile(&self.arena, &residuals, &leaves)?,
                 jacobian: Tape::compile(&self.arena, &entries, &leaves)?,
                 z: vec![0.0; m],
-                r: vec![0.0; m],
-                j: vec![0.0; m * m],
             })
         };
         // What runs at every step is factored (fewer operations; the printed
@@ -280,31 +297,20 @@ impl Compiled {
         let Some(alg) = self.algebraic.as_mut() else {
             return Ok(());
         };
-        let m = alg.z.len();
-        for _ in 0..NEWTON_ITERATIONS {
-            self.frame[n..n + m].copy_from_slice(&alg.z);
-            alg.residual
-                .eval_frame(&mut self.frame[..alg.residual.frame_len()], &mut alg.r);
-            let size = alg.r.iter().fold(0.0f64, |a, r| a.max(r.abs()));
-            let scale = alg.z.iter().fold(1.0f64, |a, z| a.max(z.abs()));
-            if size <= 1e-13 * scale {
-                return Ok(());
-            }
-            alg.jacobian
-                .eval_frame(&mut self.frame[..alg.jacobian.frame_len()], &mut alg.j);
-            let j = nalgebra::DMatrix::from_row_slice(m, m, &alg.j);
-            let r = nalgebra::DVector::from_column_slice(&alg.r);
-            let Some(step) = j.lu().solve(&r) else {
-                return Err(Error::AlgebraicFailure { t });
-            };
-            for (z, s) in alg.z.iter_mut().zip(step.iter()) {
-                *z -= s;
-            }
-            if alg.z.iter().any(|z| !z.is_finite()) {
-                return Err(Error::AlgebraicFailure { t });
-            }
+        let mut unknowns = Unknowns {
+            frame: &mut self.frame,
+            n,
+            residual: &alg.residual,
+            jacobian: &alg.jacobian,
+        };
+        let solved = root::solve(&mut unknowns, &mut alg.z);
+        // The tapes read z from the frame: leave the solution there.
+        self.frame[n..n + alg.z.len()].copy_from_slice(&alg.z);
+        if solved {
+            Ok(())
+        } else {
+            Err(Error::AlgebraicFailure { t })
         }
-        Err(Error::AlgebraicFailure { t })
     }
 
     /// The right-hand side's helper thread, for the integrator's vector work

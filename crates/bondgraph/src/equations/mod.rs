@@ -27,6 +27,7 @@ mod equilibrium;
 mod linear;
 mod names;
 mod print;
+mod root;
 
 pub use compiled::{CompileOptions, Compiled};
 pub use energy::Energy;

@@ -24,6 +24,9 @@ impl Deriver<'_> {
         members: &[Node],
     ) -> Result<()> {
         let torn = self.choose_tears(deps, scc, members);
+        // Implicit resistor laws met inside the loop push equations of their own,
+        // written in the torn variables; a symbolic solution must reach them too.
+        let first_inner = self.algebraic.len();
         let mut unknowns = Vec::new();
         for &t in &torn {
             let name = format!("z_{}", self.node_name(t));
@@ -61,6 +64,10 @@ impl Deriver<'_> {
                     let v = self.value.get(*n).expect("solved by the loop");
                     let v = self.arena.substitute(v, &map);
                     self.store(*n, v);
+                }
+                for inner in first_inner..self.algebraic.len() {
+                    let residual = self.algebraic[inner].residual;
+                    self.algebraic[inner].residual = self.arena.substitute(residual, &map);
                 }
             }
             None => {
