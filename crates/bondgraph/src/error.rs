@@ -141,8 +141,12 @@ pub enum Error {
         /// Every state of the model.
         states: Vec<String>,
     },
-    /// A storage element in derivative causality whose law is not linear.
-    #[error("`{element}` is in derivative causality, which needs a linear law")]
+    /// A storage element in derivative causality whose law is not affine in its
+    /// state, so its state cannot be solved from the imposed effort or flow.
+    #[error(
+        "`{element}` is in derivative causality: its state must be solved from its law, \
+         which needs a law affine in the state (such as `k*q` or `p/m`)"
+    )]
     NonlinearDerivative {
         /// The element.
         element: String,

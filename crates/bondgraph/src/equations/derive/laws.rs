@@ -7,7 +7,7 @@ use crate::causality::Var;
 use crate::equations::Algebraic;
 use crate::error::Result;
 use crate::model::{CLaw, ElementId, ElementKind, End, ILaw, RLaw};
-use symbolic::{ExprId, SymbolKind};
+use symbolic::{ExprId, SymbolKind, linsolve};
 
 impl Deriver<'_> {
     /// The value of one node from the values of the nodes it depends on.
@@ -57,7 +57,11 @@ impl Deriver<'_> {
                             let k = self.expression(id, "stiffness");
                             self.arena.div(e, k)
                         }
-                        CLaw::Effort(_) => return Err(self.nonlinear_derivative(id)),
+                        CLaw::Effort(_) => {
+                            let law = self.expression(id, "effort");
+                            let local = self.local_q;
+                            self.invert_storage_law(id, law, local, e)?
+                        }
                     };
                     self.time_derivative(q, id)?
                 }
@@ -78,7 +82,11 @@ impl Deriver<'_> {
                             let m = self.expression(id, "inertance");
                             self.arena.mul(m, f)
                         }
-                        ILaw::Flow(_) => return Err(self.nonlinear_derivative(id)),
+                        ILaw::Flow(_) => {
+                            let law = self.expression(id, "flow");
+                            let local = self.local_p;
+                            self.invert_storage_law(id, law, local, f)?
+                        }
                     };
                     self.time_derivative(p, id)?
                 }
@@ -132,6 +140,30 @@ impl Deriver<'_> {
             }
             ElementKind::Zero | ElementKind::One => self.junction(id, var),
         })
+    }
+
+    /// The state a storage law `given = law(local)` implies, for an element in
+    /// derivative causality: its effort (C) or flow (I) is imposed, and its
+    /// displacement or momentum follows by inverting the law, which must be
+    /// affine in it (`k*q`, `q/c + q0`) for the inverse to be exact.
+    fn invert_storage_law(
+        &mut self,
+        id: ElementId,
+        law: ExprId,
+        local: ExprId,
+        given: ExprId,
+    ) -> Result<ExprId> {
+        let residual = self.arena.sub(law, given);
+        let Some((slope, offset)) = linsolve::linear_form(&mut self.arena, &[residual], &[local])?
+        else {
+            return Err(self.nonlinear_derivative(id));
+        };
+        // slope·x + offset = 0; a zero slope (the law ignores its state) has no inverse.
+        if self.arena.as_num(slope[0][0]).is_some_and(|s| s == 0.0) {
+            return Err(self.nonlinear_derivative(id));
+        }
+        let minus_offset = self.arena.neg(offset[0]);
+        Ok(self.arena.div(minus_offset, slope[0][0]))
     }
 
     /// A junction's output: the common variable, or the signed sum on the strong bond.

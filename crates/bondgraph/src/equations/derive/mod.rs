@@ -133,6 +133,8 @@ struct Deriver<'m> {
     algebraic: Vec<Algebraic>,
     local_e: ExprId,
     local_f: ExprId,
+    local_q: ExprId,
+    local_p: ExprId,
 }
 
 impl Deriver<'_> {

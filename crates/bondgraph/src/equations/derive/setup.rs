@@ -123,17 +123,20 @@ impl<'m> Deriver<'m> {
             &signal_symbol,
             &inputs,
         )?;
-        // Locals of element laws: `q`/`p` are the element's own state, `e`/`f` its
-        // bond's effort and flow (placeholders, substituted at use).
+        // Locals of element laws: `q`/`p` are the element's own state (or, in
+        // derivative causality, where it has none, placeholders solved for at
+        // use), `e`/`f` its bond's effort and flow (placeholders, substituted at use).
         let local_e = arena.placeholder("e");
         let local_f = arena.placeholder("f");
+        let local_q = arena.placeholder("q");
+        let local_p = arena.placeholder("p");
         let mut parsed = Parsed::default();
         for (id, el) in model.elements() {
             parsed.start(id);
             let own_state = state_of[id.index()].map(|i| states[i].symbol);
             let own_local = match el.kind {
-                ElementKind::C(_) => own_state.map(|s| ("q", s)),
-                ElementKind::I(_) => own_state.map(|s| ("p", s)),
+                ElementKind::C(_) => Some(("q", own_state.unwrap_or(local_q))),
+                ElementKind::I(_) => Some(("p", own_state.unwrap_or(local_p))),
                 _ => None,
             };
             let resistor = matches!(el.kind, ElementKind::R(_));
@@ -186,6 +189,8 @@ impl<'m> Deriver<'m> {
             algebraic: Vec::new(),
             local_e,
             local_f,
+            local_q,
+            local_p,
         })
     }
 }
