@@ -184,37 +184,47 @@ impl Parser<'_, '_> {
         syntax(SyntaxError::UnexpectedToken { expected, found }, span)
     }
 
+    /// A chain `a ± b ± …`, built as one sum: folding it pairwise would rebuild
+    /// the growing sum at every operator, quadratic in its length.
     fn expr(&mut self) -> Result<ExprId> {
-        let mut acc = self.term()?;
+        let mut terms = vec![self.term()?];
         loop {
             let op = self.peek();
             if !matches!(op, Tok::Plus | Tok::Minus) {
-                return Ok(acc);
+                return Ok(match terms[..] {
+                    [single] => single,
+                    _ => self.arena.sum(&terms),
+                });
             }
             self.bump();
             let rhs = self.term()?;
-            acc = if op == Tok::Plus {
-                self.arena.add(acc, rhs)
+            terms.push(if op == Tok::Plus {
+                rhs
             } else {
-                self.arena.sub(acc, rhs)
-            };
+                self.arena.neg(rhs)
+            });
         }
     }
 
+    /// A chain `a · b / c …`, built as one product for the same reason.
     fn term(&mut self) -> Result<ExprId> {
-        let mut acc = self.unary()?;
+        let mut factors = vec![self.unary()?];
         loop {
             let op = self.peek();
             if !matches!(op, Tok::Star | Tok::Slash) {
-                return Ok(acc);
+                return Ok(match factors[..] {
+                    [single] => single,
+                    _ => self.arena.product(&factors),
+                });
             }
             self.bump();
             let rhs = self.unary()?;
-            acc = if op == Tok::Star {
-                self.arena.mul(acc, rhs)
+            factors.push(if op == Tok::Star {
+                rhs
             } else {
-                self.arena.div(acc, rhs)
-            };
+                let minus_one = self.arena.num(-1.0);
+                self.arena.pow(rhs, minus_one)
+            });
         }
     }
 
@@ -379,6 +389,42 @@ mod tests {
                 "{src} = {}, want {v}",
                 value(src)
             );
+        }
+    }
+
+    #[test]
+    fn a_long_chain_is_one_node_not_one_per_operator() {
+        // Folded pairwise, `x0 + x1 − x2 …` interned every partial sum (n nodes
+        // holding n²/2 operands in all, quadratic time and memory); as one sum,
+        // the arena holds the n symbols, their negations and one sum.
+        let n = 5000;
+        let text: String = (0..n)
+            .map(|i| format!("{}x{i}", if i % 2 == 0 { "+" } else { "-" }))
+            .collect();
+        let quotient: String = (0..n).map(|i| format!("/y{i}")).collect();
+        for (src, per_term) in [(text, 2), (format!("1{quotient}"), 2)] {
+            let mut a = Arena::new();
+            let before = a.len();
+            let mut names = std::collections::HashMap::new();
+            let e = a
+                .parse(&src, &mut |a, name| {
+                    Some(
+                        *names
+                            .entry(name.to_string())
+                            .or_insert_with(|| a.symbol(SymbolKind::State, name)),
+                    )
+                })
+                .unwrap();
+            assert!(
+                a.len() - before <= per_term * n + 5,
+                "{} nodes for {n} terms",
+                a.len() - before
+            );
+            let x7 = a
+                .lookup_symbol(SymbolKind::State, "x7")
+                .or(a.lookup_symbol(SymbolKind::State, "y7"))
+                .unwrap();
+            assert!(a.depends_on(e, x7));
         }
     }
 
