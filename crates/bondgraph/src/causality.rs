@@ -224,6 +224,14 @@ struct Scap<'g> {
     arbitrary: Vec<BondId>,
     conflicts: Vec<Conflict>,
     queue: VecDeque<ElementId>,
+    /// Per junction, its bonds with no causality yet and those that are its
+    /// special bond (the one imposing the common variable): kept as bonds are
+    /// set, so that a junction of degree D is not rescanned at each of its D
+    /// assignments.
+    open: Vec<usize>,
+    specials: Vec<usize>,
+    /// Junctions whose two-special conflict is already reported.
+    reported: Vec<bool>,
 }
 
 impl<'g> Scap<'g> {
@@ -235,6 +243,23 @@ impl<'g> Scap<'g> {
             arbitrary: Vec::new(),
             conflicts: Vec::new(),
             queue: VecDeque::new(),
+            open: graph
+                .elements()
+                .map(|(id, _)| graph.bonds_at(id).len())
+                .collect(),
+            specials: vec![0; graph.element_count()],
+            reported: vec![false; graph.element_count()],
+        }
+    }
+
+    /// Whether the bond end `(b, end)` at junction `id` is its special bond;
+    /// `None` while the bond has no causality (or `id` is not a junction).
+    fn is_special(&self, id: ElementId, (b, end): (BondId, End)) -> Option<bool> {
+        let effort_end = self.assigned[b.index()]?;
+        match self.graph.element(id).kind.causal_role() {
+            CausalRole::ZeroJunction => Some(effort_end != end),
+            CausalRole::OneJunction => Some(effort_end == end),
+            _ => None,
         }
     }
 
@@ -332,6 +357,12 @@ impl<'g> Scap<'g> {
                 self.assigned[i] = Some(effort_end);
                 self.origin[i] = origin;
                 let (a, b) = self.graph.bond_ends(bond);
+                for (id, end) in [(a, End::From), (b, End::To)] {
+                    self.open[id.index()] -= 1;
+                    if self.is_special(id, (bond, end)) == Some(true) {
+                        self.specials[id.index()] += 1;
+                    }
+                }
                 self.queue.push_back(a);
                 self.queue.push_back(b);
             }
@@ -353,23 +384,10 @@ impl<'g> Scap<'g> {
             CausalRole::ZeroJunction | CausalRole::OneJunction => {
                 // At a 0-junction the special bond imposes the effort (its other
                 // end sets it); at a 1-junction it imposes the flow (the junction
-                // sets its effort). Exactly one bond is special.
-                let special = |s: &Self, (b, end): (BondId, End)| {
-                    s.assigned[b.index()].map(|e| match role {
-                        CausalRole::ZeroJunction => e != end,
-                        _ => e == end,
-                    })
-                };
-                let specials: Vec<(BondId, End)> = bonds
-                    .iter()
-                    .copied()
-                    .filter(|&x| special(self, x) == Some(true))
-                    .collect();
-                let open: Vec<(BondId, End)> = bonds
-                    .iter()
-                    .copied()
-                    .filter(|&x| special(self, x).is_none())
-                    .collect();
+                // sets its effort). Exactly one bond is special. The counts decide
+                // what to do; the bonds are scanned only when something is done,
+                // which happens a bounded number of times per junction.
+                let (specials, open) = (self.specials[id.index()], self.open[id.index()]);
                 let (two, none) = match role {
                     CausalRole::ZeroJunction => (ConflictKind::TwoEfforts, ConflictKind::NoEffort),
                     _ => (ConflictKind::TwoFlows, ConflictKind::NoFlow),
@@ -379,27 +397,38 @@ impl<'g> Scap<'g> {
                     CausalRole::ZeroJunction => end.other(),
                     _ => end,
                 };
-                let origin = specials.first().and_then(|(b, _)| self.origin[b.index()]);
-                if specials.len() >= 2 {
-                    let origins = specials.iter().map(|(b, _)| self.origin[b.index()]);
-                    self.conflicts.push(Conflict {
-                        kind: two,
-                        at: id,
-                        bond: specials[1].0,
-                        involved: unique(origins.chain([Some(id)]).flatten()),
-                    });
-                } else if specials.len() == 1 {
-                    for (b, end) in open {
+                let with = |s: &Self, want: Option<bool>| -> Vec<(BondId, End)> {
+                    bonds
+                        .iter()
+                        .copied()
+                        .filter(|&x| s.is_special(id, x) == want)
+                        .collect()
+                };
+                if specials >= 2 {
+                    if !std::mem::replace(&mut self.reported[id.index()], true) {
+                        let specials = with(self, Some(true));
+                        let origins = specials.iter().map(|(b, _)| self.origin[b.index()]);
+                        self.conflicts.push(Conflict {
+                            kind: two,
+                            at: id,
+                            bond: specials[1].0,
+                            involved: unique(origins.chain([Some(id)]).flatten()),
+                        });
+                    }
+                } else if specials == 1 && open > 0 {
+                    let special = with(self, Some(true))[0];
+                    let origin = self.origin[special.0.index()];
+                    for (b, end) in with(self, None) {
                         self.set(b, as_special(end).other(), origin, id, two);
                     }
-                } else if open.len() == 1 {
-                    let (b, end) = open[0];
+                } else if specials == 0 && open == 1 {
+                    let (b, end) = with(self, None)[0];
                     let origin = bonds
                         .iter()
                         .find(|(x, _)| *x != b)
                         .and_then(|(x, _)| self.origin[x.index()]);
                     self.set(b, as_special(end), origin, id, none);
-                } else if open.is_empty() {
+                } else if specials == 0 && open == 0 {
                     let origins = bonds.iter().map(|(b, _)| self.origin[b.index()]);
                     self.conflicts.push(Conflict {
                         kind: none,

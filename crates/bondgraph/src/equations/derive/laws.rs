@@ -172,11 +172,15 @@ impl Deriver<'_> {
         let zero = matches!(model.element(id).kind, ElementKind::Zero);
         let bonds = model.bonds_at(id);
         // The strong bond imposes the common variable (effort at 0, flow at 1).
-        let strong = bonds
-            .iter()
-            .copied()
-            .find(|&(b, end)| (self.causality.effort_by(b) == end) != zero)
-            .expect("a causal junction has a strong bond");
+        // Found once per junction: every bond of it asks.
+        let causality = &self.causality;
+        let strong = *self.strong_bond.entry(id).or_insert_with(|| {
+            bonds
+                .iter()
+                .copied()
+                .find(|&(b, end)| (causality.effort_by(b) == end) != zero)
+                .expect("a causal junction has a strong bond")
+        });
         let common = |b| if zero { Var::Effort(b) } else { Var::Flow(b) };
         let summed = |b| if zero { Var::Flow(b) } else { Var::Effort(b) };
         if var != summed(strong.0) {

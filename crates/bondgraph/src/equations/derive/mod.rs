@@ -17,7 +17,7 @@ use rustc_hash::FxHashMap as HashMap;
 use super::{Algebraic, Equations, Input, Named, State};
 use crate::causality::{Causality, Var};
 use crate::error::{ConflictReport, Error, Result};
-use crate::model::{BondGraph, ElementId, ElementKind};
+use crate::model::{BondGraph, BondId, ElementId, ElementKind, End};
 use symbolic::{Arena, ExprId};
 
 mod assemble;
@@ -135,6 +135,8 @@ struct Deriver<'m> {
     local_f: ExprId,
     local_q: ExprId,
     local_p: ExprId,
+    /// Each junction's strong bond, once looked up.
+    strong_bond: HashMap<ElementId, (BondId, End)>,
 }
 
 impl Deriver<'_> {

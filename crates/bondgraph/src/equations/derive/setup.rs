@@ -191,6 +191,7 @@ impl<'m> Deriver<'m> {
             local_f,
             local_q,
             local_p,
+            strong_bond: HashMap::default(),
         })
     }
 }
