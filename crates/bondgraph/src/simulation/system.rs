@@ -14,7 +14,11 @@ use crate::error::{Error, Result};
 #[derive(Debug)]
 pub struct ModelSystem {
     compiled: RefCell<Compiled>,
+    /// Dense row-major n × n buffer for the Jacobian and the mass matrix,
+    /// allocated when a stiff method first asks: explicit methods never need
+    /// it, and for a large model it would be most of the memory.
     scratch: RefCell<Vec<f64>>,
+    n: usize,
     /// The first evaluation error, kept because the solver's interface only sees
     /// the non-finite values it is turned into.
     failure: RefCell<Option<Error>>,
@@ -25,10 +29,10 @@ impl ModelSystem {
     /// Stiff methods use the symbolic Jacobian when it was compiled, else
     /// finite differences.
     pub fn new(compiled: Compiled) -> ModelSystem {
-        let n = compiled.dim();
         ModelSystem {
+            n: compiled.dim(),
             compiled: RefCell::new(compiled),
-            scratch: RefCell::new(vec![0.0; n * n]),
+            scratch: RefCell::new(Vec::new()),
             failure: RefCell::new(None),
         }
     }
@@ -49,6 +53,13 @@ impl ModelSystem {
             self.failure.borrow_mut().get_or_insert(e);
             out.fill(f64::NAN);
         }
+    }
+
+    /// The dense buffer, sized n × n on first use.
+    fn dense_scratch(&self) -> std::cell::RefMut<'_, Vec<f64>> {
+        let mut scratch = self.scratch.borrow_mut();
+        scratch.resize(self.n * self.n, 0.0);
+        scratch
     }
 
     /// Scatters a dense row-major buffer into a matrix.
@@ -81,7 +92,7 @@ impl System for ModelSystem {
         let result = self
             .compiled
             .borrow_mut()
-            .jacobian(t, x, &mut self.scratch.borrow_mut());
+            .jacobian(t, x, &mut self.dense_scratch());
         match result {
             Ok(true) => {
                 self.fill(jac);
@@ -109,7 +120,7 @@ impl System for ModelSystem {
         let result = self
             .compiled
             .borrow_mut()
-            .mass_matrix(t, x, &mut self.scratch.borrow_mut());
+            .mass_matrix(t, x, &mut self.dense_scratch());
         match result {
             Ok(()) => self.fill(m),
             Err(e) => {
