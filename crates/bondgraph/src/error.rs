@@ -181,6 +181,25 @@ pub enum Error {
         /// The input.
         input: String,
     },
+    /// A trajectory that would hold more than
+    /// [`crate::simulation::MAX_TRAJECTORY_VALUES`] numbers, refused before the run.
+    #[cfg(feature = "solver")]
+    #[error(
+        "the trajectory would have {rows} rows of {columns} values, about {} MB; \
+         at most {} values (about {} MB) are kept: ask for a longer output interval \
+         or a shorter time",
+        bytes / 1_000_000,
+        crate::simulation::MAX_TRAJECTORY_VALUES,
+        crate::simulation::MAX_TRAJECTORY_VALUES * 8 / 1_000_000
+    )]
+    TrajectoryTooLarge {
+        /// Output times asked for.
+        rows: usize,
+        /// Values per row (states, outputs and inputs).
+        columns: usize,
+        /// The memory the values would take, in bytes.
+        bytes: usize,
+    },
     /// Simulation settings the integrator refuses (a tolerance, a step, the
     /// output times).
     #[cfg(feature = "solver")]

@@ -234,3 +234,43 @@ fn an_input_without_a_value_says_how_to_give_one() {
     let run = eq.simulate(1.0).input("u", "2 * t").run().unwrap();
     assert_eq!(*run.input("u").unwrap().last().unwrap(), 2.0);
 }
+
+#[test]
+fn a_trajectory_too_large_to_keep_is_refused_before_the_run() {
+    // Twelve capacitors on one node behind a resistor: 12 states and an input.
+    let mut g = BondGraph::new("wide");
+    g.input("V", Some("1")).unwrap();
+    g.add("source", ElementKind::se("V")).unwrap();
+    g.add("wire", ElementKind::One).unwrap();
+    g.add("resistor", ElementKind::resistance("1")).unwrap();
+    g.bond("source", "wire").unwrap();
+    g.bond("wire", "resistor").unwrap();
+    for k in 0..12 {
+        let (junction, cap) = (format!("node{k}"), format!("c{k}"));
+        g.add(&junction, ElementKind::Zero).unwrap();
+        g.add(&cap, ElementKind::compliance("1")).unwrap();
+        g.add(&format!("r{k}"), ElementKind::resistance("1"))
+            .unwrap();
+        g.bond("wire", &junction).unwrap();
+        g.bond(&junction, &cap).unwrap();
+        g.bond(&junction, &format!("r{k}")).unwrap();
+    }
+    let mut eq = Equations::derive(&g).unwrap();
+    let columns = eq.states.len() + eq.outputs.len() + eq.inputs.len();
+    assert_eq!(columns, 13);
+    // 5·10⁶ rows of 13 values: 6.5·10⁷ > 5·10⁷, refused before anything runs.
+    match eq.simulate(5.0).every(1e-6).run() {
+        Err(Error::TrajectoryTooLarge {
+            rows,
+            columns,
+            bytes,
+        }) => {
+            assert_eq!((rows, columns), (5_000_001, 13));
+            assert_eq!(bytes, 5_000_001 * 13 * 8);
+        }
+        other => panic!("expected a refusal, got {:?}", other.map(|t| t.len())),
+    }
+    // The same output interval over a short time is within the limit, and runs.
+    let run = eq.simulate(0.01).every(1e-6).run().unwrap();
+    assert_eq!(run.len(), 10_001);
+}

@@ -14,6 +14,11 @@ use crate::error::{Error, Result};
 /// apart.
 pub const DEFAULT_OUTPUT_INTERVALS: u32 = 500;
 
+/// The most numbers a trajectory keeps (rows × columns): 400 MB of values, held
+/// twice over while rows become columns. A request for more is refused before
+/// the run, with its size.
+pub const MAX_TRAJECTORY_VALUES: usize = 50_000_000;
+
 /// RK4's steps over the whole run when no step is given.
 pub const DEFAULT_RK4_STEPS: u32 = 10_000;
 
@@ -202,6 +207,14 @@ impl Simulation<'_> {
     /// As [`Simulation::run`].
     pub fn run_with_progress(mut self, progress: impl FnMut(f64)) -> Result<Trajectory> {
         let times = self.output_times()?;
+        let columns = self.eq.states.len() + self.eq.outputs.len() + self.eq.inputs.len();
+        if times.len().saturating_mul(columns) > MAX_TRAJECTORY_VALUES {
+            return Err(Error::TrajectoryTooLarge {
+                rows: times.len(),
+                columns,
+                bytes: times.len().saturating_mul(columns).saturating_mul(8),
+            });
+        }
         let x0 = self.initial_values()?;
         let options = self.integrator_options();
         let mut compile = CompileOptions::new().jacobian(options.method == Method::Rodas4);

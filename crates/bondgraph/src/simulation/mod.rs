@@ -12,7 +12,9 @@ mod builder;
 mod system;
 mod trajectory;
 
-pub use builder::{DEFAULT_OUTPUT_INTERVALS, DEFAULT_RK4_STEPS, InputLaw, Simulation};
+pub use builder::{
+    DEFAULT_OUTPUT_INTERVALS, DEFAULT_RK4_STEPS, InputLaw, MAX_TRAJECTORY_VALUES, Simulation,
+};
 pub use solver::{Method, Options, Stats};
 pub use system::ModelSystem;
 pub use trajectory::Trajectory;
