@@ -1,7 +1,10 @@
 //! `bondkit formation run SCENARIO --out DIR`: run a formation scenario and write
 //! its trajectory, summary and figures. `bondkit formation model SCENARIO`: write
 //! the scenario's virtual bond graph as a model file, for `derive`, `check`,
-//! `dot` and `simulate`.
+//! `dot` and `simulate`. `bondkit formation laws SCENARIO`: each robot's control
+//! law in what it senses ([`laws`]).
+
+mod laws;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -30,12 +33,16 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Print each robot's derived control force in the quantities it senses,
+    /// term by term with the paper's equation numbers.
+    Laws(laws::Args),
 }
 
 pub fn run(command: &Command) -> Result<(), Failure> {
     match command {
         Command::Run { scenario, out } => run_one(scenario, out),
         Command::Model { scenario, out } => write_model(scenario, out.as_deref()),
+        Command::Laws(args) => laws::run(args),
     }
 }
 

@@ -93,6 +93,31 @@ pub enum Error {
     /// An expression (a force law, a desired path) that does not parse or evaluate.
     #[error(transparent)]
     Expression(#[from] bondgraph::symbolic::Error),
+    // ----- control laws ----------------------------------------------------------------
+    /// Equations with a mass matrix or implicit equations, from which no robot's
+    /// force can be read as an expression.
+    #[error(
+        "the formation's derived equations are not explicit (derivative causality or an unsolved algebraic loop), so its control laws cannot be written out"
+    )]
+    NotExplicit,
+    /// A bond at a robot's velocity junction that none of the formation's parts
+    /// made (a bond graph that was changed after it was built).
+    #[error("element `{element}` acts on robot `{robot}` but belongs to no part of the formation")]
+    UnattributedForce {
+        /// The robot.
+        robot: String,
+        /// The element at the other end of the bond.
+        element: String,
+    },
+    /// A name in a robot's law that stands for two things (a robot named like a
+    /// parameter, say), so that the law's text would be ambiguous.
+    #[error("the law of robot `{robot}` would use the name `{name}` for two quantities")]
+    SymbolClash {
+        /// The robot.
+        robot: String,
+        /// The name.
+        name: String,
+    },
     // ----- potential fields ----------------------------------------------------------
     /// A grid, tolerance or solver setting that is out of range.
     #[error("bad potential-field setting `{name}` = {value}")]

@@ -33,6 +33,9 @@
 //! - [`formation`]: a topology with masses, friction, the leader's control,
 //!   obstacles, expression force laws and field forces.
 //! - [`virtual_graph`]: the bond graph of a formation (the heart of the crate).
+//! - [`laws`]: each robot's derived control force read back in what it senses
+//!   (distances, directions, velocities, the desired point), term by term with
+//!   the paper's equation numbers.
 //! - [`trajectory`], [`obstacle`]: desired paths; obstacle shapes, motion and the
 //!   spring-damper of the paper's section 4.1.
 //! - [`potential`], [`field_spec`]: harmonic potential fields on grids (Gauss–Seidel,
@@ -58,6 +61,7 @@ mod check;
 pub mod error;
 pub mod field_spec;
 pub mod formation;
+pub mod laws;
 pub mod metrics;
 pub mod obstacle;
 pub mod potential;

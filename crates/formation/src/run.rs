@@ -83,22 +83,15 @@ pub fn run(scenario: &Scenario) -> Result<Run> {
 /// As [`run`], calling `progress` with the simulated time after every step.
 pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Result<Run> {
     let clock = Instant::now();
-    let mut formation = scenario.formation()?;
+    let (formation, solved) = scenario.formation_with_field()?;
     let times = scenario.output_times()?;
-    let field = match &scenario.field {
-        Some(spec) => {
-            let solved = spec.solve()?;
-            formation.fields.push(solved.force);
-            Some(FieldRun {
-                field: solved.field,
-                solver: format!("{:?}", spec.solver),
-                nodes: spec.nodes,
-                iterations: solved.report.iterations,
-                residual: solved.report.residual,
-            })
-        }
-        None => None,
-    };
+    let field = solved.zip(scenario.field.as_ref()).map(|(solved, spec)| FieldRun {
+        field: solved.field,
+        solver: format!("{:?}", spec.solver),
+        nodes: spec.nodes,
+        iterations: solved.report.iterations,
+        residual: solved.report.residual,
+    });
     let field_time = seconds(clock.elapsed());
     let clock = Instant::now();
     let graph = bond_graph(&formation)?;

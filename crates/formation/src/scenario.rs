@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::check::{finite_point, non_negative, positive};
 use crate::error::{Error, Result};
-use crate::field_spec::FieldSpec;
+use crate::field_spec::{FieldSpec, SolvedField};
 use crate::formation::{ForceLaw, Formation, LeaderControl};
 use crate::obstacle::{Obstacle, SpringDamper};
 use crate::topology::{Gains, Link, Robot, Topology, pyramid};
@@ -287,5 +287,19 @@ impl Scenario {
         };
         f.validate()?;
         Ok(f)
+    }
+
+    /// The formation with its potential field's force, when the scenario has a
+    /// field (solved here), and the solved field.
+    ///
+    /// # Errors
+    /// As [`Scenario::formation`], and the field's ([`FieldSpec::solve`]).
+    pub fn formation_with_field(&self) -> Result<(Formation, Option<SolvedField>)> {
+        let mut formation = self.formation()?;
+        let solved = self.field.as_ref().map(FieldSpec::solve).transpose()?;
+        if let Some(s) = &solved {
+            formation.fields.push(s.force.clone());
+        }
+        Ok((formation, solved))
     }
 }

@@ -52,10 +52,68 @@ enum Partner<'a> {
     },
 }
 
-/// Names of the elements of robot `r` on axis `a`.
-fn junction(r: &str, a: &str) -> String {
-    format!("{r}_j{a}")
+/// The element names the graph is built with, which [`crate::laws`] reads the
+/// derived forces back by.
+pub(crate) mod names {
+    /// The velocity junction of robot `r` on axis `a`.
+    pub fn junction(r: &str, a: &str) -> String {
+        format!("{r}_j{a}")
+    }
+    /// The mass of robot `r` on axis `a`.
+    pub fn mass(r: &str, a: &str) -> String {
+        format!("{r}_m{a}")
+    }
+    /// The friction of robot `r` on axis `a`.
+    pub fn friction(r: &str, a: &str) -> String {
+        format!("{r}_f{a}")
+    }
+    /// The prefix of the elements of link follower ← partner.
+    pub fn link(follower: &str, partner: &str) -> String {
+        format!("L_{follower}_{partner}")
+    }
+    /// The prefix of the spring-damper between obstacle `i` and robot `r`.
+    pub fn obstacle(i: usize, r: &str) -> String {
+        format!("O{i}_{r}")
+    }
+    /// The transformer by which a spring link acts on its follower along `a`.
+    pub fn follower_side(prefix: &str, a: &str) -> String {
+        format!("{prefix}_f{a}")
+    }
+    /// The transformer by which a power-coupled link acts on its partner.
+    pub fn partner_side(prefix: &str, a: &str) -> String {
+        format!("{prefix}_p{a}")
+    }
+    /// The state of a spring link's C element.
+    pub fn spring_state(prefix: &str) -> String {
+        format!("q_{prefix}_k")
+    }
+    /// The tracking spring-damper's bond to the leader on axis `a`.
+    pub fn tracking(a: &str) -> String {
+        format!("track_{a}_sum")
+    }
+    /// The tracking law's feed-forward effort m·q̈_d on axis `a`.
+    pub fn feed_forward(a: &str) -> String {
+        format!("track_{a}_ff")
+    }
+    /// The state of the tracking spring on axis `a` (q_d − q).
+    pub fn tracking_state(a: &str) -> String {
+        format!("q_track_{a}_k")
+    }
+    /// The source of force law or field `law` on robot `r` along `a`.
+    pub fn force(law: &str, r: &str, a: &str) -> String {
+        format!("{law}_{r}_{a}")
+    }
+    /// The position state of robot `r` on axis `a`.
+    pub fn position_state(r: &str, a: &str) -> String {
+        format!("q_{r}_{a}")
+    }
+    /// The momentum state of robot `r` on axis `a`.
+    pub fn momentum_state(r: &str, a: &str) -> String {
+        format!("p_{r}_m{a}")
+    }
 }
+
+use names::junction;
 
 /// Builds the virtual bond graph of a formation.
 ///
@@ -103,7 +161,7 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
         let elongation = (b[0] - a[0]).hypot(b[1] - a[1]) - l.length;
         spring_link(
             &mut g,
-            &format!("L_{}_{}", l.follower, l.partner),
+            &names::link(&l.follower, &l.partner),
             &l.follower,
             &partner,
             CLaw::Stiffness(format!("k_{set}").into()),
@@ -118,7 +176,7 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
         let mut desired = trajectory.compile()?;
         let start = desired.at(0.0);
         for (k, (a, law)) in AXES.iter().zip(trajectory.laws()).enumerate() {
-            let (sum, track) = (format!("track_{a}_sum"), format!("track_{a}"));
+            let (sum, track) = (names::tracking(a), format!("track_{a}"));
             g.add(&format!("track_{a}_ref"), ElementKind::msf(&law.velocity))?;
             g.add(&sum, ElementKind::Zero)?;
             g.add(&track, ElementKind::One)?;
@@ -127,15 +185,15 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
             let acceleration = law_of_time(&mut g, &law.acceleration)?;
             let m = g.symbol("m")?;
             let feed_forward = g.arena_mut().mul(m, acceleration);
-            g.add(&format!("track_{a}_ff"), ElementKind::mse(feed_forward))?;
+            g.add(&names::feed_forward(a), ElementKind::mse(feed_forward))?;
             g.bond(&format!("track_{a}_ref"), &sum)?;
             g.bond(&sum, &junction(&leader.name, a))?;
             g.bond(&sum, &track)?;
             g.bond(&track, &format!("track_{a}_k"))?;
             g.bond(&track, &format!("track_{a}_b"))?;
-            g.bond(&format!("track_{a}_ff"), &junction(&leader.name, a))?;
+            g.bond(&names::feed_forward(a), &junction(&leader.name, a))?;
             g.initial(
-                &format!("q_track_{a}_k"),
+                &names::tracking_state(a),
                 start.position[k] - leader.position[k],
             )?;
         }
@@ -163,7 +221,7 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
                 };
                 spring_link(
                     &mut g,
-                    &format!("O{i}_{}", r.name),
+                    &names::obstacle(i, &r.name),
                     &r.name,
                     &partner,
                     CLaw::Effort(law.into()),
@@ -200,18 +258,18 @@ fn add_robot(
     for (k, a) in AXES.iter().enumerate() {
         let j = junction(r, a);
         g.add(&j, ElementKind::One)?;
-        g.add(&format!("{r}_m{a}"), ElementKind::inertance("m"))?;
+        g.add(&names::mass(r, a), ElementKind::inertance("m"))?;
         g.add(&format!("{r}_{a}"), ElementKind::DisplacementSensor)?;
         g.add(&format!("{r}_v{a}"), ElementKind::FlowSensor)?;
-        g.bond(&j, &format!("{r}_m{a}"))?;
+        g.bond(&j, &names::mass(r, a))?;
         g.bond(&j, &format!("{r}_{a}"))?;
         g.bond(&j, &format!("{r}_v{a}"))?;
         if let Some(b) = friction {
-            g.add(&format!("{r}_f{a}"), ElementKind::resistance(b))?;
-            g.bond(&j, &format!("{r}_f{a}"))?;
+            g.add(&names::friction(r, a), ElementKind::resistance(b))?;
+            g.bond(&j, &names::friction(r, a))?;
         }
-        g.initial(&format!("q_{r}_{a}"), position[k])?;
-        g.initial(&format!("p_{r}_m{a}"), f.mass * velocity[k])?;
+        g.initial(&names::position_state(r, a), position[k])?;
+        g.initial(&names::momentum_state(r, a), f.mass * velocity[k])?;
     }
     Ok(())
 }
@@ -249,9 +307,9 @@ fn spring_link(
     g.bond(&sum, prefix)?;
     g.bond(prefix, &format!("{prefix}_k"))?;
     g.bond(prefix, &format!("{prefix}_b"))?;
-    g.initial(&format!("q_{prefix}_k"), initial)?;
+    g.initial(&names::spring_state(prefix), initial)?;
     for (a, &u) in AXES.iter().zip(&unit) {
-        let mtf = format!("{prefix}_f{a}");
+        let mtf = names::follower_side(prefix, a);
         let away = g.arena_mut().neg(u);
         g.add(&mtf, ElementKind::mtf(away))?;
         g.bond(&junction(follower, a), &mtf)?;
@@ -260,7 +318,7 @@ fn spring_link(
     let watched_velocity = match partner {
         Partner::Coupled(p) => {
             for (a, &u) in AXES.iter().zip(&unit) {
-                let mtf = format!("{prefix}_p{a}");
+                let mtf = names::partner_side(prefix, a);
                 g.add(&mtf, ElementKind::mtf(u))?;
                 g.bond(&junction(p, a), &mtf)?;
                 g.bond(&mtf, &sum)?;
@@ -356,7 +414,7 @@ fn add_force_law(g: &mut BondGraph, f: &Formation, law: &crate::formation::Force
         }
         for (a, template) in AXES.iter().zip(templates) {
             let e = g.arena_mut().substitute(template, &own);
-            let name = format!("{}_{r}_{a}", law.name);
+            let name = names::force(&law.name, r, a);
             g.add(&name, ElementKind::mse(e))?;
             g.bond(&name, &junction(r, a))?;
         }
@@ -391,7 +449,7 @@ fn add_field(g: &mut BondGraph, f: &Formation, field: &FieldForce) -> Result<()>
     }
     for r in targets(f, field.on) {
         for a in AXES {
-            let source = format!("{name}_{r}_{a}");
+            let source = names::force(name, r, a);
             g.add(
                 &source,
                 ElementKind::mse(format!("{name}_f{a}({r}_x, {r}_y)")),
