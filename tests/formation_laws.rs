@@ -24,17 +24,26 @@ fn json_has_one_object_per_robot_with_the_documented_fields() {
     let json: serde_json::Value =
         serde_json::from_str(&laws("scenarios/paper/s1.ron", &["--format", "json"])).unwrap();
     let robots = json.as_array().unwrap();
-    let names: Vec<&str> = robots.iter().map(|r| r["robot"].as_str().unwrap()).collect();
+    let names: Vec<&str> = robots
+        .iter()
+        .map(|r| r["robot"].as_str().unwrap())
+        .collect();
     assert_eq!(names, ["R0", "R1", "R2", "R3", "R4", "R5"]);
     let r1 = &robots[1];
     assert_eq!(r1["role"], "scheme A");
     assert_eq!(r1["equation"], "eq. 2");
     let terms = r1["terms"].as_array().unwrap();
-    let sources: Vec<&str> = terms.iter().map(|t| t["source"].as_str().unwrap()).collect();
-    assert_eq!(sources, ["link to R0", "link to R2", "obstacle 0", "friction"]);
+    let sources: Vec<&str> = terms
+        .iter()
+        .map(|t| t["source"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        sources,
+        ["link to R0", "link to R2", "obstacle 0", "friction"]
+    );
     assert_eq!(terms[0]["equation"], "eq. 3-6");
-    assert_eq!(terms[3]["ux"], "-(b_r * v_x)");
-    assert_eq!(terms[3]["uy"], "-(b_r * v_y)");
+    assert_eq!(terms[3]["ux"], "-b_r * v_x");
+    assert_eq!(terms[3]["uy"], "-b_r * v_y");
     // Every name the expressions use is listed with a meaning, or is a parameter.
     let listed: Vec<&str> = r1["symbols"]
         .as_array()
@@ -63,20 +72,75 @@ fn json_has_one_object_per_robot_with_the_documented_fields() {
         }
     }
     assert_eq!(r1["states"][0]["state"], "q_L_R1_R0_k");
-    assert_eq!(r1["states"][0]["equals"], "-2 + l_R0");
+    assert_eq!(r1["states"][0]["equals"], "l_R0 - 2");
     assert_eq!(r1["states"][0]["substituted"], true);
 }
 
 /// The commands the LaTeX output may use (docs/cli.md lists them): a TeX
 /// installation with `amsmath` and `geometry` knows them all.
 const LATEX_COMMANDS: &[&str] = &[
-    "documentclass", "usepackage", "allowdisplaybreaks", "begin", "end", "section",
-    "subsection", "subsubsection", "item", "frac", "sqrt", "left", "right", "cdot",
-    "mathrm", "operatorname", "sin", "cos", "tan", "exp", "ln", "min", "max", "infty",
-    "textbackslash", "alpha", "beta", "gamma", "delta", "epsilon", "varepsilon", "zeta",
-    "eta", "theta", "vartheta", "iota", "kappa", "lambda", "mu", "nu", "xi", "pi", "rho",
-    "sigma", "tau", "phi", "varphi", "chi", "psi", "omega", "Gamma", "Delta", "Theta",
-    "Lambda", "Xi", "Pi", "Sigma", "Phi", "Psi", "Omega", "Upsilon", "upsilon",
+    "documentclass",
+    "usepackage",
+    "allowdisplaybreaks",
+    "begin",
+    "end",
+    "section",
+    "subsection",
+    "subsubsection",
+    "item",
+    "frac",
+    "sqrt",
+    "left",
+    "right",
+    "cdot",
+    "mathrm",
+    "operatorname",
+    "sin",
+    "cos",
+    "tan",
+    "exp",
+    "ln",
+    "min",
+    "max",
+    "infty",
+    "textbackslash",
+    "alpha",
+    "beta",
+    "gamma",
+    "delta",
+    "epsilon",
+    "varepsilon",
+    "zeta",
+    "eta",
+    "theta",
+    "vartheta",
+    "iota",
+    "kappa",
+    "lambda",
+    "mu",
+    "nu",
+    "xi",
+    "pi",
+    "rho",
+    "sigma",
+    "tau",
+    "phi",
+    "varphi",
+    "chi",
+    "psi",
+    "omega",
+    "Gamma",
+    "Delta",
+    "Theta",
+    "Lambda",
+    "Xi",
+    "Pi",
+    "Sigma",
+    "Phi",
+    "Psi",
+    "Omega",
+    "Upsilon",
+    "upsilon",
 ];
 
 /// A LaTeX-free check that a document compiles: balanced braces, `$` and
@@ -103,7 +167,10 @@ fn check_latex(doc: &str) {
                     i += 1;
                 }
                 let name: String = chars[start..i].iter().collect();
-                assert!(LATEX_COMMANDS.contains(&name.as_str()), "unknown command \\{name}");
+                assert!(
+                    LATEX_COMMANDS.contains(&name.as_str()),
+                    "unknown command \\{name}"
+                );
                 if chars.get(i) == Some(&'*') {
                     i += 1;
                 }
@@ -142,7 +209,10 @@ fn check_latex(doc: &str) {
 #[test]
 fn latex_is_a_standalone_document_with_known_commands_only() {
     for scenario in ["s1.ron", "s1-moving.ron", "s3.ron"] {
-        let doc = laws(&format!("scenarios/paper/{scenario}"), &["--format", "latex"]);
+        let doc = laws(
+            &format!("scenarios/paper/{scenario}"),
+            &["--format", "latex"],
+        );
         assert!(doc.starts_with("\\documentclass{article}"));
         assert!(doc.contains("\\begin{document}") && doc.trim_end().ends_with("\\end{document}"));
         check_latex(&doc);
@@ -161,7 +231,10 @@ fn the_checker_refuses_what_would_not_compile() {
         "\\begin{document}$\\left(x$\\end{document}",
     ] {
         let bad = bad.to_string();
-        assert!(std::panic::catch_unwind(|| check_latex(&bad)).is_err(), "{bad}");
+        assert!(
+            std::panic::catch_unwind(|| check_latex(&bad)).is_err(),
+            "{bad}"
+        );
     }
 }
 
@@ -170,7 +243,13 @@ fn one_robot_is_chosen_by_name_and_an_unknown_one_is_refused() {
     let text = laws("scenarios/paper/s1.ron", &["--robot", "R4"]);
     assert!(text.contains("\nR4 (scheme B, eq. 2)\n"), "{text}");
     assert!(!text.contains("\nR1 ("));
-    let o = bondkit(&["formation", "laws", "scenarios/paper/s1.ron", "--robot", "R9"]);
+    let o = bondkit(&[
+        "formation",
+        "laws",
+        "scenarios/paper/s1.ron",
+        "--robot",
+        "R9",
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(

@@ -85,13 +85,15 @@ pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Resu
     let clock = Instant::now();
     let (formation, solved) = scenario.formation_with_field()?;
     let times = scenario.output_times()?;
-    let field = solved.zip(scenario.field.as_ref()).map(|(solved, spec)| FieldRun {
-        field: solved.field,
-        solver: format!("{:?}", spec.solver),
-        nodes: spec.nodes,
-        iterations: solved.report.iterations,
-        residual: solved.report.residual,
-    });
+    let field = solved
+        .zip(scenario.field.as_ref())
+        .map(|(solved, spec)| FieldRun {
+            field: solved.field,
+            solver: format!("{:?}", spec.solver),
+            nodes: spec.nodes,
+            iterations: solved.report.iterations,
+            residual: solved.report.residual,
+        });
     let field_time = seconds(clock.elapsed());
     let clock = Instant::now();
     let graph = bond_graph(&formation)?;

@@ -401,7 +401,10 @@ fn a_unidirectional_partner_feels_nothing() {
 fn sensed(topo: &Topology, obstacle: &Obstacle, s: &Sample, i: usize, name: &str) -> f64 {
     let (q, v) = (s.q[i], s.v[i]);
     let axis = |a: &str| usize::from(a == "y");
-    let partner = |p: &str| topo.index(p).unwrap_or_else(|_| panic!("no robot in `{name}`"));
+    let partner = |p: &str| {
+        topo.index(p)
+            .unwrap_or_else(|_| panic!("no robot in `{name}`"))
+    };
     let length = |j: usize| (s.q[j][0] - q[0]).hypot(s.q[j][1] - q[1]);
     let c = obstacle.center_at(s.t);
     let lo = (q[0] - c[0]).hypot(q[1] - c[1]);
@@ -462,7 +465,10 @@ fn printed_laws_match(
     seed: u64,
     expected: impl Fn(&Formation, &Sample, usize) -> [f64; 2],
 ) {
-    let path = format!("{}/../../scenarios/paper/{file}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../../scenarios/paper/{file}",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let scenario = Scenario::from_ron(&std::fs::read_to_string(path).unwrap()).unwrap();
     let (f, _) = scenario.formation_with_field().unwrap();
     let (topo, obstacle) = (&f.topology, &f.obstacles[0]);
@@ -493,7 +499,11 @@ fn printed_laws_match(
             })
         })
         .collect();
-    let range = if f.fields.is_empty() { EVERYWHERE } else { IN_THE_FIELD };
+    let range = if f.fields.is_empty() {
+        EVERYWHERE
+    } else {
+        IN_THE_FIELD
+    };
     let mut rng = Rng(seed);
     for _ in 0..100 {
         let s = sample(&mut rng, topo, obstacle, range);
@@ -562,7 +572,13 @@ fn the_printed_laws_of_strategy_three_add_the_field_to_eq_21() {
 
 /// A robot's law evaluated in its own arena, the sensed quantities computed
 /// from `s`, the names in `extra` given their values.
-fn evaluate(laws: &Laws, robot: usize, f: &Formation, s: &Sample, extra: &[(&str, f64)]) -> [f64; 2] {
+fn evaluate(
+    laws: &Laws,
+    robot: usize,
+    f: &Formation,
+    s: &Sample,
+    extra: &[(&str, f64)],
+) -> [f64; 2] {
     let law = &laws.robots[robot];
     let value = |e: ExprId| {
         if let Some(p) = law.parameters.iter().find(|p| p.symbol == e) {
@@ -583,7 +599,10 @@ fn evaluate(laws: &Laws, robot: usize, f: &Formation, s: &Sample, extra: &[(&str
         sy += eval(t.uy);
     }
     for (sum, whole) in [(sx, u[0]), (sy, u[1])] {
-        assert!((sum - whole).abs() <= 1e-12 * whole.abs().max(1.0), "{sum} != {whole}");
+        assert!(
+            (sum - whole).abs() <= 1e-12 * whole.abs().max(1.0),
+            "{sum} != {whole}"
+        );
     }
     u
 }
@@ -598,7 +617,11 @@ fn an_elongation_state_that_starts_off_the_geometry_stays_in_the_law() {
     let graph = bond_graph(&f).unwrap();
     let mut eq = Equations::derive(&graph).unwrap();
     let offset = 0.25;
-    let state = eq.states.iter_mut().find(|s| s.name == "q_L_R1_R0_k").unwrap();
+    let state = eq
+        .states
+        .iter_mut()
+        .find(|s| s.name == "q_L_R1_R0_k")
+        .unwrap();
     state.initial += offset;
     let laws = Laws::from_equations(&f, &graph, eq).unwrap();
     let r1 = topology_index(&f, "R1");

@@ -88,20 +88,18 @@ impl<'a> Frame<'a> {
     /// velocity, named with `suffix` (`""` for the robot itself, `_R0` for a
     /// partner).
     fn robot_states(&mut self, arena: &mut Arena, r: &str, suffix: &str, whose: &str) {
+        let of = |what: &str, a: &str| match whose {
+            "own" => format!("own {what}, {a}"),
+            robot => format!("{what} of {robot}, {a}"),
+        };
         for a in AXES {
-            let q = self.sense(
-                arena,
-                format!("q_{a}{suffix}"),
-                format!("{whose} position, {a}"),
-            );
-            let v = self.sense(
-                arena,
-                format!("v_{a}{suffix}"),
-                format!("{whose} velocity, {a}"),
-            );
+            let q = self.sense(arena, format!("q_{a}{suffix}"), of("position", a));
             if let Some((s, _)) = self.state(&names::position_state(r, a)) {
                 self.map.insert(s, q);
             }
+        }
+        for a in AXES {
+            let v = self.sense(arena, format!("v_{a}{suffix}"), of("velocity", a));
             if let Some((s, _)) = self.state(&names::momentum_state(r, a)) {
                 let p = arena.mul(self.mass, v);
                 self.map.insert(s, p);
@@ -154,23 +152,26 @@ impl<'a> Frame<'a> {
     /// A link follower ← partner, seen by this robot, whose other end is `other`.
     fn link(&mut self, arena: &mut Arena, follower: &str, partner: &str, other: &str, length: f64) {
         let geometry = {
-            let (f, p) = (self.position(arena, follower), self.position(arena, partner));
+            let (f, p) = (
+                self.position(arena, follower),
+                self.position(arena, partner),
+            );
             Self::geometry(arena, f, p)
         };
         let l = self.sense(
             arena,
             format!("l_{other}"),
-            format!("distance to {other} (eq. 5)"),
+            format!("distance to {other} (eq. 5, 7)"),
         );
         let c = self.sense(
             arena,
             format!("c_{other}"),
-            format!("cos α: (q_x_{other} - q_x) / l_{other}, the direction to {other} (eq. 3)"),
+            format!("cos α: (q_x_{other} - q_x) / l_{other}, the direction to {other} (eq. 3, 9)"),
         );
         let s = self.sense(
             arena,
             format!("s_{other}"),
-            format!("sin α: (q_y_{other} - q_y) / l_{other} (eq. 3)"),
+            format!("sin α: (q_y_{other} - q_y) / l_{other} (eq. 3, 9)"),
         );
         // The graph's differences point from the follower to the partner.
         let sign = if follower == self.robot { 1.0 } else { -1.0 };
@@ -207,11 +208,7 @@ impl<'a> Frame<'a> {
                 format!("c_beta{suffix}"),
                 format!("cos β: the direction from obstacle {i} to the robot (eq. 14)"),
             );
-            let s = self.sense(
-                arena,
-                format!("s_beta{suffix}"),
-                format!("sin β (eq. 14)"),
-            );
+            let s = self.sense(arena, format!("s_beta{suffix}"), format!("sin β (eq. 14)"));
             // The graph's differences point from the robot to the obstacle.
             self.replace_geometry(arena, geometry, l, [c, s], -1.0);
             let start = {
@@ -229,7 +226,8 @@ impl<'a> Frame<'a> {
         let start = path.compile()?.at(0.0).position;
         let own = self.start_position(self.robot);
         for ((k, a), law) in AXES.iter().enumerate().zip(path.laws()) {
-            let mut parse = |text: &str| arena.parse(text, &mut |a, n| (n == "t").then(|| a.time()));
+            let mut parse =
+                |text: &str| arena.parse(text, &mut |a, n| (n == "t").then(|| a.time()));
             let (velocity, acceleration) = (parse(&law.velocity)?, parse(&law.acceleration)?);
             let q = self.sense(
                 arena,
@@ -306,7 +304,8 @@ impl<'a> Frame<'a> {
             .iter()
             .copied()
             .filter(|e| {
-                !symbols.iter().any(|s| s.symbol == *e) && !parameters.iter().any(|p| p.symbol == *e)
+                !symbols.iter().any(|s| s.symbol == *e)
+                    && !parameters.iter().any(|p| p.symbol == *e)
             })
             .collect();
         rest.sort_unstable();

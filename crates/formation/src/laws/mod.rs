@@ -40,7 +40,7 @@
 //! // R1 follows R0 and is power-coupled with R2: two links, an obstacle, friction.
 //! let sources: Vec<String> = r1.terms.iter().map(|t| t.source.to_string()).collect();
 //! assert_eq!(sources, ["link to R0", "link to R2", "obstacle 0", "friction"]);
-//! assert_eq!(laws.arena.to_text(r1.terms[3].ux), "-(b_r * v_x)");
+//! assert_eq!(laws.arena.to_text(r1.terms[3].ux), "-b_r * v_x");
 //! # Ok::<(), formation::Error>(())
 //! ```
 //!

@@ -69,11 +69,15 @@ impl Laws {
             for s in &r.states {
                 let equals = self.arena.to_text(s.equals);
                 let _ = if s.substituted {
-                    writeln!(out, "  {} = {equals} (it starts at {})", s.state, s.initial)
+                    writeln!(
+                        out,
+                        "  state {} = {equals} (substituted: both start at {})",
+                        s.state, s.initial
+                    )
                 } else {
                     writeln!(
                         out,
-                        "  {} kept: it starts at {}, not at {equals} = {}",
+                        "  state {} kept: it starts at {}, {equals} at {}",
                         s.state, s.initial, s.start
                     )
                 };
@@ -141,12 +145,16 @@ impl Laws {
             for s in &r.states {
                 let (state, equals) = (escape(&s.state), a.to_latex(s.equals));
                 let _ = if s.substituted {
-                    writeln!(out, "\n{state} $= {equals}$ (it starts there).")
+                    writeln!(
+                        out,
+                        "\nState {state} $= {equals}$ (substituted: both start at {}).",
+                        s.initial
+                    )
                 } else {
                     writeln!(
                         out,
-                        "\n{state} is kept: it starts at {}, not at ${equals}$.",
-                        s.initial
+                        "\nState {state} is kept: it starts at {}, ${equals}$ at {}.",
+                        s.initial, s.start
                     )
                 };
             }
@@ -184,4 +192,3 @@ fn escape(s: &str) -> String {
     }
     out
 }
-
