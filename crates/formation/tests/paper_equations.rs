@@ -429,9 +429,11 @@ fn sensed(topo: &Topology, obstacle: &Obstacle, s: &Sample, i: usize, name: &str
     }
 }
 
-/// From the text of `Laws::to_text`: the parameters, and per robot its name
-/// and the texts of u_x and u_y.
-fn printed(text: &str) -> (HashMap<String, f64>, Vec<(String, [String; 2])>) {
+/// Per robot, its name and the texts of u_x and u_y.
+type PrintedLaws = Vec<(String, [String; 2])>;
+
+/// From the text of `Laws::to_text`: the parameters, and the robots' laws.
+fn printed(text: &str) -> (HashMap<String, f64>, PrintedLaws) {
     let mut lines = text.lines();
     let params = lines
         .find_map(|l| l.strip_prefix("parameters: "))

@@ -208,7 +208,11 @@ impl<'a> Frame<'a> {
                 format!("c_beta{suffix}"),
                 format!("cos β: the direction from obstacle {i} to the robot (eq. 14)"),
             );
-            let s = self.sense(arena, format!("s_beta{suffix}"), format!("sin β (eq. 14)"));
+            let s = self.sense(
+                arena,
+                format!("s_beta{suffix}"),
+                "sin β (eq. 14)".to_string(),
+            );
             // The graph's differences point from the robot to the obstacle.
             self.replace_geometry(arena, geometry, l, [c, s], -1.0);
             let start = {
