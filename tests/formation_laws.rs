@@ -104,6 +104,7 @@ const LATEX_COMMANDS: &[&str] = &[
     "max",
     "infty",
     "textbackslash",
+    "quad",
     "alpha",
     "beta",
     "gamma",
@@ -256,4 +257,31 @@ fn one_robot_is_chosen_by_name_and_an_unknown_one_is_refused() {
         err.contains("unknown robot `R9` (its robots: R0, R1, R2, R3, R4, R5)"),
         "{err}"
     );
+}
+
+#[test]
+fn latex_compiles_with_pdflatex_where_it_is_installed() {
+    let found = Command::new("pdflatex").arg("--version").output();
+    if !found.is_ok_and(|o| o.status.success()) {
+        eprintln!("pdflatex is not installed; the LaTeX-free check above stands in");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("bondkit-laws-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for scenario in ["s1", "s3"] {
+        let doc = laws(
+            &format!("scenarios/paper/{scenario}.ron"),
+            &["--format", "latex"],
+        );
+        std::fs::write(dir.join(format!("{scenario}.tex")), doc).unwrap();
+        let o = Command::new("pdflatex")
+            .args(["-interaction=nonstopmode", "-halt-on-error"])
+            .arg(format!("{scenario}.tex"))
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+        assert!(dir.join(format!("{scenario}.pdf")).exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -100,6 +100,14 @@ pub enum Error {
         "the formation's derived equations are not explicit (derivative causality or an unsolved algebraic loop), so its control laws cannot be written out"
     )]
     NotExplicit,
+    /// A robot whose mass has no momentum state in the equations given.
+    #[error(
+        "robot `{robot}` has no momentum state in the equations: they are not of this formation's bond graph"
+    )]
+    NoMomentum {
+        /// The robot.
+        robot: String,
+    },
     /// A bond at a robot's velocity junction that none of the formation's parts
     /// made (a bond graph that was changed after it was built).
     #[error("element `{element}` acts on robot `{robot}` but belongs to no part of the formation")]

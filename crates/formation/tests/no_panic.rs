@@ -1,8 +1,9 @@
-//! Property: no scenario file makes reading, checking, locating its errors or
-//! deriving its bond graph panic. Random mutations of the paper's scenario files (characters inserted,
+//! Property: no scenario file makes reading, checking, locating its errors,
+//! deriving its bond graph or reading its control laws panic. Random mutations of the paper's scenario files (characters inserted,
 //! deleted or replaced; lines dropped or repeated) give a scenario or an error.
 
 use bondgraph::equations::Equations;
+use formation::laws::Laws;
 use formation::scenario::Scenario;
 use formation::source::locate;
 use formation::virtual_graph::bond_graph;
@@ -32,8 +33,11 @@ proptest! {
             // Small formations are also built and derived (large ones would
             // only make the test slow).
             Ok(f) if f.topology.robots.len() <= 50 => {
-                if let Ok(graph) = bond_graph(&f) {
-                    let _ = Equations::derive(&graph);
+                // ... and every robot's law is read from the equations.
+                if let Ok(graph) = bond_graph(&f)
+                    && let Ok(eq) = Equations::derive(&graph)
+                {
+                    let _ = Laws::from_equations(&f, &graph, eq);
                 }
             }
             Ok(_) => {}

@@ -244,8 +244,10 @@ impl Laws {
     /// substituted).
     ///
     /// # Errors
-    /// [`Error::NotExplicit`] when the equations have a mass matrix or implicit
-    /// equations, [`Error::UnattributedForce`] for a bond at a robot that no part
+    /// The formation's checks ([`Formation::validate`]), [`Error::NotExplicit`]
+    /// when the equations have a mass matrix or implicit equations,
+    /// [`Error::NoMomentum`] when a robot's mass has no state in them (they are
+    /// not of this formation's graph), [`Error::UnattributedForce`] for a bond at a robot that no part
     /// of the formation made, [`Error::SymbolClash`] when a sensed name is also a
     /// parameter's or another quantity's.
     pub fn from_equations(
@@ -253,6 +255,7 @@ impl Laws {
         graph: &BondGraph,
         equations: Equations,
     ) -> Result<Laws> {
+        formation.validate()?;
         if !equations.is_explicit() {
             return Err(Error::NotExplicit);
         }
@@ -332,7 +335,12 @@ impl Model<'_> {
         let mut roots = Vec::new();
         let mut parts: Vec<(usize, [Vec<ExprId>; 2])> = Vec::new();
         for (k, a) in AXES.iter().enumerate() {
-            let momentum = self.states[names::momentum_state(robot, a).as_str()];
+            let momentum = self
+                .states
+                .get(names::momentum_state(robot, a).as_str())
+                .ok_or_else(|| Error::NoMomentum {
+                    robot: robot.into(),
+                })?;
             roots.push(self.rhs[momentum.2]);
             let junction = self.graph.element_id(&names::junction(robot, a))?;
             for &(bond, end) in self.graph.bonds_at(junction) {

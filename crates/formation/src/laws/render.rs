@@ -3,6 +3,8 @@
 
 use std::fmt::Write as _;
 
+use bondgraph::symbolic::{Arena, ExprId, Node};
+
 use super::{Laws, Parameter, RobotLaw};
 use crate::topology::Scheme;
 
@@ -118,8 +120,8 @@ impl Laws {
             let pairs = |ux, uy, x: &str, y: &str| {
                 format!(
                     "\\begin{{align*}}\n{x} &= {} \\\\\n{y} &= {}\n\\end{{align*}}\n",
-                    a.to_latex(ux),
-                    a.to_latex(uy)
+                    latex_lines(a, ux),
+                    latex_lines(a, uy)
                 )
             };
             out += &pairs(r.ux, r.uy, "u_x", "u_y");
@@ -188,6 +190,24 @@ fn escape(s: &str) -> String {
             'α' => out.push_str("$\\alpha$"),
             'β' => out.push_str("$\\beta$"),
             c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A sum with one term per line of an `align*` (the whole force of a robot is
+/// too wide for one), anything else on one line.
+fn latex_lines(a: &Arena, e: ExprId) -> String {
+    let Node::Add(terms) = a.node(e) else {
+        return a.to_latex(e);
+    };
+    let mut out = String::new();
+    for (i, &t) in terms.iter().enumerate() {
+        let term = a.to_latex(t);
+        match (i, term.strip_prefix('-')) {
+            (0, _) => out += &term,
+            (_, Some(rest)) => out += &format!(" \\\\\n  &\\quad - {rest}"),
+            (_, None) => out += &format!(" \\\\\n  &\\quad + {term}"),
         }
     }
     out
