@@ -492,3 +492,88 @@ fn equation(source: &Source, scheme: Option<Scheme>, f: &Formation) -> Option<&'
 fn sensed_symbol(arena: &mut Arena, name: &str) -> ExprId {
     arena.symbol(SymbolKind::Input, name)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formation::{ForceLaw, Targets};
+    use crate::topology::{Gains, line};
+
+    /// `text` parsed in the laws' arena with the names of `law`'s symbols and
+    /// parameters: the canonical form of what the law should be.
+    fn expected(laws: &mut Laws, robot: usize, text: &str) -> ExprId {
+        let law = &laws.robots[robot];
+        let names: Vec<(String, ExprId)> = law
+            .symbols
+            .iter()
+            .map(|s| (s.name.clone(), s.symbol))
+            .chain(law.parameters.iter().map(|p| (p.name.clone(), p.symbol)))
+            .collect();
+        laws.arena
+            .parse(text, &mut |a, n| match n {
+                "t" => Some(a.time()),
+                _ => names.iter().find(|(m, _)| m == n).map(|&(_, e)| e),
+            })
+            .unwrap()
+    }
+
+    #[test]
+    fn a_force_law_and_a_line_of_unidirectional_links() {
+        let gains = Gains {
+            k: 5.0,
+            b: 2.0,
+            length: 1.5,
+        };
+        let f = Formation::new(line(3, [0.0, 0.0], 0.0, gains)).force(ForceLaw {
+            name: "pull".into(),
+            on: Targets::Agents,
+            fx: "-b_r * (x - 1) + sin(t)".into(),
+            fy: "-vy * y".into(),
+        });
+        let mut laws = Laws::of(&f).unwrap();
+        let r2 = &laws.robots[2];
+        let sources: Vec<String> = r2.terms.iter().map(|t| t.source.to_string()).collect();
+        assert_eq!(sources, ["link to R1", "friction", "force pull"]);
+        let (force, link) = (r2.terms[2].clone(), r2.terms[0].clone());
+        assert_eq!(force.equation, None);
+        let names: Vec<&str> = r2.symbols.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "q_x", "q_y", "v_x", "v_y", "l_R1", "c_R1", "s_R1", "v_x_R1", "v_y_R1", "t"
+            ]
+        );
+        assert_eq!(r2.symbols[9].meaning, "time");
+        // The law in the robot's own sensed position and velocity.
+        assert_eq!(
+            force.ux,
+            expected(&mut laws, 2, "-b_r * (q_x - 1) + sin(t)")
+        );
+        assert_eq!(force.uy, expected(&mut laws, 2, "-v_y * q_y"));
+        // Eq. (4) along the link, with the rate of eq. (6) multiplied out (the
+        // arena does not factor sums); the partner is only watched.
+        let rate = "c_R1 * v_x_R1 + s_R1 * v_y_R1 - c_R1 * v_x - s_R1 * v_y";
+        let e = format!("k_1 * (l_R1 - 1.5) + b_1 * ({rate})");
+        assert_eq!(link.ux, expected(&mut laws, 2, &format!("c_R1 * ({e})")));
+        assert_eq!(link.uy, expected(&mut laws, 2, &format!("s_R1 * ({e})")));
+        // The leader has no control: nothing acts on it but its partner's
+        // reaction, which a unidirectional link does not give.
+        assert!(laws.robots[0].terms.is_empty());
+        assert_eq!(laws.arena.as_num(laws.robots[0].ux), Some(0.0));
+    }
+
+    #[test]
+    fn one_robot_is_kept_by_name() {
+        let gains = Gains {
+            k: 5.0,
+            b: 2.0,
+            length: 1.5,
+        };
+        let laws = Laws::of(&Formation::new(line(2, [0.0, 0.0], 0.0, gains))).unwrap();
+        assert_eq!(laws.clone().only("R1").unwrap().robots.len(), 1);
+        assert_eq!(
+            laws.only("R7").unwrap_err(),
+            Error::UnknownRobot { name: "R7".into() }
+        );
+    }
+}
