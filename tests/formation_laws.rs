@@ -263,7 +263,10 @@ fn one_robot_is_chosen_by_name_and_an_unknown_one_is_refused() {
 fn latex_compiles_with_pdflatex_where_it_is_installed() {
     let found = Command::new("pdflatex").arg("--version").output();
     if !found.is_ok_and(|o| o.status.success()) {
-        eprintln!("pdflatex is not installed; the LaTeX-free check above stands in");
+        #[allow(clippy::print_stderr)] // says why the test did nothing
+        {
+            eprintln!("skipped: pdflatex not found; the LaTeX-free check stands in");
+        }
         return;
     }
     let dir = std::env::temp_dir().join(format!("bondkit-laws-{}", std::process::id()));
