@@ -247,6 +247,21 @@ impl<'a> Frame<'a> {
             // A path that stands still has numbers here, which must stay numbers.
             if arena.as_num(velocity).is_none() {
                 self.map.insert(velocity, v);
+                // The tracking damper's rate q̇_d − q̇ is one sum, into which
+                // the terms of a path of several segments are merged.
+                let name = names::momentum_state(self.robot, a);
+                if let Some((p, _)) = self.state(&name) {
+                    let own = self.map.get(&p).copied().unwrap_or(p);
+                    let graph = {
+                        let rate = arena.div(p, self.mass);
+                        arena.sub(velocity, rate)
+                    };
+                    let sensed = {
+                        let rate = arena.div(own, self.mass);
+                        arena.sub(v, rate)
+                    };
+                    self.map.insert(graph, sensed);
+                }
             }
             if arena.as_num(acceleration).is_none() {
                 self.map.insert(acceleration, acc);

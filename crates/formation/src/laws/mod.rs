@@ -563,6 +563,29 @@ mod tests {
     }
 
     #[test]
+    fn a_path_of_several_segments_is_tracked_in_the_desired_point() {
+        let gains = Gains {
+            k: 5.0,
+            b: 2.0,
+            length: 1.5,
+        };
+        let path = crate::trajectory::Trajectory::Polyline {
+            points: vec![[0.0, 0.0], [1.0, 2.0], [3.0, 3.0]],
+            durations: vec![2.0, 3.0],
+        };
+        let f = Formation::new(line(2, [0.0, 0.0], 0.0, gains)).tracking(path, 10.0, 5.0);
+        let mut laws = Laws::of(&f).unwrap();
+        let term = laws.robots[0].terms[0].clone();
+        assert_eq!(term.source, Source::Tracking);
+        for (u, a) in [(term.ux, "x"), (term.uy, "y")] {
+            let eq21 = format!("m * a_d_{a} + K_P * (q_d_{a} - q_{a}) + K_D * (v_d_{a} - v_{a})");
+            assert_eq!(u, expected(&mut laws, 0, &eq21));
+        }
+        // The time laws of the path are gone: only the desired point is left.
+        assert!(laws.robots[0].symbols.iter().all(|s| s.name != "t"));
+    }
+
+    #[test]
     fn one_robot_is_kept_by_name() {
         let gains = Gains {
             k: 5.0,
