@@ -288,3 +288,23 @@ fn latex_compiles_with_pdflatex_where_it_is_installed() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_malformed_scenario_is_refused_at_its_place() {
+    let dir = std::env::temp_dir().join(format!("bondkit-laws-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string("scenarios/paper/s1.ron")
+        .unwrap()
+        .replace("kp: 61.0", "kp: -61.0");
+    let path = dir.join("bad.ron");
+    std::fs::write(&path, text).unwrap();
+    let o = bondkit(&["formation", "laws", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad.ron:21:13: error: K_P must be positive, got -61"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

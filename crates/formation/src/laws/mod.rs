@@ -422,15 +422,17 @@ impl Model<'_> {
             by_name.insert(name, i);
         };
         for l in &f.topology.links {
+            let (side, partner): (fn(&str, &str) -> String, _) = if l.follower == robot {
+                (names::follower_side, &l.partner)
+            } else if l.partner == robot {
+                (names::partner_side, &l.follower)
+            } else {
+                continue;
+            };
             let prefix = names::link(&l.follower, &l.partner);
             for a in AXES {
-                if l.follower == robot {
-                    let partner = l.partner.clone();
-                    add(names::follower_side(&prefix, a), Source::Link { partner });
-                } else if l.partner == robot {
-                    let partner = l.follower.clone();
-                    add(names::partner_side(&prefix, a), Source::Link { partner });
-                }
+                let partner = partner.clone();
+                add(side(&prefix, a), Source::Link { partner });
             }
         }
         for a in AXES {
