@@ -331,10 +331,8 @@ impl Model<'_> {
     fn robot_law(&self, arena: &mut Arena, robot: &str, level: u32) -> Result<RobotLaw> {
         let frame = Frame::new(arena, self.formation, self.states, robot)?;
         let (sources, order) = self.sources(robot);
-        // The derived force per axis, and its parts from the junction's bonds.
         let mut roots = Vec::new();
-        let mut parts: Vec<(usize, [Vec<ExprId>; 2])> = Vec::new();
-        for (k, a) in AXES.iter().enumerate() {
+        for a in AXES {
             let momentum = self
                 .states
                 .get(names::momentum_state(robot, a).as_str())
@@ -342,6 +340,46 @@ impl Model<'_> {
                     robot: robot.into(),
                 })?;
             roots.push(self.rhs[momentum.2]);
+        }
+        let parts = self.parts(arena, robot, &sources)?;
+        roots.extend(parts.iter().flat_map(|(_, u)| *u));
+        let sensed = arena.substitute_all(&roots, &frame.map);
+        let scheme = (level != 0).then(|| self.formation.topology.scheme(robot));
+        let terms = parts
+            .iter()
+            .zip(sensed[2..].chunks(2))
+            .map(|((source, _), u)| Term {
+                source: order[*source].clone(),
+                equation: equation(&order[*source], scheme, self.formation),
+                ux: u[0],
+                uy: u[1],
+            })
+            .collect();
+        let (symbols, parameters) = frame.used(arena, &sensed, self.parameters)?;
+        Ok(RobotLaw {
+            robot: robot.into(),
+            level,
+            scheme,
+            symbols,
+            parameters,
+            ux: sensed[0],
+            uy: sensed[1],
+            terms,
+            states: frame.springs,
+        })
+    }
+
+    /// The parts of `robot`'s force, one per source (an index into the
+    /// order of [`Model::sources`]), in that order: the signed efforts of the
+    /// bonds at its velocity junctions, whose sum the mass's ṗ is.
+    fn parts(
+        &self,
+        arena: &mut Arena,
+        robot: &str,
+        sources: &HashMap<String, usize>,
+    ) -> Result<Vec<(usize, [ExprId; 2])>> {
+        let mut parts: Vec<(usize, [Vec<ExprId>; 2])> = Vec::new();
+        for (k, a) in AXES.iter().enumerate() {
             let junction = self.graph.element_id(&names::junction(robot, a))?;
             for &(bond, end) in self.graph.bonds_at(junction) {
                 let other = self.graph.element(self.graph.bond_end(bond, end.other()));
@@ -376,35 +414,10 @@ impl Model<'_> {
             }
         }
         parts.sort_by_key(|(s, _)| *s);
-        for (_, axes) in &parts {
-            for a in axes {
-                roots.push(arena.sum(a));
-            }
-        }
-        let sensed = arena.substitute_all(&roots, &frame.map);
-        let scheme = (level != 0).then(|| self.formation.topology.scheme(robot));
-        let terms = parts
-            .iter()
-            .zip(sensed[2..].chunks(2))
-            .map(|((source, _), u)| Term {
-                source: order[*source].clone(),
-                equation: equation(&order[*source], scheme, self.formation),
-                ux: u[0],
-                uy: u[1],
-            })
-            .collect();
-        let (symbols, parameters) = frame.used(arena, &sensed, self.parameters)?;
-        Ok(RobotLaw {
-            robot: robot.into(),
-            level,
-            scheme,
-            symbols,
-            parameters,
-            ux: sensed[0],
-            uy: sensed[1],
-            terms,
-            states: frame.springs,
-        })
+        Ok(parts
+            .into_iter()
+            .map(|(s, [x, y])| (s, [arena.sum(&x), arena.sum(&y)]))
+            .collect())
     }
 
     /// The source of every element that acts on `robot`, by name, as an
