@@ -327,7 +327,8 @@ impl<'a> Frame<'a> {
                     && !parameters.iter().any(|p| p.symbol == *e)
             })
             .collect();
-        rest.sort_unstable();
+        // Time first, then the states left, each in a fixed order.
+        rest.sort_unstable_by_key(|&e| (arena.as_symbol(e).is_some(), e));
         for e in rest {
             symbols.push(match arena.node(e) {
                 Node::Symbol(_, name) => Sensed {
