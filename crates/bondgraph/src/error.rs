@@ -220,6 +220,85 @@ pub enum Error {
         value: f64,
     },
 
+    // ----- energy and the port-Hamiltonian form -------------------------------------
+    /// A nonlinear storage law whose integral, the element's stored energy, has
+    /// no form bondkit integrates.
+    #[error(
+        "the stored energy of `{element}` is the integral of its law `{law}`, which bondkit integrates only for {}",
+        crate::equations::integrate::SUPPORTED
+    )]
+    StorageEnergy {
+        /// The storage element.
+        element: String,
+        /// Its law, as text.
+        law: String,
+    },
+    /// Derivative causality whose mass matrix could not be eliminated
+    /// symbolically: `E(x)·ẋ = f` has no explicit port-Hamiltonian form.
+    #[error(
+        "no port-Hamiltonian form: the derivative causality of {} leaves a mass matrix that could not be eliminated",
+        names(.elements)
+    )]
+    PortHamiltonianMassMatrix {
+        /// The storage elements in derivative causality.
+        elements: Vec<String>,
+    },
+    /// An algebraic loop left implicit (nonlinear, or too large to solve
+    /// symbolically).
+    #[error(
+        "no port-Hamiltonian form: the algebraic loop through {} stays implicit (nonlinear, or too large to solve symbolically)",
+        names(.elements)
+    )]
+    PortHamiltonianImplicitLoop {
+        /// The elements of the loop.
+        elements: Vec<String>,
+    },
+    /// A storage element whose energy depends on more than its own state (a law
+    /// modulated by time, an input, a signal or another state): ∇H would not be
+    /// its co-energy.
+    #[error(
+        "no port-Hamiltonian form: the energy of `{element}` depends on {depends}, not on its own state alone"
+    )]
+    PortHamiltonianModulatedStorage {
+        /// The storage element.
+        element: String,
+        /// What else it depends on (names).
+        depends: String,
+    },
+    /// A storage element in derivative causality that follows a source: its
+    /// energy's rate would need the derivative of the source's value.
+    #[error(
+        "no port-Hamiltonian form: `{element}` is in derivative causality and follows the source `{supply}`, so ẋ would depend on the rate of the input"
+    )]
+    PortHamiltonianDerivativeSource {
+        /// The storage element in derivative causality.
+        element: String,
+        /// The source.
+        supply: String,
+    },
+    /// Derivative causality in a model whose equations are not linear, or too
+    /// large for the symbolic elimination of the coupled energy.
+    #[error(
+        "no port-Hamiltonian form: with {} in derivative causality bondkit derives it only for linear models of up to {limit} states",
+        names(.elements)
+    )]
+    PortHamiltonianDerivative {
+        /// The storage elements in derivative causality.
+        elements: Vec<String>,
+        /// The most states.
+        limit: usize,
+    },
+    /// Equations that are not affine in the co-energies, the source values and
+    /// the resistor outputs (a law that couples them nonlinearly), or nonlinear
+    /// resistors whose inputs depend on each other.
+    #[error("no port-Hamiltonian form: {why} (through {})", names(.elements))]
+    PortHamiltonianNonlinear {
+        /// What is not linear.
+        why: &'static str,
+        /// The elements involved.
+        elements: Vec<String>,
+    },
+
     // ----- equilibrium ---------------------------------------------------------------
     /// An affine model with no equilibrium: `A·x = −(B·u + e)` has no solution
     /// (`A` is singular and the right side is outside its range), as for a constant

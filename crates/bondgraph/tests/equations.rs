@@ -415,10 +415,8 @@ fn nonlinear_pendulum() {
     );
     let mut eq = Equations::derive(&g).unwrap();
     assert!(eq.linear_model().unwrap().is_none());
-    assert!(
-        eq.energy().stored.is_none(),
-        "a nonlinear C has no energy formula"
-    );
+    // The gravity moment integrates to the potential m·g·l·(1 − cos θ).
+    let h = eq.energy().stored.expect("sin(q) integrates");
     let mut rng = Rng::new(8);
     for _ in 0..20 {
         let (p, th) = (rng.uniform(-1.0, 1.0), rng.uniform(-3.0, 3.0));
@@ -434,6 +432,8 @@ fn nonlinear_pendulum() {
             "ṗ",
         );
         close(rhs(&eq, "q_gravity", &at), w, "θ̇");
+        let potential = m * gr * l * (1.0 - th.cos());
+        close(eval(&eq, h, &at), p * w / 2.0 + potential, "H");
     }
     // Linearised about the bottom: the gravity spring has stiffness m·g·l.
     let lin = eq.linearize(&[0.0, 0.0], &[], 0.0).unwrap();

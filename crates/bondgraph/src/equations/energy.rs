@@ -3,16 +3,18 @@
 
 use std::collections::HashMap;
 
-use super::Equations;
-use crate::error::Result;
+use super::{Equations, integrate};
+use crate::error::{Error, Result};
+use crate::model::ElementId;
 use symbolic::ExprId;
 
 /// Energy bookkeeping of a model, as expressions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Energy {
     /// Stored energy H of every storage element (those in derivative causality
-    /// too, through the states they depend on); `None` when some storage law is
-    /// nonlinear (its energy would need the integral of the law).
+    /// too, through the states they depend on); `None` when the law of some
+    /// storage element has no integral of a form bondkit integrates
+    /// ([`Equations::storage_energies`] says which).
     pub stored: Option<ExprId>,
     /// Power delivered by the sources, Σ e·f over their bonds.
     pub sources: ExprId,
@@ -34,16 +36,23 @@ pub(super) enum StorageLaw {
 /// One element's share of the energy bookkeeping (bonds by index).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum EnergyTerm {
-    /// Linear storage with its parameter and, in integral causality, its own
-    /// state (otherwise the state comes from its bond variable).
+    /// Linear storage (element by index) with its parameter and, in integral
+    /// causality, its own state (otherwise the state comes from its bond
+    /// variable).
     Storage {
+        element: usize,
         law: StorageLaw,
         parameter: ExprId,
         own: Option<ExprId>,
         bond: usize,
     },
-    /// Storage with a nonlinear law: the stored energy is unknown.
-    NonlinearStorage,
+    /// Storage with a nonlinear law Φ of its own state (element by index):
+    /// H = ∫₀ˣ Φ, when that integral has a supported form.
+    NonlinearStorage {
+        element: usize,
+        law: ExprId,
+        own: ExprId,
+    },
     Source {
         bond: usize,
     },
@@ -53,9 +62,75 @@ pub(super) enum EnergyTerm {
 }
 
 impl Equations {
-    /// Stored energy of the linear storage (q²/2C, k·q²/2, p²/2I; storage in
-    /// derivative causality through the q or p its bond variable gives it) and
-    /// the power of the sources and resistors.
+    /// The stored energy of every storage element, element by element (those in
+    /// derivative causality too, through the states their bond variable
+    /// depends on): q²/2C, k·q²/2, p²/2I for linear laws, and `∫₀ˣ Φ` for a
+    /// nonlinear law Φ of the element's own state (see [`integrate::SUPPORTED`]).
+    ///
+    /// # Errors
+    /// [`Error::StorageEnergy`] naming the first element whose law has no
+    /// supported integral; as [`symbolic::Arena::diff`].
+    pub fn storage_energies(&mut self) -> Result<Vec<(ElementId, ExprId)>> {
+        let mut energies = Vec::new();
+        for i in 0..self.energy_terms.len() {
+            if let Some(h) = self.storage_energy(i)? {
+                energies.push(h);
+            }
+        }
+        Ok(energies)
+    }
+
+    /// The energy of term `i` when it is a storage element.
+    fn storage_energy(&mut self, i: usize) -> Result<Option<(ElementId, ExprId)>> {
+        let a = &mut self.arena;
+        let half = a.num(0.5);
+        Ok(Some(match self.energy_terms[i] {
+            EnergyTerm::Storage {
+                element,
+                law,
+                parameter,
+                own,
+                bond,
+            } => {
+                let (e, f) = (self.efforts[bond], self.flows[bond]);
+                let h = match law {
+                    StorageLaw::Compliance => {
+                        let q = own.unwrap_or_else(|| a.mul(parameter, e));
+                        let q2 = a.mul(q, q);
+                        let q2 = a.div(q2, parameter);
+                        a.mul(half, q2)
+                    }
+                    StorageLaw::Stiffness => {
+                        let q = own.unwrap_or_else(|| a.div(e, parameter));
+                        let q2 = a.mul(q, q);
+                        a.product(&[half, parameter, q2])
+                    }
+                    StorageLaw::Inertance => {
+                        let p = own.unwrap_or_else(|| a.mul(parameter, f));
+                        let p2 = a.mul(p, p);
+                        let p2 = a.div(p2, parameter);
+                        a.mul(half, p2)
+                    }
+                };
+                (ElementId::new(element), h)
+            }
+            EnergyTerm::NonlinearStorage { element, law, own } => {
+                match integrate::integral(a, law, own)? {
+                    Some(h) => (ElementId::new(element), h),
+                    None => {
+                        return Err(Error::StorageEnergy {
+                            element: self.element_names[element].to_string(),
+                            law: a.to_text(law),
+                        });
+                    }
+                }
+            }
+            _ => return Ok(None),
+        }))
+    }
+
+    /// Stored energy (see [`Equations::storage_energies`]) and the power of
+    /// the sources and resistors.
     ///
     /// Built the first time it is asked for, since a large model's sums cost a
     /// good part of its derivation and most uses of the equations never read
@@ -64,49 +139,21 @@ impl Equations {
         if let Some(energy) = self.energy {
             return energy;
         }
-        let a = &mut self.arena;
-        let half = a.num(0.5);
-        let mut stored = Some(Vec::new());
+        let stored = self
+            .storage_energies()
+            .ok()
+            .map(|terms| terms.into_iter().map(|(_, h)| h).collect::<Vec<_>>());
         let (mut sources, mut dissipated) = (Vec::new(), Vec::new());
+        let a = &mut self.arena;
         for term in &self.energy_terms {
             match *term {
-                EnergyTerm::Storage {
-                    law,
-                    parameter,
-                    own,
-                    bond,
-                } => {
-                    let (e, f) = (self.efforts[bond], self.flows[bond]);
-                    let h = match law {
-                        StorageLaw::Compliance => {
-                            let q = own.unwrap_or_else(|| a.mul(parameter, e));
-                            let q2 = a.mul(q, q);
-                            let q2 = a.div(q2, parameter);
-                            a.mul(half, q2)
-                        }
-                        StorageLaw::Stiffness => {
-                            let q = own.unwrap_or_else(|| a.div(e, parameter));
-                            let q2 = a.mul(q, q);
-                            a.product(&[half, parameter, q2])
-                        }
-                        StorageLaw::Inertance => {
-                            let p = own.unwrap_or_else(|| a.mul(parameter, f));
-                            let p2 = a.mul(p, p);
-                            let p2 = a.div(p2, parameter);
-                            a.mul(half, p2)
-                        }
-                    };
-                    if let Some(v) = stored.as_mut() {
-                        v.push(h);
-                    }
-                }
-                EnergyTerm::NonlinearStorage => stored = None,
                 EnergyTerm::Source { bond } => {
                     sources.push(a.mul(self.efforts[bond], self.flows[bond]));
                 }
                 EnergyTerm::Resistor { bond } => {
                     dissipated.push(a.mul(self.efforts[bond], self.flows[bond]));
                 }
+                _ => {}
             }
         }
         let energy = Energy {

@@ -24,14 +24,19 @@ mod compiled;
 mod derive;
 mod energy;
 mod equilibrium;
+pub mod integrate;
 mod linear;
 mod names;
+mod port_hamiltonian;
 mod print;
 
 pub use compiled::{CompileOptions, Compiled};
 pub use energy::Energy;
 pub use linear::{Form, LinearModel};
 pub use names::Names;
+pub use port_hamiltonian::{
+    Dissipation, PortHamiltonian, PortVariable, ResistivePort, SourcePort,
+};
 
 use crate::causality::{Causality, Var};
 use crate::error::Error;

@@ -90,8 +90,21 @@ impl Deriver<'_> {
                 ElementKind::C(CLaw::Compliance(_)) => (StorageLaw::Compliance, "compliance"),
                 ElementKind::C(CLaw::Stiffness(_)) => (StorageLaw::Stiffness, "stiffness"),
                 ElementKind::I(ILaw::Inertance(_)) => (StorageLaw::Inertance, "inertance"),
-                ElementKind::C(_) | ElementKind::I(_) => {
-                    terms.push(EnergyTerm::NonlinearStorage);
+                ElementKind::C(CLaw::Effort(_)) | ElementKind::I(ILaw::Flow(_)) => {
+                    // Nonlinear laws have no derivative causality: `own` is set.
+                    if let Some(own) = own {
+                        let field = if let ElementKind::C(_) = el.kind {
+                            "effort"
+                        } else {
+                            "flow"
+                        };
+                        let law = self.expression(id, field);
+                        terms.push(EnergyTerm::NonlinearStorage {
+                            element: id.index(),
+                            law,
+                            own,
+                        });
+                    }
                     continue;
                 }
                 ElementKind::R(_) => {
@@ -106,6 +119,7 @@ impl Deriver<'_> {
             };
             let parameter = self.expression(id, field);
             terms.push(EnergyTerm::Storage {
+                element: id.index(),
                 law,
                 parameter,
                 own,

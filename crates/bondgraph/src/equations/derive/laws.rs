@@ -14,6 +14,9 @@ impl Deriver<'_> {
     pub(super) fn formula(&mut self, node: Node) -> Result<ExprId> {
         let var = match node {
             Node::Signal(s) => {
+                if let Some(ports) = &self.ports {
+                    return Ok(ports.signals[&s]);
+                }
                 return Ok(match self.measured(s) {
                     Some(var) => self.get(var),
                     None => self.states[self.state_of[s.index()].expect("a state")].symbol,
@@ -23,6 +26,9 @@ impl Deriver<'_> {
         };
         let model = self.model;
         let id = self.causality.computed_by(model, var);
+        if let Some(symbol) = self.ports.as_ref().and_then(|p| p.outputs[id.index()]) {
+            return Ok(symbol);
+        }
         let kind = &model.element(id).kind;
         let a = &mut self.arena;
         let own_state = self.state_of[id.index()].map(|i| self.states[i].symbol);

@@ -45,10 +45,61 @@ impl Equations {
         if !causality.conflicts.is_empty() {
             return Err(conflict_error(model, &causality));
         }
-        let mut d = Deriver::new(model, causality).map_err(|e| super::explain_initial(model, e))?;
+        let mut d = Deriver::new(model, causality, None)
+            .map_err(|e| super::explain_initial(model, e))?;
         d.compute_variables()?;
         d.finish()
     }
+}
+
+/// Symbols that a port derivation puts in place of element outputs, so that
+/// the junction structure can be read off the derived expressions as
+/// coefficients (see [`crate::equations::PortHamiltonian`]).
+pub(crate) struct PortSymbols {
+    /// Per element index: the symbol its output becomes (a storage element's
+    /// co-energy, a source's port value, a resistor's output), or `None` to
+    /// keep its law.
+    pub outputs: Vec<Option<ExprId>>,
+    /// Per sensor: its signal from the ordinary derivation, so that modulations
+    /// stay functions of the state and do not see the port symbols.
+    pub signals: HashMap<ElementId, ExprId>,
+}
+
+/// What a port derivation yields: every expression in the arena it was given.
+pub(crate) struct PortDerivation {
+    pub arena: Arena,
+    /// `ẋ`, explicit in the port symbols, the states and `t` (derivative
+    /// causality eliminated).
+    pub rhs: Vec<ExprId>,
+    pub efforts: Vec<ExprId>,
+    pub flows: Vec<ExprId>,
+    /// Unknowns of loops left implicit; `mass` when derivative causality was not
+    /// eliminated symbolically. Either means there is no explicit form.
+    pub algebraic: Vec<Algebraic>,
+    pub mass: bool,
+}
+
+/// Derives `model` again, in `arena` (the arena of its [`Equations`], which
+/// holds every symbol and registered function already), with the outputs of
+/// the elements `ports` names replaced by their symbols.
+pub(crate) fn derive_ports(
+    model: &BondGraph,
+    causality: Causality,
+    arena: Arena,
+    ports: PortSymbols,
+) -> Result<PortDerivation> {
+    let mut d = Deriver::new(model, causality, Some(arena))?;
+    d.ports = Some(ports);
+    d.compute_variables()?;
+    let eq = d.finish()?;
+    Ok(PortDerivation {
+        arena: eq.arena,
+        rhs: eq.rhs,
+        efforts: eq.efforts,
+        flows: eq.flows,
+        algebraic: eq.algebraic,
+        mass: eq.mass.is_some(),
+    })
 }
 
 fn conflict_error(model: &BondGraph, causality: &Causality) -> Error {
@@ -133,6 +184,8 @@ struct Deriver<'m> {
     algebraic: Vec<Algebraic>,
     local_e: ExprId,
     local_f: ExprId,
+    /// Set for a port derivation only.
+    ports: Option<PortSymbols>,
 }
 
 impl Deriver<'_> {

@@ -43,13 +43,25 @@ impl Parsed {
 }
 
 impl<'m> Deriver<'m> {
-    pub(super) fn new(model: &'m BondGraph, causality: Causality) -> Result<Self> {
+    /// A derivation in a clone of the model's arena, or in `arena` (one grown
+    /// from it by an earlier derivation, its functions registered).
+    pub(super) fn new(
+        model: &'m BondGraph,
+        causality: Causality,
+        arena: Option<Arena>,
+    ) -> Result<Self> {
         // A mass–spring chain derives to 1.7 nodes per element and bond; room
         // for twice that spares most models the growing of the arena.
         // Expression laws are handles into the model's arena: start from it.
-        let mut arena = model.arena().clone();
+        let mut arena = match arena {
+            Some(arena) => arena,
+            None => {
+                let mut arena = model.arena().clone();
+                register_functions(&mut arena, model)?;
+                arena
+            }
+        };
         arena.reserve(2 * (model.element_count() + model.bond_count()));
-        register_functions(&mut arena, model)?;
         let mut parameters = Vec::new();
         for (name, value) in model.parameters() {
             let symbol = arena.symbol(SymbolKind::Parameter, name);
@@ -186,6 +198,7 @@ impl<'m> Deriver<'m> {
             algebraic: Vec::new(),
             local_e,
             local_f,
+            ports: None,
         })
     }
 }
