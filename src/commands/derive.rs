@@ -1,10 +1,11 @@
-//! `bondkit derive FILE [--format text|latex|json]`.
+//! `bondkit derive FILE [--format text|latex|json|ph|ph-latex]`.
 
 use std::path::PathBuf;
 
 use bondgraph::equations::{Equations, Form, LinearModel, StateKind};
 use serde::Serialize;
 
+use super::ph::PortHamiltonianJson;
 use crate::failure::Failure;
 
 #[derive(clap::Args)]
@@ -21,10 +22,14 @@ enum Format {
     Text,
     Latex,
     Json,
+    /// The port-Hamiltonian form as text.
+    Ph,
+    /// The port-Hamiltonian form as LaTeX.
+    PhLatex,
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let (mut eq, _) = super::load_and_derive(&args.file)?;
+    let (mut eq, model, _) = super::load_and_derive_model(&args.file)?;
     let failed = |e: bondgraph::Error| Failure::input(format!("{}: {e}", args.file.display()));
     let out = match args.format {
         Format::Text => {
@@ -42,8 +47,22 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             text
         }
         Format::Latex => eq.to_latex(),
+        Format::Ph | Format::PhLatex => {
+            let ph = eq.port_hamiltonian(&model).map_err(failed)?;
+            match args.format {
+                Format::Ph => ph.to_text(&eq),
+                _ => ph.to_latex(&eq),
+            }
+        }
         Format::Json => {
-            let json = Derived::new(&mut eq).map_err(failed)?;
+            let mut json = Derived::new(&mut eq).map_err(failed)?;
+            match eq.port_hamiltonian(&model) {
+                Ok(ph) => {
+                    json.port_hamiltonian =
+                        Some(PortHamiltonianJson::new(&mut eq, &ph).map_err(failed)?);
+                }
+                Err(e) => json.port_hamiltonian_reason = Some(e.to_string()),
+            }
             serde_json::to_string_pretty(&json).expect("plain data serialises") + "\n"
         }
     };
@@ -77,6 +96,10 @@ struct Derived {
     e: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     e_y: Option<Vec<f64>>,
+    /// `null` when the model has no such form, with the reason beside it.
+    port_hamiltonian: Option<PortHamiltonianJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    port_hamiltonian_reason: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -188,6 +211,8 @@ impl Derived {
             d: affine.as_ref().map(|l| rows(&l.d)),
             e: affine.as_ref().map(|l| l.e.iter().copied().collect()),
             e_y: affine.as_ref().map(|l| l.e_y.iter().copied().collect()),
+            port_hamiltonian: None,
+            port_hamiltonian_reason: None,
         })
     }
 }

@@ -6,6 +6,7 @@ pub mod dot;
 pub mod equilibrium;
 pub mod formation;
 pub mod paper;
+pub mod ph;
 pub mod simulate;
 
 use std::path::Path;
@@ -27,8 +28,14 @@ pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
 /// Reads a model file and derives its equations; returns them with the file's
 /// text.
 pub fn load_and_derive(path: &Path) -> Result<(Equations, String), Failure> {
+    let (equations, _, text) = load_and_derive_model(path)?;
+    Ok((equations, text))
+}
+
+/// [`load_and_derive`], with the model too.
+pub fn load_and_derive_model(path: &Path) -> Result<(Equations, BondGraph, String), Failure> {
     let (model, text) = load(path)?;
     let equations =
         Equations::derive(&model).map_err(|e| Failure::model(path, &text, locate(&text, e)))?;
-    Ok((equations, text))
+    Ok((equations, model, text))
 }

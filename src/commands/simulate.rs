@@ -23,12 +23,14 @@ pub struct Args {
     /// Integration method.
     #[arg(long, value_enum, default_value_t = MethodArg::Dopri5)]
     method: MethodArg,
-    /// Relative tolerance (adaptive methods).
-    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
-    rtol: f64,
-    /// Absolute tolerance (adaptive methods).
-    #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
-    atol: f64,
+    /// Relative tolerance (adaptive methods; default 1e-6, with the energy
+    /// balance 1e-8).
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
+    /// Absolute tolerance (adaptive methods; default 1e-9, with the energy
+    /// balance 1e-11).
+    #[arg(long, allow_negative_numbers = true)]
+    atol: Option<f64>,
     /// Step size: the fixed step of rk4 (default t_end/10 000), else the first step.
     #[arg(long, allow_negative_numbers = true)]
     dt: Option<f64>,
@@ -45,6 +47,13 @@ pub struct Args {
     /// Also plot the states and outputs over time into this SVG file.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Add the energy balance to the CSV: columns H, P_sources, P_dissipated
+    /// and energy_residual = H(t) − H(0) − ∫(P_sources − P_dissipated) dt.
+    #[arg(long)]
+    energy: bool,
+    /// Plot the energy balance into this file (SVG, or PNG by its extension).
+    #[arg(long, value_name = "OUT")]
+    plot_energy: Option<PathBuf>,
     /// Override an initial state, `NAME=VALUE` (repeatable).
     #[arg(long = "initial", value_name = "NAME=VALUE")]
     initial: Vec<String>,
@@ -73,7 +82,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.t_end
         )));
     }
-    let outputs: Vec<(&str, &std::path::Path)> = [("--out", &args.out), ("--plot", &args.plot)]
+    let outputs: Vec<(&str, &std::path::Path)> = [
+        ("--out", &args.out),
+        ("--plot", &args.plot),
+        ("--plot-energy", &args.plot_energy),
+    ]
         .into_iter()
         .filter_map(|(flag, path)| path.as_deref().map(|p| (flag, p)))
         .collect();
@@ -84,11 +97,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         MethodArg::Dopri5 => Method::Dopri5,
         MethodArg::Rodas4 => Method::Rodas4,
     };
+    let (rtol, atol) = tolerances(args);
     let mut simulation = eq
         .simulate(args.t_end)
         .method(method)
-        .rtol(args.rtol)
-        .atol(args.atol);
+        .rtol(rtol)
+        .atol(atol);
     if let Some(h) = args.dt {
         simulation = simulation.step(h);
     }
@@ -97,6 +111,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     if let Some(n) = args.max_steps {
         simulation = simulation.max_steps(n);
+    }
+    if args.energy || args.plot_energy.is_some() {
+        simulation = simulation.energy();
     }
     for pair in &args.initial {
         let (name, value) = split(pair)?;
@@ -144,12 +161,32 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         report::time_series(path, &eq.name, trajectory.t(), &series)
             .map_err(|e| Failure::input(e.to_string()))?;
     }
+    if let Some(path) = &args.plot_energy {
+        let column = |name: &str| trajectory.energy(name).unwrap_or_default().to_vec();
+        let series: Vec<(String, Vec<f64>)> = ["H", "P_sources", "P_dissipated"]
+            .iter()
+            .map(|name| (name.to_string(), column(name)))
+            .collect();
+        let title = format!("{}: energy", eq.name);
+        report::energy_balance(path, &title, trajectory.t(), &series, &column("energy_residual"))
+            .map_err(|e| Failure::input(e.to_string()))?;
+    }
     let s = trajectory.stats();
     crate::output::stderr(&format!(
         "steps {} (rejected {}), rhs evaluations {}, Jacobians {}, LU factorisations {}",
         s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.lu_decompositions
     ));
     printed
+}
+
+/// The tolerances given, or the defaults: tighter with the energy balance,
+/// whose residual measures the integration error and should read well below
+/// a millionth of the energies (at 1e-6 it comes to a few millionths on the
+/// pendulum and the RLC circuit).
+fn tolerances(args: &Args) -> (f64, f64) {
+    let balance = args.energy || args.plot_energy.is_some();
+    let (rtol, atol) = if balance { (1e-8, 1e-11) } else { (1e-6, 1e-9) };
+    (args.rtol.unwrap_or(rtol), args.atol.unwrap_or(atol))
 }
 
 /// The command's words for a simulation error: a failure of the integration

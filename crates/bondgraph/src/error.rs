@@ -246,11 +246,12 @@ pub enum Error {
     /// An algebraic loop left implicit (nonlinear, or too large to solve
     /// symbolically).
     #[error(
-        "no port-Hamiltonian form: the algebraic loop through {} stays implicit (nonlinear, or too large to solve symbolically)",
+        "no port-Hamiltonian form: the algebraic equations of {} stay implicit (nonlinear, or too large to solve symbolically)",
         names(.elements)
     )]
     PortHamiltonianImplicitLoop {
-        /// The elements of the loop.
+        /// The elements of the loops (or the unknowns, for an implicit law in
+        /// no loop).
         elements: Vec<String>,
     },
     /// A storage element whose energy depends on more than its own state (a law

@@ -66,7 +66,7 @@ use formation::run::Run;
 pub use animation::animate;
 pub use error::{Error, Result};
 pub use export::{summary_json, trajectory_csv};
-pub use plot::{tick_label, time_series};
+pub use plot::{energy_balance, tick_label, time_series};
 
 /// Writes the report of a run into `dir` (created if needed): `trajectory.csv`,
 /// `summary.json`, `animation.gif`, and as SVG and PNG the `potential` (for runs

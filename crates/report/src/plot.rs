@@ -1,6 +1,7 @@
 //! Shared plotting: the charts every figure is drawn on, axis labels that never
 //! read `-0.0`, legends, and drawing a figure into its file; [`time_series`], the
-//! plot of `bondkit simulate --plot`.
+//! plot of `bondkit simulate --plot`, and [`energy_balance`], that of
+//! `--plot-energy`.
 
 use std::ops::Range;
 use std::path::Path;
@@ -154,6 +155,44 @@ pub fn time_series(
     series: &[(String, Vec<f64>)],
 ) -> Result<()> {
     svg(&TimeSeries { title, t, series }, (960, 600), path)
+}
+
+/// The energy balance of a run into `path` (SVG or, by its extension, PNG):
+/// `series` (the stored energy and the powers) above, the balance's
+/// `residual` below on an axis of its own, since it is many orders smaller.
+///
+/// # Errors
+/// [`Error::Draw`] when the file cannot be written.
+pub fn energy_balance(
+    path: &Path,
+    title: &str,
+    t: &[f64],
+    series: &[(String, Vec<f64>)],
+    residual: &[f64],
+) -> Result<()> {
+    let residual = [("energy_residual".to_string(), residual.to_vec())];
+    let figure = EnergyBalance {
+        top: TimeSeries { title, t, series },
+        bottom: TimeSeries {
+            title: "balance residual H(t) − H(0) − ∫(P_sources − P_dissipated) dt",
+            t,
+            series: &residual,
+        },
+    };
+    render(&figure, (960, 800), path)
+}
+
+struct EnergyBalance<'a> {
+    top: TimeSeries<'a>,
+    bottom: TimeSeries<'a>,
+}
+
+impl Figure for EnergyBalance<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
+        let (top, bottom) = root.split_vertically(520);
+        self.top.draw(&top)?;
+        self.bottom.draw(&bottom)
+    }
 }
 
 struct TimeSeries<'a> {

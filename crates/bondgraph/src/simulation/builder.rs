@@ -4,10 +4,11 @@
 use std::time::Instant;
 
 use solver::{Integrator, Method, Options};
-use symbolic::ExprId;
+use symbolic::{ExprId, SymbolKind};
 
 use super::{ModelSystem, Trajectory};
-use crate::equations::{CompileOptions, Equations};
+use crate::equations::{CompileOptions, Equations, Output, State, StateKind};
+use crate::model::ElementId;
 use crate::error::{Error, Result};
 
 /// Output points when no interval is given: `t_end / DEFAULT_OUTPUT_INTERVALS`
@@ -101,6 +102,7 @@ pub struct Simulation<'a> {
     inputs: Vec<(String, InputLaw)>,
     initial: Vec<(String, f64)>,
     state: Option<Vec<f64>>,
+    energy: bool,
 }
 
 impl Equations {
@@ -116,11 +118,27 @@ impl Equations {
             inputs: Vec::new(),
             initial: Vec::new(),
             state: None,
+            energy: false,
         }
     }
 }
 
 impl Simulation<'_> {
+    /// Adds the energy balance to the trajectory ([`Trajectory::energy`]): the
+    /// stored energy `H`, the power of the sources `P_sources` and of the
+    /// resistors `P_dissipated`, and `energy_residual`, `H(t) − H(0) −
+    /// ∫(P_sources − P_dissipated) dt`. The two integrals are integrated with
+    /// the model, as two more states under the same error control, so the
+    /// residual measures the integration error (it is zero for the exact
+    /// solution, whose power balances).
+    ///
+    /// # Errors (of `run`)
+    /// [`Error::StorageEnergy`] when a storage law has no supported integral.
+    pub fn energy(mut self) -> Self {
+        self.energy = true;
+        self
+    }
+
     /// The integration method (Dormand–Prince by default; Rodas4 for stiff
     /// models and mass matrices, with the symbolic Jacobian).
     pub fn method(mut self, method: Method) -> Self {
@@ -202,21 +220,43 @@ impl Simulation<'_> {
     /// As [`Simulation::run`].
     pub fn run_with_progress(mut self, progress: impl FnMut(f64)) -> Result<Trajectory> {
         let times = self.output_times()?;
-        let x0 = self.initial_values()?;
+        let mut x0 = self.initial_values()?;
         let options = self.integrator_options();
         let mut compile = CompileOptions::new().jacobian(options.method == Method::Rodas4);
         for (name, law) in std::mem::take(&mut self.inputs) {
             let value = self.input_value(&name, &law)?;
             compile = compile.input(&name, value);
         }
-        let eq = self.eq;
+        // With the balance, the integrals of the two powers join the states
+        // and H and the powers the outputs, in a copy of the equations.
+        let mut balanced = match self.energy {
+            true => {
+                x0.extend([0.0, 0.0]);
+                Some(with_energy_integrals(self.eq)?)
+            }
+            false => None,
+        };
+        let (n, outputs) = (self.eq.states.len(), self.eq.outputs.len());
+        let names: Vec<String> = self
+            .eq
+            .states
+            .iter()
+            .map(|s| &s.name)
+            .chain(self.eq.outputs.iter().map(|o| &o.name))
+            .chain(self.eq.inputs.iter().map(|u| &u.name))
+            .cloned()
+            .collect();
+        let eq: &mut Equations = match balanced.as_mut() {
+            Some(balanced) => balanced,
+            None => &mut *self.eq,
+        };
         let clock = Instant::now();
         let sys = ModelSystem::new(eq.compile_with(&compile)?);
         let compiling = clock.elapsed();
         let clock = Instant::now();
         let integrator = Integrator::new(&sys, 0.0, &x0, self.t_end, options)
             .map_err(Error::SimulationSettings)?;
-        let solution = integrator
+        let mut solution = integrator
             .solve_at_with_progress(&times, progress)
             .map_err(|error| Error::Simulation {
                 error,
@@ -226,28 +266,44 @@ impl Simulation<'_> {
         let mut compiled = sys.compiled();
         let width = compiled.output_count() + compiled.input_count();
         let mut observed = Vec::with_capacity(solution.t.len());
-        for (t, x) in solution.t.iter().zip(&solution.x) {
+        let mut energy: [Vec<f64>; 5] = Default::default();
+        for (t, x) in solution.t.iter().zip(solution.x.iter_mut()) {
             let mut y = vec![0.0; width];
             compiled.observe(*t, x, &mut y)?;
+            if balanced.is_some() {
+                // Outputs H, P_sources, P_dissipated follow the model's own;
+                // the states ∫P_sources, ∫P_dissipated follow its states.
+                let powers: Vec<f64> = y.drain(outputs..outputs + 3).collect();
+                let integrals = x.split_off(n);
+                for (column, v) in energy.iter_mut().zip(powers.iter().chain(&integrals)) {
+                    column.push(*v);
+                }
+            }
             observed.push(y);
         }
-        let names: Vec<String> = eq
-            .states
-            .iter()
-            .map(|s| &s.name)
-            .chain(eq.outputs.iter().map(|o| &o.name))
-            .chain(eq.inputs.iter().map(|u| &u.name))
-            .cloned()
-            .collect();
-        Ok(Trajectory::from_rows(
+        let mut trajectory = Trajectory::from_rows(
             solution.t,
             names,
-            [eq.states.len(), eq.outputs.len()],
+            [n, outputs],
             solution.x,
             observed,
             solution.stats,
             [compiling, integrating],
-        ))
+        );
+        if balanced.is_some() {
+            let [h, supplied, dissipated, e_in, e_out] = energy;
+            let h0 = h.first().copied().unwrap_or(0.0);
+            let residual = h
+                .iter()
+                .zip(e_in.iter().zip(&e_out))
+                .map(|(h, (i, o))| h - h0 - (i - o))
+                .collect();
+            trajectory.push_energy("H", h);
+            trajectory.push_energy("P_sources", supplied);
+            trajectory.push_energy("P_dissipated", dissipated);
+            trajectory.push_energy("energy_residual", residual);
+        }
+        Ok(trajectory)
     }
 
     fn output_times(&self) -> Result<Vec<f64>> {
@@ -307,4 +363,53 @@ impl Simulation<'_> {
             InputLaw::Constant(v) => Ok(self.eq.arena.num(*v)),
         }
     }
+}
+
+/// A copy of `eq` with two more states, `∫P_sources dt` and `∫P_dissipated dt`
+/// (their derivatives the powers), and three more outputs, `H`, `P_sources`
+/// and `P_dissipated`, after the model's own.
+fn with_energy_integrals(eq: &mut Equations) -> Result<Equations> {
+    let stored = eq.storage_energies()?;
+    let energy = eq.energy();
+    let mut balanced = eq.clone();
+    let a = &mut balanced.arena;
+    let h = match energy.stored {
+        Some(h) => h,
+        None => {
+            let terms: Vec<ExprId> = stored.iter().map(|(_, h)| *h).collect();
+            a.sum(&terms)
+        }
+    };
+    let n = balanced.states.len();
+    for (name, power) in [
+        ("E_sources", energy.sources),
+        ("E_dissipated", energy.dissipated),
+    ] {
+        let symbol = a.symbol(SymbolKind::State, &format!("%{name}"));
+        balanced.states.push(State {
+            name: name.to_string(),
+            // Not an element's state: the element is only a label here, never
+            // shown (these states leave the trajectory).
+            element: eq.states.first().map_or(ElementId::new(0), |s| s.element),
+            kind: StateKind::Q,
+            symbol,
+            initial: 0.0,
+        });
+        balanced.rhs.push(power);
+    }
+    if let Some(mass) = balanced.mass.as_mut() {
+        let one = a.num(1.0);
+        mass.extend([(n, n, one), (n + 1, n + 1, one)]);
+    }
+    for (name, value) in [
+        ("H", h),
+        ("P_sources", energy.sources),
+        ("P_dissipated", energy.dissipated),
+    ] {
+        balanced.outputs.push(Output {
+            name: name.to_string(),
+            value,
+        });
+    }
+    Ok(balanced)
 }

@@ -15,6 +15,8 @@ pub struct Trajectory {
     columns: Vec<Vec<f64>>,
     states: usize,
     outputs: usize,
+    /// Energy columns, after the inputs ([`Trajectory::energy`]).
+    energy: usize,
     final_state: Vec<f64>,
     stats: solver::Stats,
     timings: [Duration; 2],
@@ -26,6 +28,7 @@ enum Group {
     States,
     Outputs,
     Inputs,
+    Energy,
 }
 
 impl Trajectory {
@@ -58,6 +61,7 @@ impl Trajectory {
             columns,
             states: n_states,
             outputs: n_outputs,
+            energy: 0,
             final_state,
             stats,
             timings,
@@ -117,7 +121,26 @@ impl Trajectory {
 
     /// The inputs' names.
     pub fn input_names(&self) -> &[String] {
-        &self.names[self.states + self.outputs..]
+        &self.names[self.range(Group::Inputs)]
+    }
+
+    /// The values of an energy column (`H`, `P_sources`, `P_dissipated`,
+    /// `energy_residual`), present when the simulation was asked for them
+    /// ([`crate::simulation::Simulation::energy`]).
+    pub fn energy(&self, name: &str) -> Option<&[f64]> {
+        self.in_group(Group::Energy, name)
+    }
+
+    /// The energy columns' names (empty unless asked for).
+    pub fn energy_names(&self) -> &[String] {
+        &self.names[self.range(Group::Energy)]
+    }
+
+    /// Appends an energy column.
+    pub(crate) fn push_energy(&mut self, name: &str, column: Vec<f64>) {
+        self.names.push(name.to_string());
+        self.columns.push(column);
+        self.energy += 1;
     }
 
     /// Every state at the last output time (empty when there is none).
@@ -143,7 +166,8 @@ impl Trajectory {
         match group {
             Group::States => 0..s,
             Group::Outputs => s..s + o,
-            Group::Inputs => s + o..self.names.len(),
+            Group::Inputs => s + o..self.names.len() - self.energy,
+            Group::Energy => self.names.len() - self.energy..self.names.len(),
         }
     }
 
@@ -154,7 +178,7 @@ impl Trajectory {
     }
 
     /// Writes the trajectory as CSV: a header `t,NAME,…` (states, outputs,
-    /// inputs), then one row per output time. Numbers are written in Rust's
+    /// inputs, energy columns when present), then one row per output time. Numbers are written in Rust's
     /// shortest form that reads back to the same value.
     ///
     /// # Errors

@@ -155,10 +155,7 @@ impl Equations {
             });
         }
         if !self.algebraic.is_empty() {
-            let elements = self.algebraic_loop_elements().concat();
-            return Err(Error::PortHamiltonianImplicitLoop {
-                elements: self.owned(elements),
-            });
+            return Err(self.implicit());
         }
         let hamiltonian = self.hamiltonian()?;
         let xs: Vec<ExprId> = self.states.iter().map(|s| s.symbol).collect();
@@ -187,6 +184,17 @@ impl Equations {
             output_map: structure.output_map,
             hessian: quadratic.then_some(q),
         })
+    }
+
+    /// The error of implicit algebraic equations: the elements of their loops,
+    /// or (a resistor whose law is given only the other way round, in no
+    /// loop) the unknowns, which are named after their element or bond.
+    fn implicit(&self) -> Error {
+        let mut elements = self.owned(self.algebraic_loop_elements().concat());
+        if elements.is_empty() {
+            elements = self.algebraic.iter().map(|z| z.name.clone()).collect();
+        }
+        Error::PortHamiltonianImplicitLoop { elements }
     }
 
     fn owned(&self, names: Vec<&str>) -> Vec<String> {
@@ -274,10 +282,7 @@ impl Equations {
         let mut derived = derive_ports(model, self.causality.clone(), self.arena.clone(), ports)?;
         self.arena = std::mem::take(&mut derived.arena);
         if derived.mass || !derived.algebraic.is_empty() {
-            let elements = self.algebraic_loop_elements().concat();
-            return Err(Error::PortHamiltonianImplicitLoop {
-                elements: self.owned(elements),
-            });
+            return Err(self.implicit());
         }
         Ok(derived)
     }
@@ -316,7 +321,7 @@ impl Equations {
         let linear = self.affine_in(&derived.rhs, &[&m, &g], &symbols);
         if linear {
             let y: Vec<ExprId> = ports.iter().map(|p| conjugate(model, p, &derived)).collect();
-            let gy = transpose(&self.arena.jacobian(&y, &zs)?);
+            let gy = transpose(&self.arena.jacobian(&y, &zs)?, zs.len());
             let d = self.arena.jacobian(&y, &us)?;
             let (j, r) = self.split(m, &storage);
             return Ok(Structure {
@@ -455,7 +460,7 @@ impl Equations {
             j,
             dissipation: Dissipation::Matrix(r),
             g,
-            output_map: Some((transpose(&gy_t), d)),
+            output_map: Some((transpose(&gy_t, xs.len()), d)),
         })
     }
 
@@ -519,7 +524,8 @@ fn depends_on_any(arena: &Arena, e: ExprId, symbols: &[ExprId]) -> bool {
     symbols.iter().any(|&s| arena.depends_on(e, s))
 }
 
-fn transpose(m: &[Vec<ExprId>]) -> Vec<Vec<ExprId>> {
-    let cols = m.first().map_or(0, Vec::len);
+/// The transpose of `m`, whose rows have `cols` entries (given, since `m` may
+/// have no rows).
+fn transpose(m: &[Vec<ExprId>], cols: usize) -> Vec<Vec<ExprId>> {
     (0..cols).map(|c| m.iter().map(|row| row[c]).collect()).collect()
 }
