@@ -87,9 +87,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         ("--plot", &args.plot),
         ("--plot-energy", &args.plot_energy),
     ]
-        .into_iter()
-        .filter_map(|(flag, path)| path.as_deref().map(|p| (flag, p)))
-        .collect();
+    .into_iter()
+    .filter_map(|(flag, path)| path.as_deref().map(|p| (flag, p)))
+    .collect();
     crate::output::distinct_files(&[&args.file], &outputs)?;
     let (mut eq, text) = super::load_and_derive(&args.file)?;
     let method = match args.method {
@@ -98,11 +98,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         MethodArg::Rodas4 => Method::Rodas4,
     };
     let (rtol, atol) = tolerances(args);
-    let mut simulation = eq
-        .simulate(args.t_end)
-        .method(method)
-        .rtol(rtol)
-        .atol(atol);
+    let mut simulation = eq.simulate(args.t_end).method(method).rtol(rtol).atol(atol);
     if let Some(h) = args.dt {
         simulation = simulation.step(h);
     }
@@ -168,8 +164,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .map(|name| (name.to_string(), column(name)))
             .collect();
         let title = format!("{}: energy", eq.name);
-        report::energy_balance(path, &title, trajectory.t(), &series, &column("energy_residual"))
-            .map_err(|e| Failure::input(e.to_string()))?;
+        report::energy_balance(
+            path,
+            &title,
+            trajectory.t(),
+            &series,
+            &column("energy_residual"),
+        )
+        .map_err(|e| Failure::input(e.to_string()))?;
     }
     let s = trajectory.stats();
     crate::output::stderr(&format!(

@@ -111,13 +111,12 @@ fn check_form(eq: &Equations, ph: &PortHamiltonian, seed: u64, what: &str) {
                 }
                 let sym = nalgebra::DMatrix::from_fn(n, n, |a, b| r[a][b]);
                 for ev in sym.symmetric_eigen().eigenvalues.iter() {
-                    assert!(
-                        *ev >= -1e-12 * largest,
-                        "{what}: R has the eigenvalue {ev}"
-                    );
+                    assert!(*ev >= -1e-12 * largest, "{what}: R has the eigenvalue {ev}");
                 }
-                let minus_r: Vec<Vec<f64>> =
-                    r.iter().map(|row| row.iter().map(|v| -v).collect()).collect();
+                let minus_r: Vec<Vec<f64>> = r
+                    .iter()
+                    .map(|row| row.iter().map(|v| -v).collect())
+                    .collect();
                 terms.push(times(&minus_r, &grad));
             }
             Dissipation::Map { g_r, resistors } => {
@@ -169,8 +168,7 @@ fn example_models() -> Vec<(String, BondGraph)> {
         .into_iter()
         .map(|p| {
             let text = std::fs::read_to_string(&p).unwrap();
-            let g = BondGraph::from_ron(&text)
-                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            let g = BondGraph::from_ron(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
             (p.display().to_string(), g)
         })
         .collect()
@@ -216,12 +214,18 @@ fn random_bond_graphs_have_port_hamiltonian_forms_that_reproduce_their_equations
         }
     }
     assert!(checked >= 150, "only {checked} forms checked");
-    assert!(with_derivative >= 3, "only {with_derivative} with derivative causality");
+    assert!(
+        with_derivative >= 3,
+        "only {with_derivative} with derivative causality"
+    );
     assert!(with_gyrators >= 20, "only {with_gyrators} with gyrators");
 }
 
 fn load(name: &str) -> (BondGraph, Equations, PortHamiltonian) {
-    let path = format!("{}/../../examples/models/{name}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../../examples/models/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let g = BondGraph::from_ron(&std::fs::read_to_string(path).unwrap()).unwrap();
     let mut eq = Equations::derive(&g).unwrap();
     let ph = eq.port_hamiltonian(&g).unwrap();
@@ -233,7 +237,10 @@ fn assert_matrix(got: &[Vec<f64>], expected: &[&[f64]], what: &str) {
     for (r, (a, b)) in got.iter().zip(expected).enumerate() {
         assert_eq!(a.len(), b.len(), "{what}: columns");
         for (c, (x, y)) in a.iter().zip(b.iter()).enumerate() {
-            assert!((x - y).abs() <= 1e-12 * y.abs().max(1.0), "{what}[{r}][{c}] = {x}, expected {y}");
+            assert!(
+                (x - y).abs() <= 1e-12 * y.abs().max(1.0),
+                "{what}[{r}][{c}] = {x}, expected {y}"
+            );
         }
     }
 }
@@ -300,7 +307,11 @@ fn derivative_causality_is_eliminated_into_the_form() {
     let s = m1 + m2;
     assert_matrix(&at.matrix(&eq, r), &[&[b * m1 * m1 / (s * s)]], "R");
     assert_matrix(&at.matrix(&eq, &ph.g), &[&[m1 / s]], "G");
-    assert_matrix(&at.matrix(&eq, ph.hessian.as_ref().unwrap()), &[&[s / (m1 * m1)]], "Q");
+    assert_matrix(
+        &at.matrix(&eq, ph.hessian.as_ref().unwrap()),
+        &[&[s / (m1 * m1)]],
+        "Q",
+    );
 }
 
 /// A nonlinear damper (e = b·f³) is a resistive port: its column of G_R is
@@ -317,8 +328,14 @@ fn nonlinear_resistors_become_a_dissipation_map() {
     g.add("v", ElementKind::One).unwrap();
     g.add("mass", ElementKind::inertance("m")).unwrap();
     g.add("spring", ElementKind::stiffness("k")).unwrap();
-    g.add("damper", ElementKind::R(RLaw::Effort("b*f^3".into()))).unwrap();
-    for (a, b) in [("force", "v"), ("v", "mass"), ("v", "spring"), ("v", "damper")] {
+    g.add("damper", ElementKind::R(RLaw::Effort("b*f^3".into())))
+        .unwrap();
+    for (a, b) in [
+        ("force", "v"),
+        ("v", "mass"),
+        ("v", "spring"),
+        ("v", "damper"),
+    ] {
         g.bond(a, b).unwrap();
     }
     let mut eq = Equations::derive(&g).unwrap();
@@ -332,7 +349,10 @@ fn nonlinear_resistors_become_a_dissipation_map() {
     assert_matrix(&at.matrix(&eq, g_r), &[&[-1.0], &[0.0]], "G_R");
     let p = at.values[&eq.state("p_mass").unwrap().symbol];
     let w = at.eval(&eq, resistors[0].input);
-    assert!((w - p / 2.0).abs() <= 1e-12, "the damper's input is the velocity");
+    assert!(
+        (w - p / 2.0).abs() <= 1e-12,
+        "the damper's input is the velocity"
+    );
     let v = at.eval(&eq, resistors[0].output);
     assert!((v - 0.7 * w.powi(3)).abs() <= 1e-12);
     check_form(&eq, &ph, 7, "cubic damper");

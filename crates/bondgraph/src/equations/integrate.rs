@@ -112,9 +112,17 @@ mod tests {
             for xv in [0.3, 1.1, 2.7] {
                 let at = |v: f64| move |s: ExprId| Some(if s == x { v } else { 1.7 });
                 let (d, l) = (a.eval(dh, &at(xv)).unwrap(), a.eval(law, &at(xv)).unwrap());
-                assert!((d - l).abs() <= 1e-12 * l.abs().max(1.0), "{text}: {d} vs {l}");
+                assert!(
+                    (d - l).abs() <= 1e-12 * l.abs().max(1.0),
+                    "{text}: {d} vs {l}"
+                );
             }
-            assert!(a.eval(h, &|s| Some(if s == x { 0.0 } else { 1.7 })).unwrap().abs() < 1e-15);
+            assert!(
+                a.eval(h, &|s| Some(if s == x { 0.0 } else { 1.7 }))
+                    .unwrap()
+                    .abs()
+                    < 1e-15
+            );
         }
         for text in ["tanh_like(x)", "1/x", "sin(x^2)", "x*sin(x)"] {
             let law = a.parse(text, &mut { lookup });

@@ -34,9 +34,7 @@ pub use compiled::{CompileOptions, Compiled};
 pub use energy::Energy;
 pub use linear::{Form, LinearModel};
 pub use names::Names;
-pub use port_hamiltonian::{
-    Dissipation, PortHamiltonian, PortVariable, ResistivePort, SourcePort,
-};
+pub use port_hamiltonian::{Dissipation, PortHamiltonian, PortVariable, ResistivePort, SourcePort};
 
 use crate::causality::{Causality, Var};
 use crate::error::Error;

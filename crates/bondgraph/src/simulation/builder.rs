@@ -8,8 +8,8 @@ use symbolic::{ExprId, SymbolKind};
 
 use super::{ModelSystem, Trajectory};
 use crate::equations::{CompileOptions, Equations, Output, State, StateKind};
-use crate::model::ElementId;
 use crate::error::{Error, Result};
+use crate::model::ElementId;
 
 /// Output points when no interval is given: `t_end / DEFAULT_OUTPUT_INTERVALS`
 /// apart.

@@ -45,8 +45,8 @@ impl Equations {
         if !causality.conflicts.is_empty() {
             return Err(conflict_error(model, &causality));
         }
-        let mut d = Deriver::new(model, causality, None)
-            .map_err(|e| super::explain_initial(model, e))?;
+        let mut d =
+            Deriver::new(model, causality, None).map_err(|e| super::explain_initial(model, e))?;
         d.compute_variables()?;
         d.finish()
     }

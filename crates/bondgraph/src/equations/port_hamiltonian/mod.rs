@@ -38,8 +38,8 @@ mod print;
 
 use rustc_hash::FxHashMap as HashMap;
 
-use super::derive::{PortDerivation, PortSymbols, derive_ports};
 use super::Equations;
+use super::derive::{PortDerivation, PortSymbols, derive_ports};
 use crate::causality::Var;
 use crate::error::{Error, Result};
 use crate::model::{BondGraph, ElementKind};
@@ -208,7 +208,11 @@ impl Equations {
         let parameters: Vec<ExprId> = self.parameters.iter().map(|(p, _)| p.symbol).collect();
         let mut terms = Vec::with_capacity(energies.len());
         for (id, h) in energies {
-            let own = self.states.iter().find(|s| s.element == id).map(|s| s.symbol);
+            let own = self
+                .states
+                .iter()
+                .find(|s| s.element == id)
+                .map(|s| s.symbol);
             if let Some(own) = own {
                 let foreign: Vec<String> = self
                     .arena
@@ -320,7 +324,10 @@ impl Equations {
         let g = self.arena.jacobian(&derived.rhs, &us)?;
         let linear = self.affine_in(&derived.rhs, &[&m, &g], &symbols);
         if linear {
-            let y: Vec<ExprId> = ports.iter().map(|p| conjugate(model, p, &derived)).collect();
+            let y: Vec<ExprId> = ports
+                .iter()
+                .map(|p| conjugate(model, p, &derived))
+                .collect();
             let gy = transpose(&self.arena.jacobian(&y, &zs)?, zs.len());
             let d = self.arena.jacobian(&y, &us)?;
             let (j, r) = self.split(m, &storage);
@@ -418,12 +425,20 @@ impl Equations {
         let derived = self.derive_with(model, outputs)?;
         // The elimination took the sources' values as constants: right only
         // when no element in derivative causality follows a source.
-        for (id, var) in self.causality.derivative.iter().zip(&self.causality.derivative_inputs) {
+        for (id, var) in self
+            .causality
+            .derivative
+            .iter()
+            .zip(&self.causality.derivative_inputs)
+        {
             let value = match *var {
                 Var::Effort(b) => derived.efforts[b.index()],
                 Var::Flow(b) => derived.flows[b.index()],
             };
-            if let Some(p) = ports.iter().find(|p| self.arena.depends_on(value, p.symbol)) {
+            if let Some(p) = ports
+                .iter()
+                .find(|p| self.arena.depends_on(value, p.symbol))
+            {
                 return Err(Error::PortHamiltonianDerivativeSource {
                     element: self.element_names[id.index()].to_string(),
                     supply: p.element.clone(),
@@ -438,7 +453,10 @@ impl Equations {
         let a = self.arena.jacobian(&derived.rhs, &xs)?;
         let g = self.arena.jacobian(&derived.rhs, &us)?;
         let q = self.arena.jacobian(grad, &xs)?;
-        let y: Vec<ExprId> = ports.iter().map(|p| conjugate(model, p, &derived)).collect();
+        let y: Vec<ExprId> = ports
+            .iter()
+            .map(|p| conjugate(model, p, &derived))
+            .collect();
         let c = self.arena.jacobian(&y, &xs)?;
         let d = self.arena.jacobian(&y, &us)?;
         if !self.affine_in(&derived.rhs, &[&a, &g, &q], &symbols)
@@ -466,7 +484,12 @@ impl Equations {
 
     /// True when `exprs` are linear in `symbols`: their coefficient matrices
     /// are free of them and nothing is left at `symbols = 0`.
-    fn affine_in(&mut self, exprs: &[ExprId], coefficients: &[&Vec<Vec<ExprId>>], symbols: &[ExprId]) -> bool {
+    fn affine_in(
+        &mut self,
+        exprs: &[ExprId],
+        coefficients: &[&Vec<Vec<ExprId>>],
+        symbols: &[ExprId],
+    ) -> bool {
         let free = coefficients
             .iter()
             .flat_map(|m| m.iter().flatten())
@@ -485,12 +508,20 @@ impl Equations {
     /// J and R from M = J − R. A column of a state that stores no energy (an
     /// integrating sensor) multiplies a zero entry of ∇H: it is set to minus
     /// that state's row, so that J is skew and R has nothing there.
-    fn split(&mut self, mut m: Vec<Vec<ExprId>>, storage: &[bool]) -> (Vec<Vec<ExprId>>, Vec<Vec<ExprId>>) {
+    fn split(
+        &mut self,
+        mut m: Vec<Vec<ExprId>>,
+        storage: &[bool],
+    ) -> (Vec<Vec<ExprId>>, Vec<Vec<ExprId>>) {
         let n = m.len();
         let a = &mut self.arena;
         for s in (0..n).filter(|&s| !storage[s]) {
             for i in 0..n {
-                m[i][s] = if storage[i] { a.neg(m[s][i]) } else { a.num(0.0) };
+                m[i][s] = if storage[i] {
+                    a.neg(m[s][i])
+                } else {
+                    a.num(0.0)
+                };
             }
         }
         let half = a.num(0.5);
@@ -512,7 +543,9 @@ impl Equations {
 
 /// The variable a source receives (its `y`), in a port derivation.
 fn conjugate(model: &BondGraph, port: &SourcePort, derived: &PortDerivation) -> ExprId {
-    let id = model.element_id(&port.element).expect("a port is an element");
+    let id = model
+        .element_id(&port.element)
+        .expect("a port is an element");
     let (b, _) = model.bonds_at(id)[0];
     match port.imposes {
         PortVariable::Effort => derived.flows[b.index()],
@@ -527,5 +560,7 @@ fn depends_on_any(arena: &Arena, e: ExprId, symbols: &[ExprId]) -> bool {
 /// The transpose of `m`, whose rows have `cols` entries (given, since `m` may
 /// have no rows).
 fn transpose(m: &[Vec<ExprId>], cols: usize) -> Vec<Vec<ExprId>> {
-    (0..cols).map(|c| m.iter().map(|row| row[c]).collect()).collect()
+    (0..cols)
+        .map(|c| m.iter().map(|row| row[c]).collect())
+        .collect()
 }

@@ -116,7 +116,8 @@ impl PortHamiltonian {
             Dissipation::Matrix(r) => s += &style.matrix(a, "R", r),
             Dissipation::Map { g_r, resistors } => {
                 s += &style.matrix(a, "G_R", g_r);
-                s += &style.heading("resistive ports (v = r(w), each resistor's law at its input):");
+                s +=
+                    &style.heading("resistive ports (v = r(w), each resistor's law at its input):");
                 for r in resistors {
                     s += &style.line(&format!("w_{}", name(&r.element)), &style.expr(a, r.input));
                     s += &style.line(&format!("v_{}", name(&r.element)), &style.expr(a, r.output));
