@@ -75,6 +75,11 @@ fn times(m: &[Vec<f64>], v: &[f64]) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Every (row, column) of an n × n matrix.
+fn pairs(n: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..n).flat_map(move |r| (0..n).map(move |c| (r, c)))
+}
+
 /// Checks the form at five random states; `what` names the model in messages.
 fn check_form(eq: &Equations, ph: &PortHamiltonian, seed: u64, what: &str) {
     let mut rng = Rng::new(seed);
@@ -83,15 +88,13 @@ fn check_form(eq: &Equations, ph: &PortHamiltonian, seed: u64, what: &str) {
         let j = at.matrix(eq, &ph.j);
         let n = j.len();
         let scale = |a: f64| a.abs().max(1.0);
-        for r in 0..n {
-            for c in 0..n {
-                assert!(
-                    (j[r][c] + j[c][r]).abs() <= 1e-12 * scale(j[r][c]),
-                    "{what}: J[{r}][{c}] = {}, J[{c}][{r}] = {}",
-                    j[r][c],
-                    j[c][r]
-                );
-            }
+        for (r, c) in pairs(n) {
+            assert!(
+                (j[r][c] + j[c][r]).abs() <= 1e-12 * scale(j[r][c]),
+                "{what}: J[{r}][{c}] = {}, J[{c}][{r}] = {}",
+                j[r][c],
+                j[c][r]
+            );
         }
         let grad: Vec<f64> = ph.grad.iter().map(|&g| at.eval(eq, g)).collect();
         let u: Vec<f64> = ph.ports.iter().map(|p| at.values[&p.symbol]).collect();
@@ -101,13 +104,11 @@ fn check_form(eq: &Equations, ph: &PortHamiltonian, seed: u64, what: &str) {
             Dissipation::Matrix(r) => {
                 let r = at.matrix(eq, r);
                 let largest = r.iter().flatten().fold(1.0f64, |m, v| m.max(v.abs()));
-                for a in 0..n {
-                    for b in 0..n {
-                        assert!(
-                            (r[a][b] - r[b][a]).abs() <= 1e-12 * largest,
-                            "{what}: R is not symmetric at [{a}][{b}]"
-                        );
-                    }
+                for (a, b) in pairs(n) {
+                    assert!(
+                        (r[a][b] - r[b][a]).abs() <= 1e-12 * largest,
+                        "{what}: R is not symmetric at [{a}][{b}]"
+                    );
                 }
                 let sym = nalgebra::DMatrix::from_fn(n, n, |a, b| r[a][b]);
                 for ev in sym.symmetric_eigen().eigenvalues.iter() {

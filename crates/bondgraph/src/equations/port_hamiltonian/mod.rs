@@ -103,6 +103,9 @@ pub enum Dissipation {
     },
 }
 
+/// `(G_y, D)` of `y = G_yᵀ∇H + D·u`: states × ports and ports × ports.
+pub type OutputMap = (Vec<Vec<ExprId>>, Vec<Vec<ExprId>>);
+
 /// The port-Hamiltonian form of a model (expressions in its equations' arena,
 /// of the states, parameters, `t` and, for `u`, the ports' symbols).
 #[derive(Debug, Clone, PartialEq)]
@@ -122,7 +125,7 @@ pub struct PortHamiltonian {
     /// `G_y` and `D` of `y = G_yᵀ∇H + D·u` (states × ports, ports × ports);
     /// `None` with nonlinear resistors, where `y` is given only as
     /// [`SourcePort::output`].
-    pub output_map: Option<(Vec<Vec<ExprId>>, Vec<Vec<ExprId>>)>,
+    pub output_map: Option<OutputMap>,
     /// The Hessian of H, when it is constant (H quadratic): `Q` of `∇H = Q·x`.
     pub hessian: Option<Vec<Vec<ExprId>>>,
 }
@@ -132,7 +135,7 @@ struct Structure {
     j: Vec<Vec<ExprId>>,
     dissipation: Dissipation,
     g: Vec<Vec<ExprId>>,
-    output_map: Option<(Vec<Vec<ExprId>>, Vec<Vec<ExprId>>)>,
+    output_map: Option<OutputMap>,
 }
 
 impl Equations {
@@ -524,17 +527,16 @@ impl Equations {
                 };
             }
         }
-        let half = a.num(0.5);
+        let (half, neg_half) = (a.num(0.5), a.num(-0.5));
         let mut j = vec![Vec::with_capacity(n); n];
         let mut r = vec![Vec::with_capacity(n); n];
-        for row in 0..n {
-            for col in 0..n {
-                let (mij, mji) = (m[row][col], m[col][row]);
+        for (row, (j_row, r_row)) in j.iter_mut().zip(r.iter_mut()).enumerate() {
+            for (col, m_col) in m.iter().enumerate() {
+                let (mij, mji) = (m[row][col], m_col[row]);
                 let diff = a.sub(mij, mji);
-                j[row].push(a.mul(half, diff));
+                j_row.push(a.mul(half, diff));
                 let sum = a.add(mij, mji);
-                let neg_half = a.neg(half);
-                r[row].push(a.mul(neg_half, sum));
+                r_row.push(a.mul(neg_half, sum));
             }
         }
         (j, r)
