@@ -13,6 +13,8 @@ trait Style {
     fn matrix(&self, a: &Arena, name: &str, m: &[Vec<ExprId>]) -> String;
     fn line(&self, lhs: &str, rhs: &str) -> String;
     fn heading(&self, text: &str) -> String;
+    /// `∂H/∂x` for the state written `x`.
+    fn partial(&self, x: &str) -> String;
 }
 
 struct Text;
@@ -37,6 +39,9 @@ impl Style for Text {
     }
     fn heading(&self, text: &str) -> String {
         format!("{text}\n")
+    }
+    fn partial(&self, x: &str) -> String {
+        format!("∂H/∂{x}")
     }
 }
 
@@ -65,6 +70,9 @@ impl Style for Latex {
     }
     fn heading(&self, text: &str) -> String {
         format!("% {text}\n")
+    }
+    fn partial(&self, x: &str) -> String {
+        format!("\\frac{{\\partial H}}{{\\partial {x}}}")
     }
 }
 
@@ -109,7 +117,7 @@ impl PortHamiltonian {
         s += &style.line("H", &style.expr(a, self.hamiltonian));
         s += &style.heading("∇H:");
         for (st, &g) in eq.states.iter().zip(&self.grad) {
-            s += &style.line(&format!("∂H/∂{}", name(&st.name)), &style.expr(a, g));
+            s += &style.line(&style.partial(&name(&st.name)), &style.expr(a, g));
         }
         s += &style.matrix(a, "J", &self.j);
         match &self.dissipation {
