@@ -13,8 +13,10 @@ trait Style {
     fn matrix(&self, a: &Arena, name: &str, m: &[Vec<ExprId>]) -> String;
     fn line(&self, lhs: &str, rhs: &str) -> String;
     fn heading(&self, text: &str) -> String;
-    /// `∂H/∂x` for the state written `x`.
-    fn partial(&self, x: &str) -> String;
+    /// `∂H/∂x` for the state `x`, named `name`.
+    fn partial(&self, a: &Arena, x: ExprId, name: &str) -> String;
+    /// Words among the symbols.
+    fn words(&self, text: &str) -> String;
 }
 
 struct Text;
@@ -40,8 +42,11 @@ impl Style for Text {
     fn heading(&self, text: &str) -> String {
         format!("{text}\n")
     }
-    fn partial(&self, x: &str) -> String {
-        format!("∂H/∂{x}")
+    fn partial(&self, _: &Arena, _: ExprId, name: &str) -> String {
+        format!("∂H/∂{name}")
+    }
+    fn words(&self, text: &str) -> String {
+        text.to_string()
     }
 }
 
@@ -71,8 +76,11 @@ impl Style for Latex {
     fn heading(&self, text: &str) -> String {
         format!("% {text}\n")
     }
-    fn partial(&self, x: &str) -> String {
-        format!("\\frac{{\\partial H}}{{\\partial {x}}}")
+    fn partial(&self, a: &Arena, x: ExprId, _: &str) -> String {
+        format!("\\frac{{\\partial H}}{{\\partial {}}}", a.to_latex(x))
+    }
+    fn words(&self, text: &str) -> String {
+        format!("\\text{{{text}}}")
     }
 }
 
@@ -117,7 +125,7 @@ impl PortHamiltonian {
         s += &style.line("H", &style.expr(a, self.hamiltonian));
         s += &style.heading("∇H:");
         for (st, &g) in eq.states.iter().zip(&self.grad) {
-            s += &style.line(&style.partial(&name(&st.name)), &style.expr(a, g));
+            s += &style.line(&style.partial(a, st.symbol, &st.name), &style.expr(a, g));
         }
         s += &style.matrix(a, "J", &self.j);
         match &self.dissipation {
@@ -147,10 +155,8 @@ impl PortHamiltonian {
                 super::PortVariable::Effort => "effort",
                 super::PortVariable::Flow => "flow",
             };
-            s += &style.line(
-                &format!("{} ({what} of {})", name(&p.name), name(&p.element)),
-                &style.expr(a, p.value),
-            );
+            let of = style.words(&format!(" ({what} of {})", p.element));
+            s += &style.line(&format!("{}{of}", name(&p.name)), &style.expr(a, p.value));
             s += &style.line(&format!("y_{}", name(&p.element)), &style.expr(a, p.output));
         }
         s
