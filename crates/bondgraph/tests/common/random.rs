@@ -33,13 +33,14 @@ fn resistor(k: &str, resistors: ResistorLaws, rng: &mut Rng) -> ElementKind {
     })
 }
 
-pub fn pick(rng: &mut Rng, n: usize) -> usize {
+fn pick(rng: &mut Rng, n: usize) -> usize {
     (rng.uniform(0.0, n as f64) as usize).min(n - 1)
 }
 
-/// A random bond graph (resistor laws as `resistors` says): a tree of junctions joined by bonds, TFs or GYs, sometimes
-/// one extra link closing a loop, each junction carrying storage, resistors and,
-/// here and there, a source driven by a sine of time.
+/// A random bond graph: a tree of junctions joined by bonds, TFs or GYs, sometimes
+/// one extra link closing a loop, each junction carrying storage, resistors (with
+/// the laws `resistors` allows) and, here and there, a source driven by a sine of
+/// time.
 pub fn random_graph(seed: u64, resistors: ResistorLaws) -> BondGraph {
     let mut rng = Rng::new(seed);
     let mut g = BondGraph::new(&format!("random {seed}"));
