@@ -78,6 +78,7 @@
 //! - [`prelude`]: the few types a program starts with.
 
 pub mod causality;
+pub mod codegen;
 pub mod dot;
 pub mod equations;
 pub mod error;

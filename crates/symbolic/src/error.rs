@@ -49,6 +49,13 @@ pub enum Error {
         /// Arguments it was given.
         found: usize,
     },
+    /// Generated code was asked to use a name that is not an identifier of C
+    /// and Rust (letters, digits and `_`, not starting with a digit).
+    #[error("`{name}` is not a C or Rust identifier")]
+    BadName {
+        /// The name.
+        name: String,
+    },
     /// Two external functions were registered under one name, or a name clashes
     /// with a built-in function.
     #[error("a function named `{name}` exists already")]

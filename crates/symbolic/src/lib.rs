@@ -51,6 +51,7 @@
 
 mod arena;
 mod build;
+pub mod codegen;
 mod diff;
 mod error;
 mod eval;

@@ -15,10 +15,10 @@ use super::super::{Arena, ExprId, ExternalId, Func1, Func2, Node};
 use crate::error::{Error, Result};
 
 /// Handle of an IR value.
-pub(super) type Ir = u32;
+pub(crate) type Ir = u32;
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
-pub(super) enum Un {
+pub(crate) enum Un {
     Neg,
     Square,
     Recip,
@@ -27,7 +27,7 @@ pub(super) enum Un {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
-pub(super) enum Bin {
+pub(crate) enum Bin {
     Add,
     Sub,
     Mul,
@@ -41,7 +41,7 @@ pub(super) enum Bin {
 
 /// An IR operation; numbers are keyed by bits.
 #[derive(Clone, PartialEq, Eq, Hash)]
-pub(super) enum Op {
+pub(crate) enum Op {
     Input(u32),
     Const(u64),
     Un(Un, [Ir; 1]),
@@ -53,7 +53,7 @@ pub(super) enum Op {
 }
 
 impl Op {
-    pub(super) fn operands(&self) -> &[Ir] {
+    pub(crate) fn operands(&self) -> &[Ir] {
         match self {
             Op::Input(_) | Op::Const(_) => &[],
             Op::Un(_, a) => a,
@@ -201,15 +201,15 @@ impl Lower<'_> {
 }
 
 /// The IR of some roots.
-pub(super) struct Lowered {
+pub(crate) struct Lowered {
     /// In dependency order: operands come before their users.
-    pub(super) ops: Vec<Op>,
-    pub(super) roots: Vec<Ir>,
+    pub(crate) ops: Vec<Op>,
+    pub(crate) roots: Vec<Ir>,
     /// The external functions `Op::Ext` refers to, by table index.
-    pub(super) funcs: Vec<ExternalId>,
+    pub(crate) funcs: Vec<ExternalId>,
 }
 
-pub(super) fn lower(arena: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> Result<Lowered> {
+pub(crate) fn lower(arena: &Arena, roots: &[ExprId], inputs: &[ExprId]) -> Result<Lowered> {
     let mut lower = Lower {
         arena,
         ops: Vec::new(),

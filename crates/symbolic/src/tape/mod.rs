@@ -8,7 +8,7 @@
 mod alloc;
 mod interpreter;
 mod kernel;
-mod lower;
+pub(crate) mod lower;
 #[cfg(feature = "native")]
 mod native;
 mod order;
