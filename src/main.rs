@@ -37,6 +37,8 @@ enum Command {
     Dot(commands::dot::Args),
     /// Simulate a model: CSV of states and outputs over time, optional SVG plot.
     Simulate(commands::simulate::Args),
+    /// Export a model as an FMI 2.0 Model Exchange FMU (built with the system's C compiler).
+    Fmu(commands::fmu::Args),
     /// Reproduce the paper: every scenario of scenarios/paper and a report.
     Paper(commands::paper::Args),
     /// Formation scenarios: virtual bond graphs of multi-robot formations.
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate::run(&args),
         Command::Formation(command) => commands::formation::run(&command),
         Command::Paper(args) => commands::paper::run(&args),
+        Command::Fmu(args) => commands::fmu::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

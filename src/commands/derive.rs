@@ -1,4 +1,4 @@
-//! `bondkit derive FILE [--format text|latex|json]`.
+//! `bondkit derive FILE [--format text|latex|json|c|rust]`.
 
 use std::path::PathBuf;
 
@@ -21,6 +21,10 @@ enum Format {
     Text,
     Latex,
     Json,
+    /// Self-contained C source (rhs, Jacobian, outputs, names, defaults).
+    C,
+    /// The same as a Rust module.
+    Rust,
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
@@ -42,6 +46,19 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             text
         }
         Format::Latex => eq.to_latex(),
+        Format::C | Format::Rust => {
+            let by = format!(
+                "bondkit {} from {}",
+                env!("CARGO_PKG_VERSION"),
+                args.file.display()
+            );
+            let unit = bondgraph::codegen::unit(&mut eq, &by).map_err(failed)?;
+            let code = match args.format {
+                Format::C => bondgraph::symbolic::codegen::c(&eq.arena, &unit),
+                _ => bondgraph::symbolic::codegen::rust(&eq.arena, &unit),
+            };
+            code.map_err(|e| failed(e.into()))?
+        }
         Format::Json => {
             let json = Derived::new(&mut eq).map_err(failed)?;
             serde_json::to_string_pretty(&json).expect("plain data serialises") + "\n"

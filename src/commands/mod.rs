@@ -4,6 +4,7 @@ pub mod check;
 pub mod derive;
 pub mod dot;
 pub mod equilibrium;
+pub mod fmu;
 pub mod formation;
 pub mod paper;
 pub mod simulate;

@@ -164,8 +164,8 @@ impl Target for C {
     }
 
     fn helpers(&self, helpers: &Helpers, out: &mut String) {
-        out.push('\n');
         if helpers.powi {
+            out.push('\n');
             out.push_str(&POWI.replace("PREFIX", &self.prefix));
         }
         if helpers.pow {
@@ -217,12 +217,12 @@ const POWI: &str = "static double PREFIX_powi(double a, int n)
     }
     return recip ? 1.0 / r : r;
 }
-
 ";
 
 /// `a^b`: integer exponents by `PREFIX_powi` (squares and reciprocals spelled
 /// out), others by `pow`.
-const POW: &str = "static double PREFIX_pow(double a, double b)
+const POW: &str = "
+static double PREFIX_pow(double a, double b)
 {
     if (fabs(b) <= 2147483647.0 && b == floor(b)) {
         int n = (int)b;
@@ -232,5 +232,4 @@ const POW: &str = "static double PREFIX_pow(double a, double b)
     }
     return pow(a, b);
 }
-
 ";

@@ -372,9 +372,16 @@ fn body(
     // The atom of every IR value: leaves and numbers inline, the rest temporaries.
     let mut atoms: Vec<Atom> = Vec::with_capacity(lowered.ops.len());
     let mut temps = 0;
-    for op in &lowered.ops {
+    let live = live_ops(&lowered);
+    for (op, live) in lowered.ops.iter().zip(live) {
         let at = |i: &u32| atoms[*i as usize].as_str();
         let value = match op {
+            // Nodes of the arena that evaluation reads otherwise (the `b^-1`
+            // of `a / b`) are lowered but never used.
+            _ if !live => {
+                atoms.push(String::new());
+                continue;
+            }
             Op::Input(s) => {
                 atoms.push(slots[*s as usize].clone());
                 continue;
@@ -425,6 +432,23 @@ fn body(
     Ok(())
 }
 
+/// Which IR values the roots need.
+fn live_ops(lowered: &lower::Lowered) -> Vec<bool> {
+    let mut live = vec![false; lowered.ops.len()];
+    for &r in &lowered.roots {
+        live[r as usize] = true;
+    }
+    // Operands come before their users, so one backward pass suffices.
+    for i in (0..live.len()).rev() {
+        if live[i] {
+            for &o in lowered.ops[i].operands() {
+                live[o as usize] = true;
+            }
+        }
+    }
+    live
+}
+
 fn join<'a>(items: impl Iterator<Item = &'a str>, sep: &str) -> String {
     items.collect::<Vec<_>>().join(sep)
 }
@@ -439,6 +463,9 @@ fn comment(lines: &[String], lead: &str, out: &mut String) {
 
 /// The names of the output values, for a function's doc comment.
 fn output_doc(f: &Function) -> String {
+    if f.values.is_empty() {
+        return "nothing (no values)".into();
+    }
     let names: Vec<String> = f
         .values
         .iter()
