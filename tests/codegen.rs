@@ -59,7 +59,13 @@ fn build(dir: &Path, lang: &str, code: &str, main: &str, cc: &str) -> PathBuf {
         std::fs::write(dir.join("model.c"), code).expect("write");
         std::fs::write(dir.join("main.c"), main).expect("write");
         run(Command::new(cc)
-            .args(["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Wno-unused-parameter"])
+            .args([
+                "-std=c99",
+                "-pedantic",
+                "-Wall",
+                "-Wextra",
+                "-Wno-unused-parameter",
+            ])
             .args(["-Werror", "-O1", "-ffp-contract=off", "-o"])
             .arg(&exe)
             .arg(dir.join("main.c"))
@@ -161,7 +167,12 @@ fn tree_values(eq: &mut Equations, t: f64, x: &[f64], u: &[f64], p: &[f64]) -> V
         .copied()
         .zip(x.iter().copied())
         .chain(eq.inputs.iter().map(|i| i.symbol).zip(u.iter().copied()))
-        .chain(eq.parameters.iter().map(|(q, _)| q.symbol).zip(p.iter().copied()))
+        .chain(
+            eq.parameters
+                .iter()
+                .map(|(q, _)| q.symbol)
+                .zip(p.iter().copied()),
+        )
         .chain([(time, t)])
         .collect();
     let value = |e: ExprId| {
@@ -217,7 +228,10 @@ fn check_models(lang: &str, cc: &str) {
             let t = random.uniform(0.0, 3.0);
             let x: Vec<f64> = (0..n).map(|_| random.uniform(-2.0, 2.0)).collect();
             let u: Vec<f64> = (0..m).map(|_| random.uniform(-2.0, 2.0)).collect();
-            let p: Vec<f64> = defaults.iter().map(|v| v * random.uniform(0.5, 2.0)).collect();
+            let p: Vec<f64> = defaults
+                .iter()
+                .map(|v| v * random.uniform(0.5, 2.0))
+                .collect();
             want.extend(tree_values(&mut eq, t, &x, &u, &p));
             input.extend([t].iter().chain(&x).chain(&u).chain(&p));
         }
@@ -239,7 +253,11 @@ fn check_models(lang: &str, cc: &str) {
         let got = evaluate(&exe, &dir, &input);
         assert_eq!(got.len(), want.len(), "{}", path.display());
         for (k, (g, w)) in got.iter().zip(&want).enumerate() {
-            assert!(close(*g, *w), "{} ({lang}), value {k}: {g} != {w}", path.display());
+            assert!(
+                close(*g, *w),
+                "{} ({lang}), value {k}: {g} != {w}",
+                path.display()
+            );
         }
         std::fs::remove_dir_all(dir).expect("cleaned up");
     }
@@ -265,7 +283,11 @@ fn external_functions_are_callbacks() {
     let x = a.symbol(SymbolKind::State, "x");
     let y = a.symbol(SymbolKind::State, "y");
     let field = a
-        .register_external("field", 2, std::sync::Arc::new(|v: &[f64]| v[0] - 3.0 * v[1]))
+        .register_external(
+            "field",
+            2,
+            std::sync::Arc::new(|v: &[f64]| v[0] - 3.0 * v[1]),
+        )
         .expect("new name");
     let y2 = a.mul(y, y);
     let call = a.external(field, &[x, y2]).expect("arity");
@@ -280,7 +302,10 @@ fn external_functions_are_callbacks() {
     });
     let points = [(0.5, -1.25), (3.0, 0.1), (-2.0, 7.0)];
     let input: Vec<f64> = points.iter().flat_map(|&(x, y)| [x, y]).collect();
-    let want: Vec<f64> = points.iter().map(|&(x, y)| (x - 3.0 * (y * y)) * x).collect();
+    let want: Vec<f64> = points
+        .iter()
+        .map(|&(x, y)| (x - 3.0 * (y * y)) * x)
+        .collect();
     let c_main = r#"#include "model.c"
 #include <stdio.h>
 double field(double a, double b) { return a - 3.0 * b; }

@@ -51,8 +51,7 @@ pub(crate) fn write(
         vars.push(Variable {
             name: format!("der({})", s.name),
             doc: format!("time derivative of {}", s.name),
-            attributes: r#"causality="local" variability="continuous" initial="calculated""#
-                .into(),
+            attributes: r#"causality="local" variability="continuous" initial="calculated""#.into(),
             // 1-based index of the state in ModelVariables.
             real: format!(r#"derivative="{}""#, i + 1),
         });

@@ -83,15 +83,29 @@ fn guid(text: &str) -> String {
         h = h.wrapping_mul(0x0000_0000_0100_0000_0000_0000_0000_013B);
     }
     let s = format!("{h:032x}");
-    format!("{{{}-{}-{}-{}-{}}}", &s[..8], &s[8..12], &s[12..16], &s[16..20], &s[20..])
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &s[..8],
+        &s[8..12],
+        &s[12..16],
+        &s[16..20],
+        &s[20..]
+    )
 }
 
 /// `config.h`: the generated model included, its names given the ones
 /// `fmi2.c` uses.
 fn config(prefix: &str, guid: &str) -> String {
     let up = prefix.to_uppercase();
-    let mut text = format!("/* Ties the generated model to fmi2.c. */\n#include \"model.c\"\n#define BK_GUID \"{guid}\"\n");
-    for (ours, theirs) in [("NX", "N_STATES"), ("NU", "N_INPUTS"), ("NY", "N_OUTPUTS"), ("NP", "N_PARAMETERS")] {
+    let mut text = format!(
+        "/* Ties the generated model to fmi2.c. */\n#include \"model.c\"\n#define BK_GUID \"{guid}\"\n"
+    );
+    for (ours, theirs) in [
+        ("NX", "N_STATES"),
+        ("NU", "N_INPUTS"),
+        ("NY", "N_OUTPUTS"),
+        ("NP", "N_PARAMETERS"),
+    ] {
         text += &format!("#define BK_{ours} {up}_{theirs}\n");
     }
     for array in ["STATE_START", "PARAMETER_VALUES"] {
@@ -138,11 +152,16 @@ pub fn export(eq: &mut Equations, options: &Options) -> Result<Vec<u8>> {
     let guid = guid(&(draft + &model_c));
     let xml = description::write(eq, &identifier, &guid, &options.generator, &input_start)?;
     let config = config(&identifier, &guid);
-    let library = build(&options.compiler, &options.build_dir, &identifier, &[
-        ("model.c", &model_c),
-        ("config.h", &config),
-        ("fmi2.c", FMI2_C),
-    ])?;
+    let library = build(
+        &options.compiler,
+        &options.build_dir,
+        &identifier,
+        &[
+            ("model.c", &model_c),
+            ("config.h", &config),
+            ("fmi2.c", FMI2_C),
+        ],
+    )?;
     let entries = vec![
         ("modelDescription.xml".to_string(), xml.into_bytes()),
         ("sources/model.c".into(), model_c.into_bytes()),
@@ -155,7 +174,12 @@ pub fn export(eq: &mut Equations, options: &Options) -> Result<Vec<u8>> {
 
 /// Compiles `sources` (`fmi2.c` the main one) into a shared library in a
 /// directory of its own under `dir`; returns the library's bytes.
-fn build(compiler: &str, dir: &Path, identifier: &str, sources: &[(&str, &str)]) -> Result<Vec<u8>> {
+fn build(
+    compiler: &str,
+    dir: &Path,
+    identifier: &str,
+    sources: &[(&str, &str)],
+) -> Result<Vec<u8>> {
     let dir = dir.join(format!("bondkit-fmu-{}-{identifier}", std::process::id()));
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -169,7 +193,14 @@ fn build(compiler: &str, dir: &Path, identifier: &str, sources: &[(&str, &str)])
         }
         let library = dir.join(format!("{identifier}.so"));
         let out = Command::new(compiler)
-            .args(["-std=c99", "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-o"])
+            .args([
+                "-std=c99",
+                "-shared",
+                "-fPIC",
+                "-O2",
+                "-ffp-contract=off",
+                "-o",
+            ])
             .arg(&library)
             .arg(dir.join("fmi2.c"))
             .arg("-lm")
