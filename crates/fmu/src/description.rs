@@ -42,7 +42,7 @@ pub(crate) fn write(
     for s in &eq.states {
         vars.push(Variable {
             name: s.name.clone(),
-            doc: format!("state of `{}`", eq.element_names[s.element.index()]),
+            doc: format!("state of `{}`", &eq.element_names[s.element.index()]),
             attributes: r#"causality="local" variability="continuous" initial="exact""#.into(),
             real: format!(r#"start="{}""#, number(s.initial)),
         });
