@@ -36,7 +36,10 @@ fn c_compiler() -> Option<String> {
     match Command::new(&cc).arg("--version").output() {
         Ok(o) if o.status.success() => Some(cc),
         _ => {
-            eprintln!("skipped: no C compiler (`{cc}`) found");
+            #[allow(clippy::print_stderr)] // says why the test did nothing
+            {
+                eprintln!("skipped: no C compiler (`{cc}`) found");
+            }
             None
         }
     }
@@ -94,7 +97,8 @@ fn evaluate(exe: &Path, dir: &Path, input: &[f64]) -> Vec<f64> {
 }
 
 fn close(got: f64, want: f64) -> bool {
-    got == want || (got - want).abs() <= 1e-13 * got.abs().max(want.abs())
+    // Equal values pass (zeros, infinities) before the relative test.
+    got.to_bits() == want.to_bits() || (got - want).abs() <= 1e-13 * got.abs().max(want.abs())
 }
 
 /// The C harness: reads records `t x.. u.. p..`, prints rhs, Jacobian,

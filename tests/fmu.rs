@@ -19,7 +19,10 @@ fn has_compiler() -> bool {
         .output()
         .is_ok_and(|o| o.status.success());
     if !found {
-        eprintln!("skipped: no C compiler (`{cc}`) found");
+        #[allow(clippy::print_stderr)] // says why the test did nothing
+        {
+            eprintln!("skipped: no C compiler (`{cc}`) found");
+        }
     }
     found
 }
