@@ -1,6 +1,6 @@
 //! Derived equations as self-contained C or Rust source.
 //!
-//! [`unit`] lays out a model for [`symbolic::codegen`]: with `x` the states,
+//! [`unit()`] lays out a model for [`symbolic::codegen`]: with `x` the states,
 //! `u` the inputs and `p` the parameters (all in the equations' order), it
 //! writes four functions,
 //!

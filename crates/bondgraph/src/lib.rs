@@ -71,6 +71,8 @@
 //! - [`equations`]: derivation, printing (text, LaTeX), linear and affine
 //!   state-space models, static equilibrium, energy, and compilation to tapes
 //!   for fast evaluation.
+//! - [`codegen`]: the equations as self-contained C or Rust source (the layout
+//!   `bondkit derive --format c|rust` and the FMUs use).
 //! - [`dot`]: Graphviz output with causal strokes.
 //! - [`simulation`] (feature `solver`, on by default): `Equations::simulate`,
 //!   a builder with defaults, returning a [`simulation::Trajectory`] read by name;

@@ -46,7 +46,7 @@
 //! constructors, `num` the numeric semantics shared by folding and evaluation,
 //! `eval` tree evaluation, `transform` substitution and queries, `diff`
 //! differentiation, `factor` common factors out of sums for evaluation, `print`
-//! the three printers, `parse` the parser, [`linsolve`] symbolic elimination,
+//! the three printers, [`codegen`] self-contained C and Rust source, `parse` the parser, [`linsolve`] symbolic elimination,
 //! and `tape` the compiled evaluator.
 
 mod arena;
