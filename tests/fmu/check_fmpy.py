@@ -2,7 +2,8 @@
 
 For the series RLC, the DC motor and the pendulum: FMPy's validation finds no
 problem, and `simulate_fmu` gives every state within 1e-6 (relative to the
-state's largest magnitude) of `bondkit simulate` at the same tolerances. An
+state's largest magnitude) of `bondkit simulate` at the same tolerances, as
+Model Exchange (FMPy's CVode) and as Co-Simulation (the FMU's Dormand-Prince). An
 input set through FMPy (the motor's voltage) and a parameter changed through
 FMPy (its armature resistance) take effect: they match bondkit runs with the
 same change, and differ from the unchanged run.
@@ -91,9 +92,13 @@ def main():
         fmpy.dump(fmu)
         md, states = state_names(fmu)
         assert md.fmiVersion == "2.0" and md.modelExchange is not None
+        assert md.coSimulation is not None
         bk = bondkit_run(bondkit, model, t_end, every)
-        fm = fmpy_run(fmu, states, t_end, every)
+        fm = fmpy_run(fmu, states, t_end, every, fmi_type="ModelExchange")
         check(model, bk, fm, states)
+        # Co-Simulation: the FMU's own Dormand-Prince, at the same tolerance.
+        fm = fmpy_run(fmu, states, t_end, every, fmi_type="CoSimulation")
+        check(f"{model} (Co-Simulation)", bk, fm, states)
 
     # The motor with its voltage set through FMPy, and with another resistance.
     model, t_end, every = MODELS[1]
@@ -102,21 +107,21 @@ def main():
     unchanged = bondkit_run(bondkit, model, t_end, every)
 
     signal = np.array([(0.0, 2.0), (t_end, 2.0)], dtype=[("time", np.float64), ("V", np.float64)])
-    fm = fmpy_run(fmu, states, t_end, every, input=signal)
     bk = bondkit_run(bondkit, model, t_end, every, ["--input", "V=2"])
-    check("dc-motor, V = 2 set through FMPy", bk, fm, states)
-    assert largest_difference(unchanged, fm, states) > 0.1, "the input had no effect"
-
     with open(model) as f:
         text = f.read()
     assert '"Ra": 1.0' in text
     changed = os.path.join(workdir, "dc-motor-ra2.ron")
     with open(changed, "w") as f:
         f.write(text.replace('"Ra": 1.0', '"Ra": 2.0'))
-    fm = fmpy_run(fmu, states, t_end, every, start_values={"Ra": 2.0})
-    bk = bondkit_run(bondkit, changed, t_end, every)
-    check("dc-motor, Ra = 2 set through FMPy", bk, fm, states)
-    assert largest_difference(unchanged, fm, states) > 0.1, "the parameter had no effect"
+    bk_ra = bondkit_run(bondkit, changed, t_end, every)
+    for kind in ["ModelExchange", "CoSimulation"]:
+        fm = fmpy_run(fmu, states, t_end, every, input=signal, fmi_type=kind)
+        check(f"dc-motor ({kind}), V = 2 set through FMPy", bk, fm, states)
+        assert largest_difference(unchanged, fm, states) > 0.1, "the input had no effect"
+        fm = fmpy_run(fmu, states, t_end, every, start_values={"Ra": 2.0}, fmi_type=kind)
+        check(f"dc-motor ({kind}), Ra = 2 set through FMPy", bk_ra, fm, states)
+        assert largest_difference(unchanged, fm, states) > 0.1, "the parameter had no effect"
     print("FMPy: all FMUs validate and match bondkit")
 
 

@@ -8,6 +8,11 @@
  * Value references: the states from 0, then their derivatives, the inputs,
  * the outputs and the parameters, each block in the model's order.
  *
+ * Co-Simulation integrates with Dormand-Prince 5(4) (adaptive steps, error
+ * per state relative to the tolerance of fmi2SetupExperiment, 1e-6 unless
+ * given, and absolute 1e-2 times that), the inputs held over each
+ * communication step.
+ *
  * An input follows the model's law of time until the importer sets it; from
  * then on it holds the value set (an input without a law starts at 0).
  *
@@ -78,6 +83,10 @@ typedef struct {
     double y[BK_NY + 1];
     double law[BK_NU + 1];
     double eff[BK_NU + 1];
+    fmi2Type type;
+    /* Co-Simulation: tolerance, and the step size carried between steps. */
+    double rtol;
+    double h;
 } Model;
 
 enum {
@@ -146,9 +155,11 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
                                      fmi2Boolean visible, fmi2Boolean logging)
 {
     (void)location; (void)visible; (void)logging;
-    if (type != fmi2ModelExchange || !guid || strcmp(guid, BK_GUID) != 0) return NULL;
+    if (!guid || strcmp(guid, BK_GUID) != 0) return NULL;
     Model *m = calloc(1, sizeof(Model));
     if (!m) return NULL;
+    m->type = type;
+    m->rtol = 1e-6;
     if (callbacks) m->callbacks = *callbacks;
     const char *n = name ? name : "";
     m->name = malloc(strlen(n) + 1);
@@ -173,9 +184,10 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefi
                                       fmi2Real tolerance, fmi2Real startTime,
                                       fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
-    (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
+    (void)stopTimeDefined; (void)stopTime;
     Model *m = c;
     m->t = startTime;
+    if (toleranceDefined && tolerance > 0.0) m->rtol = tolerance;
     update(m);
     return fmi2OK;
 }
@@ -381,4 +393,140 @@ EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real no
     (void)c;
     for (size_t i = 0; i < n; i++) nominal[i] = 1.0;
     return fmi2OK;
+}
+
+/* Co-Simulation: Dormand-Prince 5(4) (Hairer, Norsett & Wanner, Solving
+ * ODEs I, II.5), the same tableau as bondkit's solver. */
+static const double DP_C[7] = {0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0};
+static const double DP_A[6][5] = {
+    {0.2},
+    {3.0 / 40.0, 9.0 / 40.0},
+    {44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0},
+    {19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0},
+    {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0},
+    {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0},
+};
+static const double DP_B6 = 11.0 / 84.0;
+static const double DP_E[7] = {71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0,
+                               -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
+
+static void derivatives_at(Model *m, double t, const double *x, double *dx)
+{
+    bk_inputs(t, m->p, m->law);
+    for (int i = 0; i < BK_NU; i++) {
+        m->eff[i] = (m->u_set[i] || isnan(m->law[i])) ? m->u[i] : m->law[i];
+    }
+    bk_rhs(t, x, m->eff, m->p, dx);
+}
+
+/* Integrates from m->t to `end`; 0 on success. */
+static int integrate(Model *m, double end)
+{
+    double k[7][BK_NX + 1], y[BK_NX + 1], xn[BK_NX + 1];
+    double atol = 1e-2 * m->rtol;
+    if (m->h <= 0.0) m->h = (end - m->t) * 1e-3;
+    for (long steps = 0; m->t < end; steps++) {
+        if (steps > 10000000L || !(m->h > 0.0)) return 1;
+        double h = m->h, last = 0;
+        if (m->t + h >= end) {
+            h = end - m->t;
+            last = 1;
+        }
+        derivatives_at(m, m->t, m->x, k[0]);
+        for (int s = 1; s <= 6; s++) {
+            for (int i = 0; i < BK_NX; i++) {
+                double acc = 0.0;
+                for (int j = 0; j < s && j < 5; j++) acc += DP_A[s - 1][j] * k[j][i];
+                y[i] = m->x[i] + h * acc;
+            }
+            if (s == 6) {
+                for (int i = 0; i < BK_NX; i++) xn[i] = y[i] + h * DP_B6 * k[5][i];
+                derivatives_at(m, m->t + h, xn, k[6]);
+            } else {
+                derivatives_at(m, m->t + DP_C[s] * h, y, k[s]);
+            }
+        }
+        double sum = 0.0;
+        int finite = 1;
+        for (int i = 0; i < BK_NX; i++) {
+            double e = 0.0;
+            for (int j = 0; j < 7; j++) e += DP_E[j] * k[j][i];
+            e *= h;
+            double scale = atol + m->rtol * fmax(fabs(m->x[i]), fabs(xn[i]));
+            sum += (e / scale) * (e / scale);
+            finite &= isfinite(xn[i]) && isfinite(e);
+        }
+        double err = BK_NX > 0 ? sqrt(sum / (BK_NX > 0 ? BK_NX : 1)) : 0.0;
+        if (!finite) {
+            m->h = 0.2 * h;
+            continue;
+        }
+        double factor = err > 0.0 ? 0.9 * pow(err, -0.2) : 5.0;
+        factor = fmin(5.0, fmax(0.2, factor));
+        if (err <= 1.0) {
+            for (int i = 0; i < BK_NX; i++) m->x[i] = xn[i];
+            m->t = last ? end : m->t + h;
+            /* A step cut short at the end does not set the next size. */
+            if (!last) m->h = h * factor;
+        } else {
+            m->h = h * factor;
+        }
+    }
+    return 0;
+}
+
+EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+{
+    (void)noSetFMUStatePriorToCurrentPoint;
+    Model *m = c;
+    m->t = t;
+    if (integrate(m, t + h) != 0) {
+        report(m, fmi2Error, "fmi2DoStep: Dormand-Prince failed (too many steps or a non-finite state)");
+        return fmi2Error;
+    }
+    update(m);
+    return fmi2OK;
+}
+
+EXPORT fmi2Status fmi2CancelStep(fmi2Component c) { return unsupported(c, "fmi2CancelStep: steps are not asynchronous"); }
+EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                              const fmi2Integer order[], const fmi2Real value[])
+{
+    (void)vr; (void)order; (void)value;
+    return none(c, n, "input derivatives are not supported");
+}
+EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                               const fmi2Integer order[], fmi2Real value[])
+{
+    (void)vr; (void)order; (void)value;
+    return none(c, n, "output derivatives are not supported");
+}
+EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
+{
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetStatus: steps are not asynchronous");
+}
+EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    Model *m = c;
+    if (s == fmi2LastSuccessfulTime) {
+        *value = m->t;
+        return fmi2OK;
+    }
+    return unsupported(c, "fmi2GetRealStatus: only the last successful time");
+}
+EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
+{
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetIntegerStatus is not supported");
+}
+EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetBooleanStatus is not supported");
+}
+EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
+{
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetStringStatus is not supported");
 }
