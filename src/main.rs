@@ -37,7 +37,7 @@ enum Command {
     Dot(commands::dot::Args),
     /// Simulate a model: CSV of states and outputs over time, optional SVG plot.
     Simulate(commands::simulate::Args),
-    /// Export a model as an FMI 2.0 Model Exchange FMU (built with the system's C compiler).
+    /// Export a model as an FMI 2.0 FMU, Model Exchange and Co-Simulation (built with the system's C compiler).
     Fmu(commands::fmu::Args),
     /// Reproduce the paper: every scenario of scenarios/paper and a report.
     Paper(commands::paper::Args),

@@ -1,4 +1,5 @@
-//! `bondkit fmu FILE --out model.fmu`: an FMI 2.0 Model Exchange FMU.
+//! `bondkit fmu FILE --out model.fmu`: an FMI 2.0 FMU (Model Exchange and
+//! Co-Simulation).
 
 use std::path::PathBuf;
 

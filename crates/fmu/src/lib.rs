@@ -1,10 +1,13 @@
-//! FMI 2.0 Model Exchange FMUs of derived bond-graph equations.
+//! FMI 2.0 FMUs (Model Exchange and Co-Simulation) of derived bond-graph
+//! equations.
 //!
 //! An FMU (Functional Mock-up Unit) is a zip file that simulation tools
 //! (FMPy, OpenModelica, Simulink, Dymola) load as a model: an XML
 //! description of its variables and a shared library implementing the FMI C
 //! interface. In Model Exchange the tool integrates the states itself; the
-//! FMU gives it the derivatives ẋ = f(t, x, u, p) and the outputs.
+//! FMU gives it the derivatives ẋ = f(t, x, u, p) and the outputs. In
+//! Co-Simulation the FMU integrates itself from one communication point to
+//! the next; ours with Dormand–Prince 5(4) and adaptive steps.
 //!
 //! [`export`] builds one from a model's [`Equations`]:
 //!
@@ -12,7 +15,8 @@
 //!   derivatives, the inputs, the sensor outputs and the parameters (fixed:
 //!   set before initialisation), each with a description;
 //! - `sources/`: the C code of `bondkit derive --format c` (`model.c`), the
-//!   FMI functions (`fmi2.c`, with our own declarations of the FMI types)
+//!   FMI functions of both kinds (`fmi2.c`, with our own declarations of the
+//!   FMI types)
 //!   and `config.h` tying them together;
 //! - `binaries/linux64/IDENTIFIER.so`, built from those sources by the system
 //!   C compiler (`cc`, or `$CC`).
@@ -32,7 +36,7 @@
 //! ```
 //!
 //! # Limits
-//! Model Exchange only (no Co-Simulation), Linux 64-bit binaries only,
+//! One Co-Simulation method (Dormand–Prince 5(4)), Linux 64-bit binaries only,
 //! explicit models only (no mass matrix, no implicit algebraic equations), no
 //! units (models carry none), no directional derivatives and no saved FMU
 //! states.
