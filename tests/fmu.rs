@@ -112,7 +112,8 @@ fn an_fmu_holds_its_description_sources_and_library() {
         assert!(xml.contains(&format!("valueReference=\"{vr}\"")), "{vr}");
     }
     for needle in [
-        r#"modelIdentifier="mass_spring_damper""#,
+        r#"<ModelExchange modelIdentifier="mass_spring_damper""#,
+        r#"<CoSimulation modelIdentifier="mass_spring_damper""#,
         r#"name="q_spring" valueReference="1""#,
         r#"<Real start="0.1"/>"#,
         r#"name="der(q_spring)" valueReference="4""#,

@@ -173,7 +173,7 @@ impl Target for C {
         }
     }
 
-    fn function_open(&self, unit: &Unit, f: &Function, _: bool, out: &mut String) {
+    fn function_open(&self, unit: &Unit, f: &Function, _: bool, unused: &[&str], out: &mut String) {
         let mut params: Vec<String> = f
             .args
             .iter()
@@ -192,6 +192,11 @@ impl Target for C {
             f.name,
             params.join(", ")
         );
+        // Quiets -Wunused-parameter for what the values do not read.
+        let no_output = f.values.is_empty().then_some(f.output.as_str());
+        for name in unused.iter().copied().chain(no_output) {
+            let _ = writeln!(out, "    (void){name};");
+        }
     }
 
     fn temporary(&self, k: usize, value: &str, out: &mut String) {

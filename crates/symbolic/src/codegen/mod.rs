@@ -235,8 +235,16 @@ trait Target {
     fn array(&self, unit: &Unit, array: &Array, out: &mut String);
     /// The helpers used, before the functions.
     fn helpers(&self, helpers: &Helpers, out: &mut String);
-    /// A function's signature and opening brace.
-    fn function_open(&self, unit: &Unit, f: &Function, externals: bool, out: &mut String);
+    /// A function's signature and opening brace; `unused` names the
+    /// arguments its values do not read.
+    fn function_open(
+        &self,
+        unit: &Unit,
+        f: &Function,
+        externals: bool,
+        unused: &[&str],
+        out: &mut String,
+    );
     /// `let`/`const double` of temporary `k`.
     fn temporary(&self, k: usize, value: &str, out: &mut String);
     /// Entry `i` of the output array gets `value`.
@@ -368,11 +376,32 @@ fn body(
     }
     let roots: Vec<ExprId> = f.values.iter().map(|&(_, e)| e).collect();
     let lowered = lower::lower(arena, &roots, &leaves)?;
-    target.function_open(unit, f, externals, out);
+    let live = live_ops(&lowered);
+    // The argument of each input slot, and which slots the values read.
+    let owner: Vec<&str> = f
+        .args
+        .iter()
+        .flat_map(|a| match a {
+            Arg::Scalar { name, .. } => vec![name.as_str()],
+            Arg::Array { name, leaves } => vec![name.as_str(); leaves.len()],
+        })
+        .collect();
+    let mut read = vec![false; owner.len()];
+    for (op, &live) in lowered.ops.iter().zip(&live) {
+        if let (Op::Input(s), true) = (op, live) {
+            read[*s as usize] = true;
+        }
+    }
+    let unused: Vec<&str> = f
+        .args
+        .iter()
+        .map(Arg::name)
+        .filter(|&name| !owner.iter().zip(&read).any(|(o, &r)| *o == name && r))
+        .collect();
+    target.function_open(unit, f, externals, &unused, out);
     // The atom of every IR value: leaves and numbers inline, the rest temporaries.
     let mut atoms: Vec<Atom> = Vec::with_capacity(lowered.ops.len());
     let mut temps = 0;
-    let live = live_ops(&lowered);
     for (op, live) in lowered.ops.iter().zip(live) {
         let at = |i: &u32| atoms[*i as usize].as_str();
         let value = match op {

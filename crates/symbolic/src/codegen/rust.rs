@@ -135,7 +135,7 @@ impl Target for Rust {
         }
     }
 
-    fn function_open(&self, _: &Unit, f: &Function, externals: bool, out: &mut String) {
+    fn function_open(&self, _: &Unit, f: &Function, externals: bool, _: &[&str], out: &mut String) {
         let mut params: Vec<String> = f
             .args
             .iter()
