@@ -1,7 +1,9 @@
 //! `derive --format c|rust` code, compiled by the system's C compiler and by
 //! rustc in a temporary directory, evaluated at random points and compared
-//! with bondkit's own evaluation (tree evaluation at random parameters, the
-//! compiled tapes at the model's) to 1e-13 relative, for every example model.
+//! with bondkit's own evaluation, for every example model: with tree
+//! evaluation at random parameters bit for bit (the code keeps its order of
+//! operations), with the compiled tapes at the model's parameters (which
+//! factor sums first, so round differently) to 1e-13 relative.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -226,6 +228,7 @@ fn check_models(lang: &str, cc: &str) {
         let mut random = Random(0x9e37_79b9_7f4a_7c15 ^ n as u64);
         let mut input = Vec::new();
         let mut want = Vec::new();
+        let mut exact = Vec::new();
         // Random points at random parameters (within a factor of two of the
         // model's), against tree evaluation.
         for _ in 0..20 {
@@ -236,7 +239,9 @@ fn check_models(lang: &str, cc: &str) {
                 .iter()
                 .map(|v| v * random.uniform(0.5, 2.0))
                 .collect();
-            want.extend(tree_values(&mut eq, t, &x, &u, &p));
+            let values = tree_values(&mut eq, t, &x, &u, &p);
+            exact.extend(values.iter().map(|_| true));
+            want.extend(values);
             input.extend([t].iter().chain(&x).chain(&u).chain(&p));
         }
         // And at the model's parameters and inputs, against the compiled tapes.
@@ -252,6 +257,7 @@ fn check_models(lang: &str, cc: &str) {
             let mut jac = vec![0.0; n * n];
             assert!(compiled.jacobian(t, &x, &mut jac).expect("evaluates"));
             want.extend(dx.iter().chain(&jac).chain(&observed));
+            exact.resize(want.len(), false);
             input.extend([t].iter().chain(&x).chain(&u).chain(&defaults));
         }
         let got = evaluate(&exe, &dir, &input);
