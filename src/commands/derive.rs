@@ -1,4 +1,4 @@
-//! `bondkit derive FILE [--format text|latex|json|ph|ph-latex]`.
+//! `bondkit derive FILE [--format text|latex|json|ph|ph-latex|c|rust]`.
 
 use std::path::PathBuf;
 
@@ -26,6 +26,10 @@ enum Format {
     Ph,
     /// The port-Hamiltonian form as LaTeX.
     PhLatex,
+    /// Self-contained C source (rhs, Jacobian, outputs, names, defaults).
+    C,
+    /// The same as a Rust module.
+    Rust,
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
@@ -53,6 +57,19 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 Format::Ph => ph.to_text(&eq),
                 _ => ph.to_latex(&eq),
             }
+        }
+        Format::C | Format::Rust => {
+            let by = format!(
+                "bondkit {} from {}",
+                env!("CARGO_PKG_VERSION"),
+                args.file.display()
+            );
+            let unit = bondgraph::codegen::unit(&mut eq, &by).map_err(failed)?;
+            let code = match args.format {
+                Format::C => bondgraph::symbolic::codegen::c(&eq.arena, &unit),
+                _ => bondgraph::symbolic::codegen::rust(&eq.arena, &unit),
+            };
+            code.map_err(|e| failed(e.into()))?
         }
         Format::Json => {
             let mut json = Derived::new(&mut eq).map_err(failed)?;
