@@ -1,5 +1,6 @@
 //! What a run is judged by: tracking and goal errors, clearance to obstacles,
-//! formation shape error, closest approach between robots.
+//! formation shape error, closest approach between robots, how far robots leave a
+//! field's workspace.
 
 use std::collections::BTreeSet;
 
@@ -41,6 +42,18 @@ pub struct Metrics {
     pub min_pair_distance: Option<f64>,
     /// Closest approach between any two robots at the end.
     pub final_min_pair_distance: Option<f64>,
+    /// Largest distance of any robot outside the potential field's workspace over
+    /// the run ([`outside_distance`]; 0 when every robot stays in, none without a
+    /// field).
+    pub max_outside_workspace: Option<f64>,
+}
+
+/// How far `p` lies outside the rectangle `[[x0, x1], [y0, y1]]`: the distance to
+/// its nearest point, 0 inside or on the border.
+pub fn outside_distance([[x0, x1], [y0, y1]]: [[f64; 2]; 2], p: [f64; 2]) -> f64 {
+    let dx = (x0 - p[0]).max(p[0] - x1).max(0.0);
+    let dy = (y0 - p[1]).max(p[1] - y1).max(0.0);
+    dx.hypot(dy)
 }
 
 fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -165,6 +178,13 @@ impl Metrics {
                 .filter_map(|p| closest_pair(p))
                 .reduce(f64::min),
             final_min_pair_distance: closest_pair(last),
+            max_outside_workspace: s.field.as_ref().map(|f| {
+                run.positions
+                    .iter()
+                    .flatten()
+                    .map(|&p| outside_distance(f.workspace, p))
+                    .fold(0.0, f64::max)
+            }),
             tracking_error,
             shape_error,
         })
@@ -173,7 +193,20 @@ impl Metrics {
 
 #[cfg(test)]
 mod tests {
-    use super::{closest_pair, distance};
+    use super::{closest_pair, distance, outside_distance};
+
+    #[test]
+    #[allow(clippy::float_cmp, reason = "hand-computed distances, exact in binary")]
+    fn distance_outside_a_rectangle() {
+        let w = [[0.0, 10.0], [0.0, 10.0]];
+        // Inside, on the border, beside an edge, beyond a corner (a 3-4-5 triangle).
+        assert_eq!(outside_distance(w, [4.0, 9.5]), 0.0);
+        assert_eq!(outside_distance(w, [10.0, 0.0]), 0.0);
+        assert_eq!(outside_distance(w, [5.0, 12.75]), 2.75);
+        assert_eq!(outside_distance(w, [-0.5, 3.0]), 0.5);
+        assert_eq!(outside_distance(w, [13.0, -4.0]), 5.0);
+        assert_eq!(outside_distance([[-2.0, -1.0], [1.0, 3.0]], [-1.0, 0.0]), 1.0);
+    }
 
     /// Every pair compared: the reference for the sweep.
     fn every_pair(p: &[[f64; 2]]) -> Option<f64> {

@@ -53,7 +53,7 @@ fn frames(scene: &Scene<'_>, path: &Path) -> Drawn {
             .x_label_formatter(&tick_label)
             .y_label_formatter(&tick_label)
             .draw()?;
-        draw_obstacles(&mut chart, run, t, 0.6)?;
+        draw_obstacles(&mut chart, run, t, BLACK.mix(0.6), false)?;
         let trail = run.positions[..=i]
             .iter()
             .map(|p| (p[scene.leader][0], p[scene.leader][1]));

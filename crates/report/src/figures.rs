@@ -6,21 +6,28 @@ use std::path::Path;
 
 use formation::formation::LeaderControl;
 use formation::metrics::Metrics;
-use formation::potential::{Field, contour};
+use formation::potential::{Field, FieldLine, contour};
 use formation::run::Run;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::Result;
-use crate::plot::{Chart, Drawn, Figure, legend, legend_line, plane_chart, render, time_chart};
-use crate::scene::{Scene, draw_goal, draw_links, draw_obstacles};
+use crate::plot::{
+    Chart, Drawn, Figure, colour_bar, legend, legend_line, plane_chart, render, time_chart,
+    time_colour,
+};
+use crate::scene::{
+    Scene, draw_goal, draw_links, draw_obstacle_paths, draw_obstacles, draw_workspace, name_robots,
+};
 
 /// Pixel size of the snapshots, paths and tracking error.
 const SIZE: (u32, u32) = (900, 760);
 
-/// The formation at six points along the leader's path, with its links, the
-/// obstacles where they were and the leader's desired and travelled paths (the
-/// paper's figures 11, 13, 16, 19).
+/// The formation at six points along the leader's path, each in its own colour
+/// of a time colour map (with its colour bar), the robots named in the first and
+/// the last; the obstacles (a moving one where it was at each snapshot, and its
+/// path), a field's workspace border, and the leader's desired and travelled
+/// paths (the paper's figures 11, 13, 16, 19, 21).
 ///
 /// # Errors
 /// [`crate::Error::Draw`] when the file cannot be drawn.
@@ -29,7 +36,8 @@ pub fn snapshots(run: &Run, path: &Path) -> Result<()> {
 }
 
 /// The leader's desired and travelled paths, with the obstacles at the start and
-/// the end (the paper's figures 12b, 14b, 17, 20b).
+/// the end and a moving obstacle's path; under a field, its contours and its
+/// workspace border (the paper's figures 12b, 14b, 17, 20b).
 ///
 /// # Errors
 /// [`crate::Error::Draw`] when the file cannot be drawn.
@@ -62,36 +70,53 @@ impl Figure for Snapshots<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let scene = &self.0;
         let run = scene.run;
+        let (plane, bar) = root.split_horizontally(root.dim_in_pixel().0 - BAR_WIDTH);
         let caption = format!("{}: formation snapshots", run.scenario.name);
-        let mut chart = plane_chart(root, &caption, scene.bounds)?;
+        let mut chart = plane_chart(&plane, &caption, scene.bounds)?;
+        let end = *run.times.last().unwrap_or(&0.0);
+        let picks = snapshot_indices(run, scene.leader);
+        // Static obstacles once, in grey; a moving one at every snapshot, in the
+        // snapshot's colour, over the path of its centre.
+        draw_obstacles(&mut chart, run, 0.0, BLACK.mix(0.45), false)?;
+        draw_workspace(&mut chart, run)?;
+        draw_obstacle_paths(&mut chart, run)?;
         leader_paths(&mut chart, scene)?;
-        let times = snapshot_indices(run, scene.leader);
-        for (k, &i) in times.iter().enumerate() {
-            let shade = shade(k, times.len());
+        let offset = 0.035 * (scene.bounds[0][1] - scene.bounds[0][0]);
+        for (k, &i) in picks.iter().enumerate() {
             let t = run.times[i];
-            draw_obstacles(&mut chart, run, t, 0.15 + 0.5 * shade)?;
+            let colour = time_colour(t / end.max(f64::MIN_POSITIVE));
+            draw_obstacles(&mut chart, run, t, colour.mix(0.55), true)?;
             let p = &run.positions[i];
-            draw_links(&mut chart, p, &scene.links, BLACK.mix(shade))?;
-            chart.draw_series(
-                p.iter()
-                    .map(|q| Circle::new((q[0], q[1]), 4, GREEN.mix(shade).filled())),
-            )?;
+            draw_links(&mut chart, p, &scene.links, colour.stroke_width(2))?;
+            chart.draw_series(p.iter().enumerate().map(|(r, q)| {
+                let size = if r == scene.leader { 7 } else { 4 };
+                Circle::new((q[0], q[1]), size, colour.filled())
+            }))?;
             let q = p[scene.leader];
             chart.draw_series(std::iter::once(Circle::new(
                 (q[0], q[1]),
-                6,
-                RED.mix(shade).filled(),
+                7,
+                BLACK.stroke_width(1),
             )))?;
-            chart.draw_series(std::iter::once(Text::new(
-                format!("t = {t:.1}"),
-                (q[0] + 0.15, q[1] + 0.15),
-                ("sans-serif", 14),
-            )))?;
+            if k == 0 || k + 1 == picks.len() {
+                name_robots(&mut chart, p, &run.robots, offset, colour)?;
+            }
         }
         draw_goal(&mut chart, run)?;
-        legend(&mut chart)
+        legend(&mut chart)?;
+        let marks: Vec<f64> = picks.iter().map(|&i| run.times[i]).collect();
+        colour_bar(&bar, end, &marks, PLANE_MARGINS)
     }
 }
+
+/// The colour of desired paths: apart from the snapshots' colour map.
+pub(crate) const DESIRED: RGBColor = RGBColor(230, 120, 0);
+
+/// Pixels beside the snapshots for their colour bar.
+const BAR_WIDTH: u32 = 110;
+/// Pixels above and below a plane chart's axes (caption and margin; x labels and
+/// margin), so that a colour bar beside it spans the same height.
+const PLANE_MARGINS: (u32, u32) = (16 + 30, 16 + 40);
 
 struct Paths<'a>(Scene<'a>);
 
@@ -104,10 +129,17 @@ impl Figure for Paths<'_> {
             run.scenario.name
         );
         let mut chart = plane_chart(root, &caption, scene.bounds)?;
+        // Under a field the leader's path is the field's doing (figure 17): show
+        // its contours and where it ends.
+        if let Some(f) = &run.field {
+            draw_contours(&mut chart, &f.field, BLUE.mix(0.25))?;
+        }
+        draw_workspace(&mut chart, run)?;
+        draw_obstacle_paths(&mut chart, run)?;
         leader_paths(&mut chart, scene)?;
         let ends = [0, run.times.len() - 1];
         for (k, &i) in ends.iter().enumerate() {
-            draw_obstacles(&mut chart, run, run.times[i], 0.15 + 0.5 * shade(k, 2))?;
+            draw_obstacles(&mut chart, run, run.times[i], BLACK.mix(0.15 + 0.5 * shade(k, 2)), false)?;
         }
         draw_goal(&mut chart, run)?;
         legend(&mut chart)
@@ -124,9 +156,9 @@ fn leader_paths<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scene: &Scene<'_>
     let run = scene.run;
     if let Some(desired) = desired_path(run) {
         chart
-            .draw_series(LineSeries::new(desired, BLUE.mix(0.6).stroke_width(2)))?
+            .draw_series(DashedLineSeries::new(desired, 10, 6, DESIRED.stroke_width(2)))?
             .label("desired")
-            .legend(legend_line(BLUE.stroke_width(2)));
+            .legend(legend_line(DESIRED.stroke_width(2)));
     }
     let travelled = run
         .positions
@@ -140,7 +172,7 @@ fn leader_paths<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scene: &Scene<'_>
 }
 
 /// The leader's desired position at every output time, when it tracks a path.
-fn desired_path(run: &Run) -> Option<Vec<(f64, f64)>> {
+pub(crate) fn desired_path(run: &Run) -> Option<Vec<(f64, f64)>> {
     match &run.scenario.leader {
         LeaderControl::Tracking { trajectory, .. } => {
             let mut d = trajectory.compile().ok()?;
@@ -205,6 +237,69 @@ impl Figure for TrackingError<'_> {
     }
 }
 
+/// log(φ_max − φ) at every node with its least value and its span: a harmonic
+/// field is almost flat far from its low values, and on this scale the far
+/// field's shape shows (dark where φ is high).
+fn log_depth(field: &Field) -> (Vec<f64>, f64, f64) {
+    let values = field.values();
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let depth: Vec<f64> = values.iter().map(|&v| (hi - v).max(1e-12).ln()).collect();
+    let (lo, top) = depth
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    (depth, lo, (top - lo).max(f64::MIN_POSITIVE))
+}
+
+/// Nine contours of the field, evenly spaced on the scale of [`log_depth`].
+fn draw_contours<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    field: &Field,
+    colour: RGBAColor,
+) -> Drawn {
+    let (depth, lo, span) = log_depth(field);
+    for k in 1..10 {
+        let level = lo + span * f64::from(k) / 10.0;
+        chart.draw_series(
+            contour(field.lattice(), &depth, level)
+                .into_iter()
+                .map(|[a, b]| PathElement::new(vec![(a[0], a[1]), (b[0], b[1])], colour)),
+        )?;
+    }
+    Ok(())
+}
+
+/// The field lines of −∇φ that [`potential`] draws: from 24 points on a ring
+/// across the workspace for a goal-seeking field (strategy 2), just outside the
+/// obstacle for an obstacle-only one (strategy 3); starts where no line can be
+/// traced are left out.
+pub fn field_lines(run: &Run, field: &Field) -> Vec<FieldLine> {
+    let l = field.lattice();
+    let [[x0, x1], [y0, y1]] = l.bounds();
+    let [hx, hy] = l.spacing();
+    let around_obstacle = matches!(
+        run.scenario.field.as_ref().map(|f| f.law),
+        Some(formation::field_spec::FieldLaw::Energy { .. })
+    );
+    let (cx, cy, r) = match (around_obstacle, run.scenario.obstacles.first()) {
+        (true, Some(o)) => (o.center[0], o.center[1], 0.8),
+        _ => (
+            (x0 + x1) / 2.0,
+            (y0 + y1) / 2.0,
+            0.45 * (x1 - x0).min(y1 - y0),
+        ),
+    };
+    let step = 0.5 * hx.min(hy);
+    (0..24)
+        .filter_map(|k| {
+            let a = f64::from(k) / 24.0 * std::f64::consts::TAU;
+            let start = [cx + r * a.cos(), cy + r * a.sin()];
+            field.field_line(start, step, 4.0 * (x1 - x0 + y1 - y0)).ok()
+        })
+        .collect()
+}
+
 struct Potential<'a> {
     run: &'a Run,
     field: &'a Field,
@@ -214,21 +309,10 @@ impl Figure for Potential<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let (run, field) = (self.run, self.field);
         let l = field.lattice();
-        let [[x0, x1], [y0, y1]] = l.bounds();
         let caption = format!("{}: potential and field lines", run.scenario.name);
         let mut chart = plane_chart(root, &caption, l.bounds())?;
-        let values = field.values();
-        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        // A harmonic field is almost flat far from its low values, so shade by
-        // log(φ_max − φ): dark where φ is high, and the far field's shape shows.
-        let depth: Vec<f64> = values.iter().map(|&v| (hi - v).max(1e-12).ln()).collect();
-        let (lo, top) = depth
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        let span = (top - lo).max(f64::MIN_POSITIVE);
         let [hx, hy] = l.spacing();
+        let (depth, lo, span) = log_depth(field);
         chart.draw_series(
             (0..l.nx())
                 .flat_map(|i| (0..l.ny()).map(move |j| (i, j)))
@@ -242,38 +326,14 @@ impl Figure for Potential<'_> {
                     )
                 }),
         )?;
-        for k in 1..10 {
-            let level = lo + span * k as f64 / 10.0;
-            chart.draw_series(contour(l, &depth, level).into_iter().map(|[a, b]| {
-                PathElement::new(vec![(a[0], a[1]), (b[0], b[1])], BLACK.mix(0.5))
-            }))?;
+        draw_contours(&mut chart, field, BLACK.mix(0.5))?;
+        for line in field_lines(run, field) {
+            chart.draw_series(LineSeries::new(
+                line.points.iter().map(|p| (p[0], p[1])),
+                RED.mix(0.8),
+            ))?;
         }
-        // A goal-seeking field (strategy 2) is best seen from a ring across the
-        // workspace; an obstacle-only field (strategy 3) from just outside the obstacle.
-        let around_obstacle = matches!(
-            run.scenario.field.as_ref().map(|f| f.law),
-            Some(formation::field_spec::FieldLaw::Energy { .. })
-        );
-        let (cx, cy, r) = match (around_obstacle, run.scenario.obstacles.first()) {
-            (true, Some(o)) => (o.center[0], o.center[1], 0.8),
-            _ => (
-                (x0 + x1) / 2.0,
-                (y0 + y1) / 2.0,
-                0.45 * (x1 - x0).min(y1 - y0),
-            ),
-        };
-        let step = 0.5 * hx.min(hy);
-        for k in 0..24 {
-            let a = k as f64 / 24.0 * std::f64::consts::TAU;
-            let start = [cx + r * a.cos(), cy + r * a.sin()];
-            if let Ok(line) = field.field_line(start, step, 4.0 * (x1 - x0 + y1 - y0)) {
-                chart.draw_series(LineSeries::new(
-                    line.points.iter().map(|p| (p[0], p[1])),
-                    RED.mix(0.8),
-                ))?;
-            }
-        }
-        draw_obstacles(&mut chart, run, 0.0, 0.7)?;
+        draw_obstacles(&mut chart, run, 0.0, BLACK.mix(0.7), false)?;
         draw_goal(&mut chart, run)
     }
 }

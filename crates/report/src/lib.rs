@@ -41,22 +41,34 @@
 //!   field solve, timings, the scenario) as JSON.
 //! - [`figures`]: one function per figure of a run — snapshots of the formation,
 //!   the leader's paths, its tracking error, the potential field.
+//! - [`paper_figures`]: the paper's figures 8 (the obstacle spring's avoidance
+//!   function) and 10 (the scenario and the desired trajectory).
 //! - [`animation`]: the run as an animated GIF.
 //! - [`plot`]: what every figure shares (charts, axis labels that never read
 //!   `-0.0`, legends, SVG or PNG by the file's extension), and [`time_series`],
 //!   the plot of `bondkit simulate --plot`.
 //! - [`paper`]: the reproduction of the paper — its scenarios run and reported, the
 //!   eigenvalues of figure 21, `report.md`.
+//! - [`figure21`]: what makes the three-level pyramid lose its shape under
+//!   strategy 3 (friction, link damping and stiffness, obstacle gain).
+//! - [`sections`]: the parts of `report.md` that hold the runs against the
+//!   paper: strategy 2 at the walls, a section per figure, the figure-21 study.
+//! - [`walls`]: where a field scenario's robots first leave its workspace, and
+//!   the link and field forces on them then.
 //! - [`error`]: the crate's [`Error`].
 
 pub mod animation;
 pub mod error;
 pub mod export;
+pub mod figure21;
 pub mod figures;
 mod fonts;
 pub mod paper;
+pub mod paper_figures;
 pub mod plot;
 mod scene;
+pub mod sections;
+pub mod walls;
 
 use std::path::{Path, PathBuf};
 

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use bondgraph::equations::Equations;
 use formation::cascade;
 use formation::field_spec::FieldLaw;
-use formation::formation::LeaderControl;
+use formation::formation::{LeaderControl, Targets};
 use formation::metrics::Metrics;
 use formation::obstacle::Motion;
 use formation::run::Run;
@@ -23,6 +23,7 @@ use formation::virtual_graph::bond_graph;
 use nalgebra::Complex;
 
 use crate::error::{Error, Result};
+use crate::figure21::{Case, Outcome};
 
 /// The paper's three ways of avoiding obstacles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,6 +72,9 @@ pub enum Variant {
     /// No link is stiffer or more damped than the softest (figure 21 makes every
     /// link as soft as those of level 1).
     SoftLinks,
+    /// Agents driven by a field with a friction b_r no smaller than the leader's
+    /// damping b_L: the field cannot drive them faster than their leader.
+    DampedAgents,
     /// None of these: the strategy's own run.
     Reference,
 }
@@ -103,6 +107,8 @@ impl Role {
             Variant::OutOfShape
         } else if soft_links(&topology) {
             Variant::SoftLinks
+        } else if damped_agents(s, &topology) {
+            Variant::DampedAgents
         } else {
             Variant::Reference
         };
@@ -128,6 +134,16 @@ fn soft_links(t: &Topology) -> bool {
     let k = t.links.iter().map(|l| l.k).fold(f64::INFINITY, f64::min);
     let b = t.links.iter().map(|l| l.b).fold(f64::INFINITY, f64::min);
     t.links.len() > 1 && t.links.iter().all(|l| l.k <= k && l.b <= b)
+}
+
+/// Whether a field drives agents whose friction is at least the leader's
+/// (positive) damping.
+fn damped_agents(s: &Scenario, t: &Topology) -> bool {
+    let on_agents = s
+        .field
+        .as_ref()
+        .is_some_and(|f| !matches!(f.on, Targets::Leader));
+    on_agents && t.robots.len() > 1 && s.leader_damping > 0.0 && s.friction >= s.leader_damping
 }
 
 /// One scenario's run and metrics, under the file stem it came from.
@@ -228,14 +244,46 @@ pub fn figure_21_eigenvalues(entries: &[Entry]) -> Result<Vec<(String, Vec<Compl
         .collect()
 }
 
+/// Draws the paper's figures 8 and 10 ([`crate::paper_figures`]) from strategy
+/// 1's reference run, as SVG and PNG into `out`; nothing without that run.
+///
+/// # Errors
+/// [`Error::Draw`] when a figure cannot be drawn.
+pub fn paper_figures(entries: &[Entry], out: &Path) -> Result<Vec<PathBuf>> {
+    use crate::paper_figures::{avoidance_function, scenario_overview};
+    use crate::sections::{FIGURE_8, FIGURE_10};
+    let Some(e) = entry_of(entries, Strategy::SpringDamper, Variant::Reference) else {
+        return Ok(vec![]);
+    };
+    let mut written = Vec::new();
+    for ext in ["svg", "png"] {
+        let path = out.join(format!("{FIGURE_8}.{ext}"));
+        avoidance_function(&e.run, &path)?;
+        written.push(path);
+        let path = out.join(format!("{FIGURE_10}.{ext}"));
+        scenario_overview(&e.run, &path)?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// The figure-21 study ([`crate::figure21::study`]) on strategy 3's run with
+/// soft links, on `workers` threads; empty without that run.
+pub fn figure_21_study(entries: &[Entry], workers: usize) -> Vec<(Case, Outcome)> {
+    entry_of(entries, Strategy::ObstacleField, Variant::SoftLinks)
+        .map(|e| crate::figure21::study(&e.run.scenario, workers))
+        .unwrap_or_default()
+}
+
 /// The first entry of a role.
-fn entry_of(entries: &[Entry], strategy: Strategy, variant: Variant) -> Option<&Entry> {
+pub(crate) fn entry_of(entries: &[Entry], strategy: Strategy, variant: Variant) -> Option<&Entry> {
     entries
         .iter()
         .find(|e| e.role == Role { strategy, variant })
 }
 
-fn or_dash(v: Option<f64>, digits: usize) -> String {
+/// A value with `digits` decimals, or a dash for none.
+pub(crate) fn or_dash(v: Option<f64>, digits: usize) -> String {
     v.map_or("–".to_string(), |v| format!("{v:.digits$}"))
 }
 
@@ -244,6 +292,7 @@ fn or_dash(v: Option<f64>, digits: usize) -> String {
 pub fn report_markdown(
     entries: &[Entry],
     eigen: &[(String, Vec<Complex<f64>>)],
+    study: &[(Case, Outcome)],
     seconds: f64,
 ) -> String {
     use Strategy::{GoalField, ObstacleField, SpringDamper};
@@ -261,15 +310,15 @@ pub fn report_markdown(
     let _ = writeln!(s, "## Measured figures\n");
     let _ = writeln!(
         s,
-        "| scenario | strategy | final goal error (m) | time to goal (s) | max tracking error (m) | least clearance (m) | closest approach (m) | final / max shape error (m) | steps |"
+        "| scenario | strategy | final goal error (m) | time to goal (s) | max tracking error (m) | least clearance (m) | closest approach (m) | final / max shape error (m) | farthest outside the workspace (m) | steps |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
     for e in entries {
         let m = &e.metrics;
         let closest = or_dash(m.min_pair_distance, 3);
         let _ = writeln!(
             s,
-            "| [{}]({}/) | {} | {:.4} | {} | {} | {} | {closest} | {:.3} / {:.3} | {} |",
+            "| [{}]({}/) | {} | {:.4} | {} | {} | {} | {closest} | {:.3} / {:.3} | {} | {} |",
             e.run.scenario.name,
             e.stem,
             e.role.strategy.label(),
@@ -279,6 +328,7 @@ pub fn report_markdown(
             or_dash(m.min_clearance, 3),
             m.final_shape_error,
             m.max_shape_error,
+            or_dash(m.max_outside_workspace, 3),
             e.run.stats.steps
         );
     }
@@ -453,8 +503,22 @@ pub fn report_markdown(
             or_dash(fold.final_min_pair_distance, 3)
         );
     }
-    let _ = writeln!(s, "\n## Figures\n");
-    for e in entries {
+    s.push_str(&crate::sections::walls(entries));
+    s.push_str(&crate::sections::figure_by_figure(entries, study));
+    if !study.is_empty() {
+        let _ = writeln!(s, "\n## Figure 21: what makes the three-level pyramid lose its shape\n");
+        s.push_str(&crate::figure21::markdown(study));
+    }
+    let shown = |e: &Entry| {
+        matches!(
+            (e.role.strategy, e.role.variant),
+            (_, Variant::Reference)
+                | (Strategy::SpringDamper, Variant::MovingObstacle)
+                | (Strategy::ObstacleField, Variant::SoftLinks)
+        )
+    };
+    let _ = writeln!(s, "\n## Figures of the other runs\n");
+    for e in entries.iter().filter(|e| !shown(e)) {
         let _ = writeln!(s, "### {}\n", e.run.scenario.name);
         let _ = writeln!(s, "![snapshots]({}/snapshots.png)", e.stem);
         if e.run.field.is_some() {
@@ -464,11 +528,7 @@ pub fn report_markdown(
             let _ = writeln!(s, "![tracking error]({}/tracking_error.png)", e.stem);
         }
         let _ = writeln!(s, "![paths]({}/paths.png)\n", e.stem);
-        let _ = writeln!(
-            s,
-            "Animation: [{0}/animation.gif]({0}/animation.gif)\n",
-            e.stem
-        );
     }
+    let _ = writeln!(s, "Every run's animation is its folder's `animation.gif`.");
     s
 }

@@ -132,6 +132,61 @@ pub(crate) fn legend_line(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathEleme
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
 }
 
+/// The colour of a moment `s` in [0, 1] of a run (0 the start, 1 the end): the
+/// viridis map (dark purple, blue, green, yellow: its lightness grows steadily,
+/// so the order reads even in grey), stopped before its last, yellow tenth,
+/// which white hides.
+pub(crate) fn time_colour(s: f64) -> RGBColor {
+    // Viridis at 0, 1/4, 1/2, 3/4 and 1, interpolated linearly between.
+    const STOPS: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let x = 0.9 * s.clamp(0.0, 1.0) * 4.0;
+    let k = (x.floor() as usize).min(3);
+    let f = x - k as f64;
+    let c = |i: usize| (STOPS[k][i] + f * (STOPS[k + 1][i] - STOPS[k][i])).round() as u8;
+    RGBColor(c(0), c(1), c(2))
+}
+
+/// A vertical colour bar of [`time_colour`] over `0..end` seconds on `area`,
+/// with a tick and a label at each of `marks`; `top` and `bottom` are the pixels
+/// left free, to line it up with the chart beside it.
+pub(crate) fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    end: f64,
+    marks: &[f64],
+    (top, bottom): (u32, u32),
+) -> Drawn {
+    let end = end.max(f64::MIN_POSITIVE);
+    let mut bar = ChartBuilder::on(area)
+        .margin_top(top)
+        .margin_bottom(bottom)
+        .margin_left(8)
+        .margin_right(8)
+        .y_label_area_size(0)
+        .right_y_label_area_size(52)
+        .build_cartesian_2d(0.0..1.0, 0.0..end)?;
+    bar.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&tick_label)
+        .y_desc("t (s)")
+        .draw()?;
+    let steps = 120;
+    bar.draw_series((0..steps).map(|k| {
+        let (a, b) = (f64::from(k) / f64::from(steps), f64::from(k + 1) / f64::from(steps));
+        Rectangle::new([(0.0, a * end), (1.0, b * end)], time_colour(a).filled())
+    }))?;
+    bar.draw_series(marks.iter().map(|&t| {
+        PathElement::new(vec![(0.0, t), (1.0, t)], WHITE.stroke_width(2))
+    }))?;
+    Ok(())
+}
+
 /// The legend of every labelled series, on a light background with a border.
 pub(crate) fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>) -> Drawn {
     chart

@@ -1,11 +1,13 @@
-//! The plane as the figures and the animation show it: the workspace around a
-//! run, its obstacles, its goal and the formation's links.
+//! The plane as the figures and the animation show it: the area around a run,
+//! its obstacles (and the paths of those that move), its goal, a field's
+//! workspace border, the formation's links and its robots' names.
 
-use formation::obstacle::{Obstacle, Shape};
+use formation::obstacle::{Motion, Obstacle, Shape};
 use formation::run::Run;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::plot::{Chart, Drawn};
+use crate::plot::{Chart, Drawn, legend_line};
 
 /// What a picture of the plane is drawn from.
 pub(crate) struct Scene<'a> {
@@ -84,19 +86,100 @@ fn obstacle_outline(o: &Obstacle, t: f64) -> Vec<(f64, f64)> {
     }
 }
 
-/// The obstacles as they are at time `t`, in black of opacity `alpha`.
+/// The obstacles as they are at time `t`, filled with `colour`; only those that
+/// move when `moving_only`.
 pub(crate) fn draw_obstacles<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     run: &Run,
     t: f64,
-    alpha: f64,
+    colour: RGBAColor,
+    moving_only: bool,
 ) -> Drawn {
     for o in &run.scenario.obstacles {
+        if moving_only && !moves(o) {
+            continue;
+        }
         chart.draw_series(std::iter::once(Polygon::new(
             obstacle_outline(o, t),
-            BLACK.mix(alpha),
+            colour,
         )))?;
     }
+    Ok(())
+}
+
+fn moves(o: &Obstacle) -> bool {
+    !matches!(o.motion, Motion::Static)
+}
+
+/// The path of every moving obstacle's centre over the run, dashed, labelled
+/// for the legend.
+pub(crate) fn draw_obstacle_paths<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    run: &Run,
+) -> Drawn {
+    let end = *run.times.last().unwrap_or(&0.0);
+    for (k, o) in run.scenario.obstacles.iter().filter(|o| moves(o)).enumerate() {
+        let centre = |t: f64| {
+            let c = o.center_at(t);
+            (c[0], c[1])
+        };
+        let path = (0..=60).map(|s| centre(end * f64::from(s) / 60.0));
+        let style = BLACK.mix(0.7).stroke_width(2);
+        let series = chart.draw_series(DashedLineSeries::new(path, 8, 6, style))?;
+        if k == 0 {
+            series
+                .label("obstacle's path")
+                .legend(legend_line(BLACK.mix(0.7).stroke_width(2)));
+        }
+    }
+    Ok(())
+}
+
+/// The field's workspace as a rectangle, for runs with a field: its border is
+/// where the field is fixed and beyond which it is not defined.
+pub(crate) fn draw_workspace<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, run: &Run) -> Drawn {
+    if let Some(f) = &run.scenario.field {
+        let [[x0, x1], [y0, y1]] = f.workspace;
+        let style = RGBColor(120, 60, 0).stroke_width(2);
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
+                style,
+            )))?
+            .label("workspace border")
+            .legend(legend_line(style));
+    }
+    Ok(())
+}
+
+/// The robots' names beside them, each pushed away from the formation's centre
+/// by `offset` metres so that no link (they all lie inside) crosses a name.
+pub(crate) fn name_robots<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    positions: &[[f64; 2]],
+    names: &[String],
+    offset: f64,
+    colour: RGBColor,
+) -> Drawn {
+    let n = positions.len() as f64;
+    let c = positions
+        .iter()
+        .fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+    let style = ("sans-serif", 15)
+        .into_font()
+        .color(&colour)
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    chart.draw_series(positions.iter().zip(names).map(|(p, name)| {
+        let d = [p[0] - c[0], p[1] - c[1]];
+        let r = d[0].hypot(d[1]);
+        // A lone robot (or one at the centre) gets its name above it.
+        let u = if r > 1e-9 { [d[0] / r, d[1] / r] } else { [0.0, 1.0] };
+        Text::new(
+            name.clone(),
+            (p[0] + offset * u[0], p[1] + offset * u[1]),
+            style.clone(),
+        )
+    }))?;
     Ok(())
 }
 
