@@ -205,7 +205,10 @@ mod tests {
         assert_eq!(outside_distance(w, [5.0, 12.75]), 2.75);
         assert_eq!(outside_distance(w, [-0.5, 3.0]), 0.5);
         assert_eq!(outside_distance(w, [13.0, -4.0]), 5.0);
-        assert_eq!(outside_distance([[-2.0, -1.0], [1.0, 3.0]], [-1.0, 0.0]), 1.0);
+        assert_eq!(
+            outside_distance([[-2.0, -1.0], [1.0, 3.0]], [-1.0, 0.0]),
+            1.0
+        );
     }
 
     /// Every pair compared: the reference for the sweep.

@@ -35,17 +35,24 @@ fn run_through(scenario: Scenario, positions: Vec<Vec<[f64; 2]>>) -> Run {
 fn the_outside_workspace_metric_is_the_farthest_excursion() {
     // S2's workspace is [0, 10] x [0, 10]. At t = 1 R3 is 2.5 m above the top
     // edge; at t = 2 R5 is beyond the corner (10, 0) by (3, -4), 5 m.
-    let inside = |k: f64| -> Vec<[f64; 2]> {
-        (0..6).map(|i| [1.0 + f64::from(i) + k, 5.0]).collect()
-    };
+    let inside =
+        |k: f64| -> Vec<[f64; 2]> { (0..6).map(|i| [1.0 + f64::from(i) + k, 5.0]).collect() };
     let mut above = inside(0.0);
     above[3] = [4.0, 12.5];
     let mut corner = inside(1.0);
     corner[5] = [13.0, -4.0];
-    let m = Metrics::of(&run_through(load("s2.ron"), vec![inside(0.0), above, corner])).unwrap();
+    let m = Metrics::of(&run_through(
+        load("s2.ron"),
+        vec![inside(0.0), above, corner],
+    ))
+    .unwrap();
     assert_eq!(m.max_outside_workspace, Some(5.0));
     let m = Metrics::of(&run_through(load("s2.ron"), vec![inside(0.0), inside(2.0)])).unwrap();
-    assert_eq!(m.max_outside_workspace, Some(0.0), "all on or inside the border");
+    assert_eq!(
+        m.max_outside_workspace,
+        Some(0.0),
+        "all on or inside the border"
+    );
     // Without a field there is no workspace to leave.
     let m = Metrics::of(&run_through(load("s1.ron"), vec![inside(0.0)])).unwrap();
     assert_eq!(m.max_outside_workspace, None);

@@ -155,9 +155,11 @@ fn cell(outcome: Option<&Outcome>) -> String {
     match outcome {
         None => "–".into(),
         Some(Outcome::Failed(_)) => "**failed**".into(),
-        Some(o @ Outcome::Ran {
-            final_shape_error, ..
-        }) => {
+        Some(
+            o @ Outcome::Ran {
+                final_shape_error, ..
+            },
+        ) => {
             if o.apart() {
                 format!("**{final_shape_error:.2}**")
             } else {
@@ -227,12 +229,21 @@ fn conclusion(results: &[(Case, Outcome)]) -> String {
     let first = FRICTIONS.len() * DAMPINGS.len();
     let (a, b) = results.split_at(first.min(results.len()));
     let lost = |r: &[(Case, Outcome)]| -> Vec<Case> {
-        r.iter().filter(|(_, o)| o.apart()).map(|(c, _)| *c).collect()
+        r.iter()
+            .filter(|(_, o)| o.apart())
+            .map(|(c, _)| *c)
+            .collect()
     };
     let (lost_a, lost_b) = (lost(a), lost(b));
-    let most_friction = lost_a.iter().map(|c| c.friction).fold(f64::NEG_INFINITY, f64::max);
+    let most_friction = lost_a
+        .iter()
+        .map(|c| c.friction)
+        .fold(f64::NEG_INFINITY, f64::max);
     let paper_friction = a.first().map_or(1.0, |(c, _)| c.friction);
-    let at_paper_friction = lost_a.iter().filter(|c| c.friction >= paper_friction).count();
+    let at_paper_friction = lost_a
+        .iter()
+        .filter(|c| c.friction >= paper_friction)
+        .count();
     let mut s = format!(
         "The shape is lost in {} of the {} runs of the first plane",
         lost_a.len(),
@@ -243,7 +254,11 @@ fn conclusion(results: &[(Case, Outcome)]) -> String {
     } else {
         s.push_str(&format!(
             ", all with b_r ≤ {most_friction}; at b_r = {paper_friction} {} of them.",
-            if at_paper_friction == 0 { "none".to_string() } else { at_paper_friction.to_string() }
+            if at_paper_friction == 0 {
+                "none".to_string()
+            } else {
+                at_paper_friction.to_string()
+            }
         ));
     }
     s.push_str(&format!(
@@ -260,4 +275,51 @@ fn conclusion(results: &[(Case, Outcome)]) -> String {
          gain alone."
     });
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Case, Outcome, cases, markdown};
+
+    /// Made-up outcomes: the shape is lost exactly when b_r = 0 or k = 2.
+    fn outcome(c: &Case) -> Outcome {
+        let lost = c.friction <= 0.0 || c.k < 3.0;
+        Outcome::Ran {
+            final_shape_error: if lost { 0.75 } else { 0.01 },
+            max_shape_error: 1.0,
+            closest: 1.5,
+        }
+    }
+
+    #[test]
+    fn the_tables_mark_lost_shapes_and_the_conclusion_finds_them() {
+        let results: Vec<(Case, Outcome)> = cases().iter().map(|c| (*c, outcome(c))).collect();
+        let md = markdown(&results);
+        // The first plane's last row (b_r = 0) is lost in every column.
+        assert!(
+            md.contains("| 0 | **0.75** | **0.75** | **0.75** | **0.75** |"),
+            "{md}"
+        );
+        assert!(md.contains("| 1 | 0.010 | 0.010 | 0.010 | 0.010 |"), "{md}");
+        // The second plane's last row (k = 2) likewise.
+        assert!(
+            md.contains("| 2 | **0.75** | **0.75** | **0.75** |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("lost in 4 of the 16 runs of the first plane, all with b_r ≤ 0;"),
+            "{md}"
+        );
+        assert!(md.contains("lost in 3 of 12"), "{md}");
+    }
+
+    #[test]
+    fn a_failed_run_counts_as_apart_and_is_listed() {
+        let mut results: Vec<(Case, Outcome)> = cases().iter().map(|c| (*c, outcome(c))).collect();
+        results[0].1 = Outcome::Failed("integration failed at t = 3".into());
+        assert!(results[0].1.apart());
+        let md = markdown(&results);
+        assert!(md.contains("| 1 | **failed** | 0.010 |"), "{md}");
+        assert!(md.contains("integration failed at t = 3"), "{md}");
+    }
 }

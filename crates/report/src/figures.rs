@@ -13,8 +13,8 @@ use plotters::prelude::*;
 
 use crate::error::Result;
 use crate::plot::{
-    Chart, Drawn, Figure, colour_bar, legend, legend_line, plane_chart, render, time_chart,
-    time_colour,
+    Chart, Drawn, Figure, colour_bar, legend, legend_at, legend_line, plane_chart, render,
+    time_chart, time_colour,
 };
 use crate::scene::{
     Scene, draw_goal, draw_links, draw_obstacle_paths, draw_obstacles, draw_workspace, name_robots,
@@ -73,7 +73,6 @@ impl Figure for Snapshots<'_> {
         let (plane, bar) = root.split_horizontally(root.dim_in_pixel().0 - BAR_WIDTH);
         let caption = format!("{}: formation snapshots", run.scenario.name);
         let mut chart = plane_chart(&plane, &caption, scene.bounds)?;
-        let end = *run.times.last().unwrap_or(&0.0);
         let picks = snapshot_indices(run, scene.leader);
         // Static obstacles once, in grey; a moving one at every snapshot, in the
         // snapshot's colour, over the path of its centre.
@@ -84,7 +83,9 @@ impl Figure for Snapshots<'_> {
         let offset = 0.035 * (scene.bounds[0][1] - scene.bounds[0][0]);
         for (k, &i) in picks.iter().enumerate() {
             let t = run.times[i];
-            let colour = time_colour(t / end.max(f64::MIN_POSITIVE));
+            // By rank, not by time: snapshots bunch in time where the leader is fast,
+            // and each must stand apart from the next.
+            let colour = time_colour(k as f64 / (picks.len().max(2) - 1) as f64);
             draw_obstacles(&mut chart, run, t, colour.mix(0.55), true)?;
             let p = &run.positions[i];
             draw_links(&mut chart, p, &scene.links, colour.stroke_width(2))?;
@@ -103,9 +104,9 @@ impl Figure for Snapshots<'_> {
             }
         }
         draw_goal(&mut chart, run)?;
-        legend(&mut chart)?;
-        let marks: Vec<f64> = picks.iter().map(|&i| run.times[i]).collect();
-        colour_bar(&bar, end, &marks, PLANE_MARGINS)
+        legend_at(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        let times: Vec<f64> = picks.iter().map(|&i| run.times[i]).collect();
+        colour_bar(&bar, &times, PLANE_MARGINS)
     }
 }
 
@@ -139,7 +140,13 @@ impl Figure for Paths<'_> {
         leader_paths(&mut chart, scene)?;
         let ends = [0, run.times.len() - 1];
         for (k, &i) in ends.iter().enumerate() {
-            draw_obstacles(&mut chart, run, run.times[i], BLACK.mix(0.15 + 0.5 * shade(k, 2)), false)?;
+            draw_obstacles(
+                &mut chart,
+                run,
+                run.times[i],
+                BLACK.mix(0.15 + 0.5 * shade(k, 2)),
+                false,
+            )?;
         }
         draw_goal(&mut chart, run)?;
         legend(&mut chart)
@@ -156,7 +163,12 @@ fn leader_paths<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scene: &Scene<'_>
     let run = scene.run;
     if let Some(desired) = desired_path(run) {
         chart
-            .draw_series(DashedLineSeries::new(desired, 10, 6, DESIRED.stroke_width(2)))?
+            .draw_series(DashedLineSeries::new(
+                desired,
+                10,
+                6,
+                DESIRED.stroke_width(2),
+            ))?
             .label("desired")
             .legend(legend_line(DESIRED.stroke_width(2)));
     }
@@ -295,7 +307,9 @@ pub fn field_lines(run: &Run, field: &Field) -> Vec<FieldLine> {
         .filter_map(|k| {
             let a = f64::from(k) / 24.0 * std::f64::consts::TAU;
             let start = [cx + r * a.cos(), cy + r * a.sin()];
-            field.field_line(start, step, 4.0 * (x1 - x0 + y1 - y0)).ok()
+            field
+                .field_line(start, step, 4.0 * (x1 - x0 + y1 - y0))
+                .ok()
         })
         .collect()
 }

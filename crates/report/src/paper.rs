@@ -506,7 +506,10 @@ pub fn report_markdown(
     s.push_str(&crate::sections::walls(entries));
     s.push_str(&crate::sections::figure_by_figure(entries, study));
     if !study.is_empty() {
-        let _ = writeln!(s, "\n## Figure 21: what makes the three-level pyramid lose its shape\n");
+        let _ = writeln!(
+            s,
+            "\n## Figure 21: what makes the three-level pyramid lose its shape\n"
+        );
         s.push_str(&crate::figure21::markdown(study));
     }
     let shown = |e: &Entry| {

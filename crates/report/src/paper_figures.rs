@@ -106,11 +106,10 @@ impl Figure for Avoidance<'_> {
                 GREEN.mix(0.15).filled(),
             )))?
             .label("distances met in the run")
-            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREEN.mix(0.3).filled()));
-        chart.draw_series(LineSeries::new(
-            [(0.0, 0.0), (l_max, 0.0)],
-            BLACK.mix(0.5),
-        ))?;
+            .legend(|(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREEN.mix(0.3).filled())
+            });
+        chart.draw_series(LineSeries::new([(0.0, 0.0), (l_max, 0.0)], BLACK.mix(0.5)))?;
         chart
             .draw_series(LineSeries::new(
                 samples(k.cbrt() / (30.0 * mu + mu).cbrt(), l_max).map(|l| (l, f(l))),
@@ -141,7 +140,10 @@ impl Figure for Avoidance<'_> {
             Some("f (N)"),
         )?;
         chart.draw_series(LineSeries::new([(d_min, 0.0), (r_f, 0.0)], BLACK.mix(0.5)))?;
-        chart.draw_series(LineSeries::new([(0.0, -4.0 * mu), (0.0, 30.0 * mu)], BLACK.mix(0.5)))?;
+        chart.draw_series(LineSeries::new(
+            [(0.0, -4.0 * mu), (0.0, 30.0 * mu)],
+            BLACK.mix(0.5),
+        ))?;
         chart.draw_series(LineSeries::new(
             samples(d_min, d_max).map(|d| (d, f(r_f - d))),
             RED.stroke_width(2),
@@ -169,11 +171,20 @@ impl Figure for Overview<'_> {
         let run = self.scene.run;
         let (left, right) = root.split_horizontally(560);
         let bounds = self.scene.bounds;
-        let mut chart = plane_chart(&left, &format!("(a) {}: the scenario", run.scenario.name), bounds)?;
+        let mut chart = plane_chart(
+            &left,
+            &format!("(a) {}: the scenario", run.scenario.name),
+            bounds,
+        )?;
         draw_obstacles(&mut chart, run, 0.0, BLACK.mix(0.6), false)?;
         let style = DESIRED.stroke_width(2);
         chart
-            .draw_series(DashedLineSeries::new(self.desired.iter().copied(), 10, 6, style))?
+            .draw_series(DashedLineSeries::new(
+                self.desired.iter().copied(),
+                10,
+                6,
+                style,
+            ))?
             .label("desired path")
             .legend(legend_line(style));
         let start = &run.positions[0];

@@ -9,6 +9,7 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::{Error, Result};
 
@@ -96,6 +97,7 @@ pub(crate) fn plane_chart<'a, DB: DrawingBackend>(
         .y_label_formatter(&tick_label)
         .x_desc("x (m)")
         .y_desc("y (m)")
+        .light_line_style(BLACK.mix(0.03))
         .draw()?;
     Ok(chart)
 }
@@ -152,45 +154,52 @@ pub(crate) fn time_colour(s: f64) -> RGBColor {
     RGBColor(c(0), c(1), c(2))
 }
 
-/// A vertical colour bar of [`time_colour`] over `0..end` seconds on `area`,
-/// with a tick and a label at each of `marks`; `top` and `bottom` are the pixels
-/// left free, to line it up with the chart beside it.
+/// A vertical colour bar on `area`: one block per moment of `times` (s), in
+/// [`time_colour`] of its rank, labelled with its time; `top` and `bottom` are
+/// the pixels left free, to line it up with the chart beside it.
 pub(crate) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    end: f64,
-    marks: &[f64],
+    times: &[f64],
     (top, bottom): (u32, u32),
 ) -> Drawn {
-    let end = end.max(f64::MIN_POSITIVE);
+    let n = times.len().max(1);
     let mut bar = ChartBuilder::on(area)
         .margin_top(top)
         .margin_bottom(bottom)
-        .margin_left(8)
-        .margin_right(8)
-        .y_label_area_size(0)
-        .right_y_label_area_size(52)
-        .build_cartesian_2d(0.0..1.0, 0.0..end)?;
-    bar.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_label_formatter(&tick_label)
-        .y_desc("t (s)")
-        .draw()?;
-    let steps = 120;
-    bar.draw_series((0..steps).map(|k| {
-        let (a, b) = (f64::from(k) / f64::from(steps), f64::from(k + 1) / f64::from(steps));
-        Rectangle::new([(0.0, a * end), (1.0, b * end)], time_colour(a).filled())
-    }))?;
-    bar.draw_series(marks.iter().map(|&t| {
-        PathElement::new(vec![(0.0, t), (1.0, t)], WHITE.stroke_width(2))
-    }))?;
+        .margin_left(6)
+        .margin_right(4)
+        .build_cartesian_2d(0.0..2.6, 0.0..n as f64)?;
+    let label =
+        TextStyle::from(("sans-serif", 15).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, &t) in times.iter().enumerate() {
+        let y = k as f64;
+        let colour = time_colour(k as f64 / (n.max(2) - 1) as f64);
+        bar.draw_series(std::iter::once(Rectangle::new(
+            [(0.0, y + 0.05), (0.8, y + 0.95)],
+            colour.filled(),
+        )))?;
+        bar.draw_series(std::iter::once(Text::new(
+            format!("{t:.1} s"),
+            (0.95, y + 0.5),
+            label.clone(),
+        )))?;
+    }
     Ok(())
 }
 
 /// The legend of every labelled series, on a light background with a border.
 pub(crate) fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>) -> Drawn {
+    legend_at(chart, SeriesLabelPosition::UpperRight)
+}
+
+/// As [`legend`], at `position`.
+pub(crate) fn legend_at<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+) -> Drawn {
     chart
         .configure_series_labels()
+        .position(position)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()?;

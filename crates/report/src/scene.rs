@@ -118,7 +118,13 @@ pub(crate) fn draw_obstacle_paths<DB: DrawingBackend>(
     run: &Run,
 ) -> Drawn {
     let end = *run.times.last().unwrap_or(&0.0);
-    for (k, o) in run.scenario.obstacles.iter().filter(|o| moves(o)).enumerate() {
+    for (k, o) in run
+        .scenario
+        .obstacles
+        .iter()
+        .filter(|o| moves(o))
+        .enumerate()
+    {
         let centre = |t: f64| {
             let c = o.center_at(t);
             (c[0], c[1])
@@ -173,7 +179,11 @@ pub(crate) fn name_robots<DB: DrawingBackend>(
         let d = [p[0] - c[0], p[1] - c[1]];
         let r = d[0].hypot(d[1]);
         // A lone robot (or one at the centre) gets its name above it.
-        let u = if r > 1e-9 { [d[0] / r, d[1] / r] } else { [0.0, 1.0] };
+        let u = if r > 1e-9 {
+            [d[0] / r, d[1] / r]
+        } else {
+            [0.0, 1.0]
+        };
         Text::new(
             name.clone(),
             (p[0] + offset * u[0], p[1] + offset * u[1]),

@@ -66,7 +66,8 @@ pub fn walls(entries: &[Entry]) -> String {
                 ever = c.largest_link_force_ever,
                 cap = or_dash(c.max_force, 0),
                 demand = c.field_demand,
-                stop = r.run.scenario.mass * c.speed * c.speed / (2.0 * c.field_force.max(f64::MIN_POSITIVE)),
+                stop = r.run.scenario.mass * c.speed * c.speed
+                    / (2.0 * c.field_force.max(f64::MIN_POSITIVE)),
             );
         }
     }

@@ -34,7 +34,14 @@ pub struct Crossing {
 
 /// The link force `e = k(l − l₀) + b·l̇` of link `(a, b)` at output `i`, and its
 /// direction from `a` to `b` (eq. 4–6).
-fn link_force(run: &Run, i: usize, (a, b): (usize, usize), k: f64, damping: f64, l0: f64) -> (f64, [f64; 2]) {
+fn link_force(
+    run: &Run,
+    i: usize,
+    (a, b): (usize, usize),
+    k: f64,
+    damping: f64,
+    l0: f64,
+) -> (f64, [f64; 2]) {
     let (p, v) = (&run.positions[i], &run.velocities[i]);
     let d = [p[b][0] - p[a][0], p[b][1] - p[a][1]];
     let l = d[0].hypot(d[1]);
@@ -65,7 +72,11 @@ pub fn first_crossing(run: &Run) -> formation::Result<Option<Crossing>> {
         .max_by(|&a, &b| outside(p[a]).total_cmp(&outside(p[b])))
         .expect("a robot is outside");
     let topology = run.scenario.topology()?;
-    let links: Vec<_> = topology.links.iter().zip(topology.link_indices()?).collect();
+    let links: Vec<_> = topology
+        .links
+        .iter()
+        .zip(topology.link_indices()?)
+        .collect();
     let ever = (0..run.times.len())
         .flat_map(|k| {
             links

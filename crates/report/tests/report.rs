@@ -65,6 +65,7 @@ fn the_paper_scenarios_are_told_apart_by_what_they_are() {
         ("s1-moving.ron", SpringDamper, Variant::MovingObstacle),
         ("fold.ron", SpringDamper, Variant::OutOfShape),
         ("s2.ron", GoalField, Variant::Reference),
+        ("s2-damped.ron", GoalField, Variant::DampedAgents),
         ("s2-saddle.ron", GoalField, Variant::LoneLeader),
         ("s3.ron", ObstacleField, Variant::Reference),
         ("s3-soft.ron", ObstacleField, Variant::SoftLinks),
@@ -75,4 +76,77 @@ fn the_paper_scenarios_are_told_apart_by_what_they_are() {
             "{file}"
         );
     }
+}
+
+/// The pixels of a PNG as RGB triples.
+fn pixels(path: &std::path::Path) -> Vec<[u8; 3]> {
+    let img = image::open(path).unwrap().to_rgb8();
+    img.pixels().map(|p| p.0).collect()
+}
+
+#[test]
+fn snapshots_draw_each_moment_in_its_own_colour_with_the_workspace_border() {
+    let mut s = load("s2.ron");
+    s.horizon = 3.0;
+    let r = run(&s).unwrap();
+    let dir = std::env::temp_dir().join(format!("report-snapshots-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("snapshots.png");
+    report::figures::snapshots(&r, &path).unwrap();
+    let px = pixels(&path);
+    // Viridis: the first snapshot at (68, 1, 84); the last at 0.9 of the map,
+    // 0.6 of the way from (94, 201, 98) to (253, 231, 37): (189, 219, 61).
+    for colour in [[68, 1, 84], [189, 219, 61]] {
+        assert!(px.contains(&colour), "no snapshot drawn in {colour:?}");
+    }
+    // A middle snapshot, the 2nd of 6 (0.18 of the map, between the first two stops):
+    // 0.72 of the way from (68, 1, 84) to (59, 82, 139).
+    assert!(px.contains(&[62, 59, 124]), "no second snapshot colour");
+    // The workspace border of a field scenario.
+    assert!(px.contains(&[120, 60, 0]), "no workspace border");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_report_has_a_section_per_paper_figure_and_the_walls() {
+    use report::paper::{Entry, report_markdown};
+    let entries: Vec<Entry> = ["s1", "s1-moving", "s2", "s2-damped", "s3", "s3-soft"]
+        .into_iter()
+        .map(|stem| {
+            let mut s = load(&format!("{stem}.ron"));
+            s.horizon = 1.0;
+            let r = run(&s).unwrap();
+            let m = Metrics::of(&r).unwrap();
+            Entry::new(stem, r, m).unwrap()
+        })
+        .collect();
+    let md = report_markdown(&entries, &[], &[], 1.0);
+    for heading in [
+        "## Strategy 2 at the walls of its workspace",
+        "## Figure by figure",
+        "### Figure 8: the avoidance function",
+        "### Figure 10: the scenario and the desired trajectory",
+        "### Figures 11–12: strategy 1",
+        "### Figures 13–14: strategy 1, moving obstacle",
+        "### Figure 15: the potential and its field lines",
+        "### Figures 16–17: strategy 2 and the leader's path",
+        "### Figures 18–20: strategy 3",
+        "### Figure 21: the soft formation",
+    ] {
+        assert!(md.contains(heading), "missing {heading}");
+    }
+    for image in [
+        "fig08-avoidance.png",
+        "fig10-scenario.png",
+        "s2/paths.png",
+        "s3-soft/snapshots.png",
+    ] {
+        assert!(md.contains(&format!("({image})")), "no image {image}");
+    }
+    // Each figure's section says what the paper shows, what ours shows, and
+    // whether they agree: eight sections.
+    assert_eq!(md.matches("\n- Agreement: ").count(), 8);
+    // The outside-workspace column, and S2-damped in the walls section.
+    assert!(md.contains("farthest outside the workspace (m)"));
+    assert!(md.contains("S2-damped is S2 with the agents damped like the leader"));
 }

@@ -69,7 +69,10 @@ fn the_first_crossing_reports_the_link_pull_against_the_capped_field() {
         vec![rest.clone(), vec![[0.0, 0.0], [1.0, 0.0]], rest],
     );
     let c = first_crossing(&run).unwrap().expect("R1 leaves");
-    assert_eq!((c.time, c.robot.as_str(), c.position), (0.5, "R1", [10.5, 5.0]));
+    assert_eq!(
+        (c.time, c.robot.as_str(), c.position),
+        (0.5, "R1", [10.5, 5.0])
+    );
     assert!((c.link_force - 180.0).abs() < 1e-9, "{}", c.link_force);
     assert!((c.largest_link_force - 180.0).abs() < 1e-9);
     assert!((c.speed - 1.0).abs() < 1e-12);
@@ -91,5 +94,9 @@ fn no_crossing_when_every_robot_stays_inside() {
         vec![vec![[9.5, 5.0], [7.5, 5.0]], vec![[10.0, 5.0], [8.0, 10.0]]],
         vec![rest.clone(), rest],
     );
-    assert_eq!(first_crossing(&run).unwrap(), None, "the border itself is inside");
+    assert_eq!(
+        first_crossing(&run).unwrap(),
+        None,
+        "the border itself is inside"
+    );
 }
