@@ -10,6 +10,7 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::{Error, Result};
 
@@ -97,6 +98,7 @@ pub(crate) fn plane_chart<'a, DB: DrawingBackend>(
         .y_label_formatter(&tick_label)
         .x_desc("x (m)")
         .y_desc("y (m)")
+        .light_line_style(BLACK.mix(0.03))
         .draw()?;
     Ok(chart)
 }
@@ -133,10 +135,72 @@ pub(crate) fn legend_line(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathEleme
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
 }
 
+/// The colour of a moment `s` in [0, 1] of a run (0 the start, 1 the end): the
+/// viridis map (dark purple, blue, green, yellow: its lightness grows steadily,
+/// so the order reads even in grey), stopped before its last, yellow tenth,
+/// which white hides.
+pub(crate) fn time_colour(s: f64) -> RGBColor {
+    // Viridis at 0, 1/4, 1/2, 3/4 and 1, interpolated linearly between.
+    const STOPS: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let x = 0.9 * s.clamp(0.0, 1.0) * 4.0;
+    let k = (x.floor() as usize).min(3);
+    let f = x - k as f64;
+    let c = |i: usize| (STOPS[k][i] + f * (STOPS[k + 1][i] - STOPS[k][i])).round() as u8;
+    RGBColor(c(0), c(1), c(2))
+}
+
+/// A vertical colour bar on `area`: one block per moment of `times` (s), in
+/// [`time_colour`] of its rank, labelled with its time; `top` and `bottom` are
+/// the pixels left free, to line it up with the chart beside it.
+pub(crate) fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    times: &[f64],
+    (top, bottom): (u32, u32),
+) -> Drawn {
+    let n = times.len().max(1);
+    let mut bar = ChartBuilder::on(area)
+        .margin_top(top)
+        .margin_bottom(bottom)
+        .margin_left(6)
+        .margin_right(4)
+        .build_cartesian_2d(0.0..2.6, 0.0..n as f64)?;
+    let label =
+        TextStyle::from(("sans-serif", 15).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, &t) in times.iter().enumerate() {
+        let y = k as f64;
+        let colour = time_colour(k as f64 / (n.max(2) - 1) as f64);
+        bar.draw_series(std::iter::once(Rectangle::new(
+            [(0.0, y + 0.05), (0.8, y + 0.95)],
+            colour.filled(),
+        )))?;
+        bar.draw_series(std::iter::once(Text::new(
+            format!("{t:.1} s"),
+            (0.95, y + 0.5),
+            label.clone(),
+        )))?;
+    }
+    Ok(())
+}
+
 /// The legend of every labelled series, on a light background with a border.
 pub(crate) fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>) -> Drawn {
+    legend_at(chart, SeriesLabelPosition::UpperRight)
+}
+
+/// As [`legend`], at `position`.
+pub(crate) fn legend_at<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+) -> Drawn {
     chart
         .configure_series_labels()
+        .position(position)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()?;
