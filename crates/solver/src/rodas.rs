@@ -8,8 +8,8 @@
 //!
 //! `W k_i = f(t + c_i h, x + Σ_j a_ij k_j) + M Σ_j (c_ij / h) k_j + γ_i h ∂f/∂t`.
 //!
-//! `J` and `∂f/∂t` are formed once per step at its start (analytic `J` when the
-//! system provides one, forward differences otherwise), and a state-dependent
+//! `J` and `∂f/∂t` are formed once per step at its start (analytic when the
+//! system provides them, forward differences otherwise), and a state-dependent
 //! `M` is likewise frozen at the start of the step. Freezing is exact for a
 //! constant `M`. For a varying `M` it leaves a local error of order `h²` times
 //! the change of `M`, which the embedded estimate shares and so cannot see:
@@ -165,10 +165,13 @@ impl Rodas4 {
                 }
             }
         }
-        let delta = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
-        eval_rhs(sys, stats, t + delta, x, &mut self.fu);
-        for i in 0..n {
-            self.ft[i] = (self.fu[i] - self.f0[i]) / delta;
+        self.ft.fill(0.0);
+        if !sys.time_derivative(t, x, &mut self.ft) {
+            let delta = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
+            eval_rhs(sys, stats, t + delta, x, &mut self.fu);
+            for i in 0..n {
+                self.ft[i] = (self.fu[i] - self.f0[i]) / delta;
+            }
         }
         let kind = sys.mass();
         if kind == Mass::StateDependent || (kind == Mass::Constant && self.mass.is_none()) {

@@ -42,6 +42,15 @@ pub trait System {
         false
     }
 
+    /// Analytic time derivative `∂f/∂t` written into `dfdt` (length `dim()`,
+    /// preset to zero; all zero for an autonomous system). Return `false` (the
+    /// default) to have Rosenbrock methods use a forward difference instead, one
+    /// more right-hand side every step.
+    fn time_derivative(&self, t: f64, x: &[f64], dfdt: &mut [f64]) -> bool {
+        let _ = (t, x, dfdt);
+        false
+    }
+
     /// Run `half(0)` and `half(1)`, which touch disjoint data, and return
     /// when both are done. The explicit integrators hand their vector work
     /// over large states (tens of thousands) to this in two halves. A system
