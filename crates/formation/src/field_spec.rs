@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::Result;
 use crate::formation::{FieldForce, Targets};
 use crate::potential::{
-    EnergyGradient, Field, ForceLaw, Grid, Multigrid, SaturatedGradient, Shape, SolveReport,
-    Solver, Stop,
+    EnergyGradient, Field, ForceLaw, Grid, Interpolation, Multigrid, SaturatedGradient, Shape,
+    SolveReport, Solver, Stop,
 };
 
 /// Fixed (Dirichlet) values on part of the grid.
@@ -103,6 +103,9 @@ pub struct FieldSpec {
     pub solver: FieldSolver,
     /// Stop when the largest scaled residual is below this.
     pub tolerance: f64,
+    /// How the force law reads the field between nodes (bilinear when absent).
+    #[serde(default)]
+    pub interpolation: Interpolation,
     /// The force law.
     pub law: FieldLaw,
     /// The robots it acts on.
@@ -159,7 +162,7 @@ impl FieldSpec {
             FieldSolver::ConjugateGradient => Solver::ConjugateGradient,
         };
         let report = grid.solve(solver, Stop::residual(self.tolerance))?;
-        let field = Arc::new(Field::new(&grid));
+        let field = Arc::new(Field::with_interpolation(&grid, self.interpolation));
         let law: Arc<dyn ForceLaw> = match self.law {
             FieldLaw::Saturated { gain, max_force } => {
                 Arc::new(SaturatedGradient::new(field.clone(), gain, max_force)?)

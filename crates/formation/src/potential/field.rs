@@ -1,12 +1,36 @@
 //! A solved potential with its gradient, interpolated anywhere in the workspace.
 
-use super::gradient::node_gradients;
+use serde::{Deserialize, Serialize};
+
+use super::gradient::{node_derivative, node_gradients};
 use super::grid::Grid;
+use super::hermite::HermiteNodes;
 use super::lattice::{Jet, Lattice};
 
-/// A potential on its grid, the node gradients (central differences), and bilinear
-/// interpolation of both at any point (points outside the workspace are clamped onto
-/// it).
+/// How a [`Field`] fills the space between its nodes. Both interpolate the potential
+/// and, separately, each component of the node gradient (the force laws use the
+/// latter), and both clamp a point outside the workspace onto its nearest point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Interpolation {
+    /// Bilinear in each cell: continuous, but its derivatives jump at every cell
+    /// edge, so a force built on the interpolated gradient has a kink there (each
+    /// one costs an adaptive integrator a few rejected steps).
+    #[default]
+    Bilinear,
+    /// Bicubic Hermite: each quantity from its node values, its node derivatives
+    /// and its cross derivative, all by the central differences of
+    /// [`Field::node_gradient`]. C¹: values and first derivatives are continuous
+    /// across cell edges, so the force's Jacobian is continuous too.
+    Hermite,
+}
+
+/// A potential on its grid, the node gradients (central differences), and their
+/// interpolation ([`Interpolation`]) at any point.
+///
+/// Outside the workspace every value is that of the nearest point of the
+/// workspace (the point is clamped onto the rectangle): continuous across the
+/// border, constant along its outward normal, and with a zero partial derivative
+/// along a clamped axis.
 ///
 /// Immutable and `Send + Sync`: build it once and share it behind an
 /// [`Arc`](std::sync::Arc) between robots, force laws and threads.
@@ -15,6 +39,10 @@ pub struct Field {
     lattice: Lattice,
     u: Vec<f64>,
     grad: [Vec<f64>; 2],
+    /// For [`Interpolation::Hermite`], each gradient component's node derivatives
+    /// `[∂ₓg, ∂ᵧg, ∂ₓ∂ᵧg]`; empty for bilinear. The potential's cross derivative
+    /// is `∂ᵧ` of the x component, `second[0][1]`.
+    second: Vec<[Vec<f64>; 3]>,
     fixed: Vec<bool>,
     /// The lowest Dirichlet value (the goal's), `+∞` without Dirichlet nodes.
     goal_value: f64,
@@ -24,8 +52,14 @@ pub struct Field {
 }
 
 impl Field {
-    /// The field of a grid's current values (normally after [`Grid::solve`]).
+    /// The bilinear field of a grid's current values (normally after
+    /// [`Grid::solve`]).
     pub fn new(grid: &Grid) -> Self {
+        Self::with_interpolation(grid, Interpolation::Bilinear)
+    }
+
+    /// The field of a grid's current values, interpolated as asked.
+    pub fn with_interpolation(grid: &Grid, interpolation: Interpolation) -> Self {
         let lattice = *grid.lattice();
         let u = grid.values().to_vec();
         let fixed = grid.fixed_mask().to_vec();
@@ -41,8 +75,21 @@ impl Field {
                 (lo.min(*v), hi.max(*v))
             });
         let [hx, hy] = lattice.spacing();
+        let grad = node_gradients(&lattice, &u);
+        let second = match interpolation {
+            Interpolation::Bilinear => Vec::new(),
+            Interpolation::Hermite => grad
+                .iter()
+                .map(|g| {
+                    let [gx, gy] = node_gradients(&lattice, g);
+                    let gxy = node_derivative(&lattice, &gx, 1);
+                    [gx, gy, gxy]
+                })
+                .collect(),
+        };
         Self {
-            grad: node_gradients(&lattice, &u),
+            grad,
+            second,
             lattice,
             u,
             fixed,
@@ -79,27 +126,56 @@ impl Field {
         [self.grad[0][k], self.grad[1][k]]
     }
 
-    /// The bilinearly interpolated potential at `p`.
+    /// How the field interpolates.
+    pub fn interpolation(&self) -> Interpolation {
+        if self.second.is_empty() {
+            Interpolation::Bilinear
+        } else {
+            Interpolation::Hermite
+        }
+    }
+
+    /// The interpolated potential at `p`.
     pub fn value(&self, p: [f64; 2]) -> f64 {
         self.value_jet(p).value
     }
-    /// The interpolated potential with the partial derivatives of the interpolant
-    /// (piecewise: those of the cell holding `p`; across a clamped axis, zero).
+    /// The interpolated potential with the exact partial derivatives of the
+    /// interpolant (bilinear: those of the cell holding `p`; across a clamped axis,
+    /// zero).
     pub fn value_jet(&self, p: [f64; 2]) -> Jet {
-        self.lattice.interpolate(&self.u, p)
+        match self.second.first() {
+            None => self.lattice.interpolate(&self.u, p),
+            Some([_, gx_y, _]) => {
+                let nodes = HermiteNodes {
+                    value: &self.u,
+                    dx: &self.grad[0],
+                    dy: &self.grad[1],
+                    dxy: gx_y,
+                };
+                self.lattice.hermite(nodes, p)
+            }
+        }
     }
-    /// The bilinearly interpolated node gradient at `p`.
+    /// The interpolated node gradient at `p`.
     pub fn gradient(&self, p: [f64; 2]) -> [f64; 2] {
         let [gx, gy] = self.gradient_jets(p);
         [gx.value, gy.value]
     }
-    /// Each interpolated gradient component with its partial derivatives (piecewise,
-    /// as for [`Field::value_jet`]).
+    /// Each interpolated gradient component with its partial derivatives (as for
+    /// [`Field::value_jet`]).
     pub fn gradient_jets(&self, p: [f64; 2]) -> [Jet; 2] {
-        [
-            self.lattice.interpolate(&self.grad[0], p),
-            self.lattice.interpolate(&self.grad[1], p),
-        ]
+        [0, 1].map(|c| match self.second.get(c) {
+            None => self.lattice.interpolate(&self.grad[c], p),
+            Some([dx, dy, dxy]) => {
+                let nodes = HermiteNodes {
+                    value: &self.grad[c],
+                    dx,
+                    dy,
+                    dxy,
+                };
+                self.lattice.hermite(nodes, p)
+            }
+        })
     }
 
     /// The gradient magnitude below which a direction is round-off noise.

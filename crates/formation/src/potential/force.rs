@@ -21,8 +21,11 @@ pub struct ForceJet {
 /// bond graphs, which wrap `eval` as external functions `F_x(x, y)`, `F_y(x, y)` with
 /// partials from `jacobian`.
 ///
-/// The laws here are piecewise smooth: the Jacobian is that of the grid cell holding
-/// the point and jumps across cell edges (the forces themselves are continuous).
+/// The laws here are continuous. On a bilinear [`Field`] their Jacobian is that of
+/// the grid cell holding the point and jumps across cell edges; on a Hermite one it
+/// is continuous too, except where a law itself has a kink (the saturation's
+/// `|G| = F_max`, the workspace border, outside which the field is constant along
+/// the normal).
 pub trait ForceLaw: Send + Sync {
     /// Force and Jacobian at `p`.
     fn eval(&self, p: [f64; 2]) -> ForceJet;
@@ -98,11 +101,11 @@ impl ForceLaw for SaturatedGradient {
 /// Strategy 3: `F = −k_φ·φ·∇φ`, the force of the potential energy `½k_φφ²`
 /// (scenarios: `k_φ = 1000 N`, φ = 1 on the obstacle, 0 outside the influence square).
 ///
-/// `φ` is the bilinear interpolant of the node values and `∇φ` the interpolated node
-/// gradient; `∂F_r/∂x_c = −k_φ·(∂φ/∂x_c·∇φ_r + φ·∂(∇φ_r)/∂x_c)`. The force is exactly
-/// zero on every cell whose four nodes hold φ = 0 — everywhere more than one grid
-/// spacing outside the influence square — and falls continuously to zero across the
-/// cells that straddle its edge.
+/// `φ` is the interpolant of the node values and `∇φ` the interpolated node
+/// gradient; `∂F_r/∂x_c = −k_φ·(∂φ/∂x_c·∇φ_r + φ·∂(∇φ_r)/∂x_c)`. On a bilinear field
+/// the force is exactly zero on every cell whose four nodes hold φ = 0 — everywhere
+/// more than one grid spacing outside the influence square — and falls continuously
+/// to zero across the cells that straddle its edge.
 #[derive(Debug, Clone)]
 pub struct EnergyGradient {
     field: Arc<Field>,

@@ -6,18 +6,25 @@ use super::lattice::Lattice;
 /// second-order one-sided formula `(∓3u₀ ± 4u₁ ∓ u₂)/(2h)` on the border, so that the
 /// gradient of any quadratic is exact everywhere.
 pub(crate) fn node_gradients(l: &Lattice, u: &[f64]) -> [Vec<f64>; 2] {
+    [node_derivative(l, u, 0), node_derivative(l, u, 1)]
+}
+
+/// The derivative along `axis` (0: x, 1: y) at every node, by the differences of
+/// [`node_gradients`].
+pub(crate) fn node_derivative(l: &Lattice, u: &[f64], axis: usize) -> Vec<f64> {
     let (nx, ny) = (l.nx(), l.ny());
-    let [hx, hy] = l.spacing();
-    let mut gx = vec![0.0; u.len()];
-    let mut gy = vec![0.0; u.len()];
+    let h = l.spacing()[axis];
+    let mut d = vec![0.0; u.len()];
     for i in 0..nx {
         for j in 0..ny {
             let k = l.index(i, j);
-            gx[k] = derivative(u, k, ny, i, nx, hx);
-            gy[k] = derivative(u, k, 1, j, ny, hy);
+            d[k] = match axis {
+                0 => derivative(u, k, ny, i, nx, h),
+                _ => derivative(u, k, 1, j, ny, h),
+            };
         }
     }
-    [gx, gy]
+    d
 }
 
 /// Derivative along an axis at node `k`, position `pos` of `n` along it, neighbours

@@ -62,8 +62,9 @@
 //! Node `(i, j)` sits at `(x0 + i·h_x, y0 + j·h_y)` and is stored at `i·ny + j`. Every
 //! border node must be a Dirichlet node ([`Grid::fix_border`]); shapes are closed (a
 //! node on a shape's boundary belongs to it). Gradients are central differences at
-//! interior nodes and second-order one-sided on the border; interpolation is bilinear,
-//! clamped to the workspace.
+//! interior nodes and second-order one-sided on the border; interpolation is bilinear
+//! or bicubic Hermite ([`Interpolation`]), and a point outside the workspace takes the
+//! values of its nearest point on the border (it is clamped onto the workspace).
 //!
 //! # Example
 //!
@@ -106,6 +107,7 @@ mod force;
 mod galerkin;
 mod gradient;
 mod grid;
+mod hermite;
 mod lattice;
 mod multigrid;
 mod shape;
@@ -114,7 +116,7 @@ mod stencil;
 mod streamline;
 
 pub use contour::contour;
-pub use field::Field;
+pub use field::{Field, Interpolation};
 pub use force::{EnergyGradient, ForceJet, ForceLaw, SaturatedGradient};
 pub use grid::Grid;
 pub use lattice::{Jet, Lattice, MAX_NODES};
