@@ -4,6 +4,7 @@
 #![allow(clippy::float_cmp)]
 
 use bondgraph::Error;
+use bondgraph::equations::CompileOptions;
 use bondgraph::model::file::ModelFile;
 use bondgraph::prelude::*;
 
@@ -233,4 +234,69 @@ fn an_input_without_a_value_says_how_to_give_one() {
     assert!(e.to_string().contains("--input u=EXPR"));
     let run = eq.simulate(1.0).input("u", "2 * t").run().unwrap();
     assert_eq!(*run.input("u").unwrap().last().unwrap(), 2.0);
+}
+
+#[test]
+fn the_time_derivative_is_symbolic_and_zero_where_t_does_not_appear() {
+    // ṗ = F(t) − k·q − b·p/m with F = 3·cos(2t) + k: ∂f/∂t = (−6·sin 2t, 0, 0).
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let law = eq.parse_law_of_time("F", "3 * cos(2 * t) + k").unwrap();
+    let mut forced = eq
+        .compile_with(&CompileOptions::new().input("F", law))
+        .unwrap();
+    let mut dfdt = [f64::NAN; 3];
+    for (t, x) in [(0.3, [0.1, -0.2, 0.4]), (2.9, [-1.5, 0.05, 3.0])] {
+        assert!(forced.time_derivative(t, &x, &mut dfdt).unwrap());
+        assert!((dfdt[0] + 6.0 * (2.0 * t).sin()).abs() < 1e-12, "t = {t}");
+        assert_eq!(dfdt[1..], [0.0, 0.0]);
+    }
+    // A constant force: autonomous, so all zero.
+    let five = eq.parse_law_of_time("F", "5").unwrap();
+    let mut constant = eq
+        .compile_with(&CompileOptions::new().input("F", five))
+        .unwrap();
+    dfdt = [f64::NAN; 3];
+    assert!(
+        constant
+            .time_derivative(1.0, &[0.1, 0.2, 0.3], &mut dfdt)
+            .unwrap()
+    );
+    assert_eq!(dfdt, [0.0; 3]);
+    // Without the Jacobian there is no time derivative either.
+    let mut bare = eq
+        .compile_with(&CompileOptions::new().input("F", law).jacobian(false))
+        .unwrap();
+    assert!(
+        !bare
+            .time_derivative(1.0, &[0.1, 0.2, 0.3], &mut dfdt)
+            .unwrap()
+    );
+}
+
+#[test]
+fn rodas4_takes_the_time_derivative_from_the_equations() {
+    // The forced oscillator with F = 5 (autonomous): one right-hand side per
+    // Jacobian fewer than a forward difference in t would take; the answer is
+    // the analytic one.
+    let mut eq = Equations::derive(&model("mass-spring-damper")).unwrap();
+    let run = eq
+        .simulate(4.0)
+        .input("F", 5.0)
+        .method(Method::Rodas4)
+        .rtol(1e-9)
+        .atol(1e-11)
+        .every(0.5)
+        .run()
+        .unwrap();
+    let s = run.stats();
+    assert!(s.jacobian_evals > 0);
+    for (k, &t) in run.t().iter().enumerate() {
+        let q = run.state("q_spring").unwrap()[k];
+        assert!((q - spring_extension(t, 5.0)).abs() < 1e-6, "t = {t}");
+    }
+    // f at each Jacobian, five per attempt, and the initial step's guesses (two).
+    assert_eq!(
+        s.rhs_evals,
+        s.jacobian_evals + 5 * (s.steps + s.rejected) + 2
+    );
 }

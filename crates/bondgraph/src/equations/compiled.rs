@@ -25,6 +25,9 @@ pub struct Compiled {
     /// ∂f/∂x as (row, column) entries, same inputs.
     jacobian: Option<Tape>,
     jacobian_pattern: Vec<(usize, usize)>,
+    /// ∂f/∂t of the rows that mention `t` (same inputs), compiled with the
+    /// Jacobian; `None` without it or when some law has no derivative in `t`.
+    time_derivative: Option<(Tape, Vec<usize>)>,
     /// E(x) entries, inputs `[x, z, t]`.
     mass: Option<(Tape, Vec<(usize, usize)>)>,
     /// True when E depends on neither the states nor time.
@@ -145,6 +148,10 @@ impl Equations {
                 jacobian_entries.push(self.arena.diff(f, xs[j])?);
             }
         }
+        let time_derivative = match jacobian {
+            true => self.time_derivative(&rhs, &leaves)?,
+            false => None,
+        };
         let mut mass_constant = true;
         let mass = match self.mass.clone() {
             Some(entries) => {
@@ -200,6 +207,7 @@ impl Equations {
         let frame_len = [
             Some(rhs_tape.frame_len()),
             jacobian.as_ref().map(Tape::frame_len),
+            time_derivative.as_ref().map(|(tape, _)| tape.frame_len()),
             Some(observed.frame_len()),
             mass.as_ref().map(|(m, _)| m.frame_len()),
             algebraic
@@ -215,6 +223,7 @@ impl Equations {
             jacobian_pattern
                 .len()
                 .max(mass.as_ref().map_or(0, |(_, p)| p.len()))
+                .max(time_derivative.as_ref().map_or(0, |(_, rows)| rows.len()))
         ];
         Ok(Compiled {
             n,
@@ -222,6 +231,7 @@ impl Equations {
             rhs: rhs_tape,
             jacobian,
             jacobian_pattern,
+            time_derivative,
             mass,
             mass_constant,
             observed,
@@ -229,6 +239,32 @@ impl Equations {
             algebraic,
             frame: vec![0.0; frame_len],
         })
+    }
+}
+
+impl Equations {
+    /// The tape of `∂f/∂t` for the rows of the numeric right-hand side `rhs` that
+    /// mention `t`, with those rows (an autonomous model has none: its tape
+    /// computes nothing). `None` when a row has no derivative in `t` (an external
+    /// function without its partial), for which the solver differences instead.
+    fn time_derivative(
+        &mut self,
+        rhs: &[ExprId],
+        leaves: &[ExprId],
+    ) -> Result<Option<(Tape, Vec<usize>)>> {
+        let t = self.arena.time();
+        let rows: Vec<usize> = (0..rhs.len())
+            .filter(|&i| self.arena.depends_on(rhs[i], t))
+            .collect();
+        let mut entries = Vec::with_capacity(rows.len());
+        for &i in &rows {
+            match self.arena.diff(rhs[i], t) {
+                Ok(d) => entries.push(d),
+                Err(_) => return Ok(None),
+            }
+        }
+        let entries = self.arena.factor_sums(&entries);
+        Ok(Some((Tape::compile(&self.arena, &entries, leaves)?, rows)))
     }
 }
 
@@ -341,6 +377,34 @@ impl Compiled {
         jac.fill(0.0);
         for (&(i, j), v) in self.jacobian_pattern.iter().zip(&self.entries) {
             jac[i * self.n + j] = *v;
+        }
+        Ok(true)
+    }
+
+    /// ∂f/∂t at (x, t) into `dfdt` (length [`Compiled::dim`]; zero for the rows
+    /// that do not mention `t`). Returns `false` (and leaves `dfdt` alone) when
+    /// it is unavailable, as for [`Compiled::jacobian`].
+    ///
+    /// # Errors
+    /// As [`Compiled::rhs`].
+    pub fn time_derivative(&mut self, t: f64, x: &[f64], dfdt: &mut [f64]) -> Result<bool> {
+        if self.algebraic.is_some() {
+            return Ok(false);
+        }
+        let autonomous = match &self.time_derivative {
+            None => return Ok(false),
+            Some((_, rows)) => rows.is_empty(),
+        };
+        dfdt.fill(0.0);
+        if autonomous {
+            return Ok(true);
+        }
+        self.prepare(t, x)?;
+        let (tape, rows) = self.time_derivative.as_ref().expect("checked above");
+        let values = &mut self.entries[..rows.len()];
+        tape.eval_frame(&mut self.frame[..tape.frame_len()], values);
+        for (&i, v) in rows.iter().zip(values.iter()) {
+            dfdt[i] = *v;
         }
         Ok(true)
     }

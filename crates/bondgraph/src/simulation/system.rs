@@ -1,5 +1,5 @@
 //! [`ModelSystem`]: compiled equations as a [`solver::System`], with the
-//! symbolic Jacobian and, for derivative causality left implicit, the mass
+//! symbolic Jacobian and time derivative and, for derivative causality left implicit, the mass
 //! matrix `E(x)`.
 
 use std::cell::RefCell;
@@ -91,6 +91,17 @@ impl System for ModelSystem {
             Err(e) => {
                 self.failure.borrow_mut().get_or_insert(e);
                 jac.fill(f64::NAN);
+                true
+            }
+        }
+    }
+
+    fn time_derivative(&self, t: f64, x: &[f64], dfdt: &mut [f64]) -> bool {
+        match self.compiled.borrow_mut().time_derivative(t, x, dfdt) {
+            Ok(available) => available,
+            Err(e) => {
+                self.failure.borrow_mut().get_or_insert(e);
+                dfdt.fill(f64::NAN);
                 true
             }
         }
