@@ -8,7 +8,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use report::paper::{Entry, figure_21_eigenvalues, report_markdown, reproduce, scenario_files};
+use report::paper::{
+    Entry, figure_21_eigenvalues, interpolation_pairs, interpolation_section, report_markdown,
+    reproduce, scenario_files,
+};
 
 use crate::failure::Failure;
 
@@ -85,8 +88,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         entries.push(r.map_err(Failure::input)?);
     }
     let eigen = figure_21_eigenvalues(&entries).map_err(|e| Failure::input(e.to_string()))?;
+    let pairs = interpolation_pairs(&entries).map_err(|e| Failure::input(e.to_string()))?;
     let seconds = clock.elapsed().as_secs_f64();
-    let report = report_markdown(&entries, &eigen, seconds);
+    let mut report = report_markdown(&entries, &eigen, seconds);
+    report.push_str(&interpolation_section(&pairs));
     let path = args.out.join("report.md");
     std::fs::write(&path, report)
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;

@@ -24,6 +24,9 @@ use nalgebra::Complex;
 
 use crate::error::{Error, Result};
 
+mod interpolation;
+pub use interpolation::{InterpolationPair, interpolation_pairs, interpolation_section};
+
 /// The paper's three ways of avoiding obstacles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Strategy {
