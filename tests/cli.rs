@@ -1019,6 +1019,10 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
         // The peaks of (b·s + k) / (m·s² + (b + b_r)·s + k) at m = 1.5, b_r = 1,
         // found by a frequency sweep outside bondkit: (200, 20) and (20, 9).
         "amplified by up to 1.316 in S3 and 1.109 in S3-soft",
+        // Strategy 2 under both interpolations of its field.
+        "| S2 | Bilinear |",
+        "| S2 | Hermite |",
+        "| S2-saddle | Hermite |",
     ] {
         assert!(report.contains(needle), "report.md lacks {needle}");
     }
