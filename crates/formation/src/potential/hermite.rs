@@ -1,13 +1,19 @@
 //! Bicubic Hermite interpolation: a C¹ interpolant from node values and node
 //! derivatives.
 //!
-//! On a cell with fractions `t, s ∈ [0, 1]` the patch is
-//! `Σ_ab [v_ab·H₀ₐ(t)H₀ᵦ(s) + h_x·∂ₓv_ab·H₁ₐ(t)H₀ᵦ(s) + h_y·∂ᵧv_ab·H₀ₐ(t)H₁ᵦ(s)
-//! + h_x·h_y·∂ₓᵧv_ab·H₁ₐ(t)H₁ᵦ(s)]` over the four corners `a, b ∈ {0, 1}`, with the
-//! cubic Hermite basis `H₀₀ = 2t³ − 3t² + 1`, `H₀₁ = 3t² − 2t³`, `H₁₀ = t³ − 2t² + t`,
-//! `H₁₁ = t³ − t²`. Along a cell edge the patch and its normal derivative depend only
-//! on the data of that edge's two nodes, so the patches of neighbouring cells meet
-//! with equal values and equal first derivatives: the interpolant is C¹, and its
+//! On a cell with fractions `t, s ∈ [0, 1]` the patch is, summed over the four
+//! corners `a, b ∈ {0, 1}`,
+//!
+//! ```text
+//! Σ_ab  v_ab·H₀ₐ(t)H₀ᵦ(s) + h_x·∂ₓv_ab·H₁ₐ(t)H₀ᵦ(s)
+//!     + h_y·∂ᵧv_ab·H₀ₐ(t)H₁ᵦ(s) + h_x·h_y·∂ₓᵧv_ab·H₁ₐ(t)H₁ᵦ(s)
+//! ```
+//!
+//! with the cubic Hermite basis `H₀₀ = 2t³ − 3t² + 1`, `H₀₁ = 3t² − 2t³`,
+//! `H₁₀ = t³ − 2t² + t`, `H₁₁ = t³ − t²`. Along a cell edge the patch and its normal
+//! derivative depend only on the data of that edge's two nodes, so the patches of
+//! neighbouring cells meet with equal values and equal first derivatives: the
+//! interpolant is C¹, and its
 //! partial derivatives (returned with the value) are exact, not differenced.
 
 use super::lattice::{Jet, Lattice};
