@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use report::paper::{
-    Entry, figure_21_eigenvalues, figure_21_study, paper_figures, report_markdown, reproduce,
-    scenario_files,
+    Entry, figure_21_eigenvalues, figure_21_study, interpolation_pairs, interpolation_section,
+    paper_figures, report_markdown, reproduce, scenario_files,
 };
 
 use crate::failure::Failure;
@@ -90,8 +90,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let eigen = figure_21_eigenvalues(&entries).map_err(|e| Failure::input(e.to_string()))?;
     paper_figures(&entries, &args.out).map_err(|e| Failure::input(e.to_string()))?;
     let study = figure_21_study(&entries, workers);
+    let pairs = interpolation_pairs(&entries).map_err(|e| Failure::input(e.to_string()))?;
     let seconds = clock.elapsed().as_secs_f64();
-    let report = report_markdown(&entries, &eigen, &study, seconds);
+    let mut report = report_markdown(&entries, &eigen, &study, seconds);
+    report.push_str(&interpolation_section(&pairs));
     let path = args.out.join("report.md");
     std::fs::write(&path, report)
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
