@@ -119,6 +119,109 @@ pub enum Error {
         error: Box<Error>,
     },
 
+    // ----- components ----------------------------------------------------------------
+    /// A port of an instance that nothing connects: a power port no bond
+    /// reaches, or a signal port (an input of the component without a value)
+    /// the instance does not bind.
+    #[error("port `{port}` of instance `{instance}` is not connected")]
+    PortUnconnected {
+        /// The instance.
+        instance: String,
+        /// The port.
+        port: String,
+    },
+    /// A power port reached by two bonds: a port takes one.
+    #[error("port `{port}` of instance `{instance}` is connected twice: a port takes one bond")]
+    PortConnectedTwice {
+        /// The instance.
+        instance: String,
+        /// The port.
+        port: String,
+    },
+    /// A port its component does not have.
+    #[error("instance `{instance}` of `{component}` has no port `{port}`; its ports: {}", names(.ports))]
+    UnknownPort {
+        /// The instance.
+        instance: String,
+        /// Its component.
+        component: String,
+        /// The port asked for.
+        port: String,
+        /// The ports it has.
+        ports: Vec<String>,
+    },
+    /// A bond or port names an instance that does not exist.
+    #[error("unknown instance `{name}`")]
+    UnknownInstance {
+        /// The name.
+        name: String,
+    },
+    /// An instance of a component that is neither in the file, nor in a file
+    /// it includes, nor in the library.
+    #[error("unknown component `{name}`: not defined in the file, in the files it includes, or in the library ({})", names(.library))]
+    UnknownComponent {
+        /// The name.
+        name: String,
+        /// The library's components.
+        library: Vec<String>,
+    },
+    /// An instance overrides a parameter its component does not have.
+    #[error("component `{component}` has no parameter or signal port `{parameter}` for instance `{instance}` to set")]
+    UnknownOverride {
+        /// The instance.
+        instance: String,
+        /// Its component.
+        component: String,
+        /// The name given.
+        parameter: String,
+    },
+    /// A component that contains itself, directly or through others.
+    #[error("component `{}` contains itself: {}", .cycle[0], .cycle.join(" → "))]
+    ComponentCycle {
+        /// The components around the cycle, the first repeated at the end.
+        cycle: Vec<String>,
+    },
+    /// A power port used against its direction.
+    #[error("power-direction conflict at port `{instance}.{port}`: power goes {} the component there (`{declared:?}`), but {used}", .declared.words())]
+    PortDirection {
+        /// The instance.
+        instance: String,
+        /// The port.
+        port: String,
+        /// Its direction.
+        declared: crate::model::compose::Power,
+        /// How it was used.
+        used: String,
+    },
+    /// An error inside an instance, with the path of instances to it.
+    #[error("in instance `{}` of `{component}`: {error}", .path.join("_"))]
+    InInstance {
+        /// The instances, outermost first; joined by `_` they are the prefix
+        /// of the names inside.
+        path: Vec<String>,
+        /// The component of the innermost instance.
+        component: String,
+        /// What is wrong there.
+        error: Box<Error>,
+    },
+    /// An error in another file (a component file a model includes); its
+    /// line and column are in that file.
+    #[error("{path}: {error}")]
+    InFile {
+        /// The file, as written in the including file, joined to its folder.
+        path: String,
+        /// What is wrong there.
+        error: Box<Error>,
+    },
+    /// A component file that cannot be read, or a path that is not allowed.
+    #[error("cannot read component file `{path}`: {reason}")]
+    ComponentFile {
+        /// The path as written.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+
     // ----- causality and equations ---------------------------------------------------
     /// Causality cannot be assigned consistently: the model is ill-posed.
     #[error("{}", conflicts.iter().map(|c| c.to_string()).collect::<Vec<_>>().join("; "))]

@@ -1,6 +1,7 @@
 //! The bond graph itself: elements, bonds, parameters, inputs and initial values,
 //! with a builder API that reports mistakes as errors.
 
+pub mod compose;
 mod element;
 pub mod file;
 
@@ -95,6 +96,8 @@ pub struct BondGraph {
     /// Where laws given as expressions ([`Law::Expr`]) live; the derivation
     /// starts from a copy of it, so their handles stay valid there.
     arena: Arena,
+    /// Where the instances of a flattened model are ([`compose`]).
+    spans: Vec<compose::InstanceSpan>,
 }
 
 /// The bonds at an element, with the end the element is at, in the order
@@ -522,6 +525,12 @@ impl BondGraph {
     /// Initial values given for states.
     pub fn initial_values(&self) -> &[(String, f64)] {
         &self.initial
+    }
+
+    /// The instances a flattened model was built of, outer ones before the
+    /// parts inside them; empty for a model written flat.
+    pub fn instance_spans(&self) -> &[compose::InstanceSpan] {
+        &self.spans
     }
 
     /// The underlying petgraph graph (nodes are elements, edges bonds).

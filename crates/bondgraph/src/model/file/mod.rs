@@ -245,7 +245,7 @@ impl BondGraph {
 
 /// The text of an expression law, with the element's locals (placeholders in
 /// the arena) written as the plain names text laws use.
-fn law_text(arena: &mut Arena, e: ExprId) -> String {
+pub(crate) fn law_text(arena: &mut Arena, e: ExprId) -> String {
     let locals: std::collections::HashMap<ExprId, ExprId> = ["q", "p", "e", "f"]
         .into_iter()
         .filter_map(|n| {

@@ -1,0 +1,1 @@
+//! The component library, reached by name.
