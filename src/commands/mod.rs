@@ -20,7 +20,9 @@ use crate::failure::Failure;
 pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
-    let model = BondGraph::from_ron(&text).map_err(|e| Failure::model(path, &text, e))?;
+    // Component files a model includes are found next to it.
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let model = BondGraph::from_ron_in(&text, folder).map_err(|e| Failure::model(path, &text, e))?;
     Ok((model, text))
 }
 

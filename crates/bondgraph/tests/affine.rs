@@ -51,7 +51,7 @@ const HANGING: &str = r#"Model(
 
 #[test]
 fn quarter_car_matrices_are_the_hand_derived_ones() {
-    let mut eq = example("quarter-car.ron");
+    let mut eq = example("quarter-car-flat.ron");
     let names: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names, ["p_body", "p_wheel", "q_spring", "q_tyre"]);
     let (ms, mu, ks, bs, kt, g) = (250.0, 35.0, 16000.0, 1000.0, 160000.0, 9.81);

@@ -66,7 +66,7 @@ fn a_mass_on_a_spring_rests_stretched_by_its_weight() {
 #[test]
 fn the_quarter_car_rests_with_both_springs_carrying_the_weight_above_them() {
     let (ms, mu, ks, kt, g) = (250.0, 35.0, 16000.0, 160000.0, 9.81);
-    let text = example("quarter-car.ron");
+    let text = example("quarter-car-flat.ron");
     let mut eq = derive(&text);
     let x = rest(&mut eq).unwrap();
     // At rest both masses are still (v_road(0) = 0), the suspension carries the

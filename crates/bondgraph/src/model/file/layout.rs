@@ -89,6 +89,10 @@ pub(super) struct Layout {
     pub elements: Vec<Item>,
     pub bonds: Vec<Item>,
     pub initial: Vec<Entry>,
+    pub components: Vec<Item>,
+    pub include: Vec<Labelled>,
+    pub instances: Vec<Item>,
+    pub ports: Vec<Item>,
 }
 
 /// The deepest nesting the scan follows (well beyond any model file: RON's
@@ -123,6 +127,10 @@ impl Layout {
                         "initial" => layout.initial = w.map(),
                         "elements" => layout.elements = w.list(),
                         "bonds" => layout.bonds = w.list(),
+                        "components" => layout.components = w.list(),
+                        "instances" => layout.instances = w.list(),
+                        "ports" => layout.ports = w.list(),
+                        "include" => w.value(key, &mut layout.include, 0),
                         _ => w.value(key, &mut Vec::new(), 0),
                     }
                 }

@@ -30,10 +30,12 @@ use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+mod compose;
 mod layout;
 
 use layout::{Entry, Layout, Str};
 
+use super::compose::Power;
 use super::{BondGraph, Element, ElementKind, End, Law};
 use crate::error::{Error, Result};
 use symbolic::{Arena, ExprId, SymbolKind};
@@ -54,7 +56,9 @@ pub struct BondSpec {
     pub effort_by: Option<End>,
 }
 
-/// The content of a model file.
+/// The content of a model file. A model with `ports` is a component other
+/// models can instantiate; its file may start with `Component(` instead of
+/// `Model(`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Model", deny_unknown_fields)]
 pub struct ModelFile {
@@ -63,16 +67,70 @@ pub struct ModelFile {
     /// Parameter values, in the order written.
     #[serde(default, with = "ordered_map")]
     pub parameters: Vec<(String, f64)>,
-    /// Inputs, each optionally with an expression of `t`.
+    /// Inputs, each optionally with an expression of `t`; in a component,
+    /// its signal ports.
     #[serde(default, with = "ordered_map")]
     pub inputs: Vec<(String, Option<String>)>,
+    /// Components defined in the file, for its instances.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub components: Vec<ModelFile>,
+    /// Component files, relative to the file's folder.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub include: Vec<String>,
+    /// Instances of components.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub instances: Vec<InstanceSpec>,
     /// The elements.
+    #[serde(default)]
     pub elements: Vec<Element>,
-    /// The bonds.
+    /// The bonds; an end written `instance.port` is a port of an instance.
+    #[serde(default)]
     pub bonds: Vec<BondSpec>,
+    /// The power ports, when the model is a component.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ports: Vec<PortSpec>,
     /// Initial values of states.
     #[serde(default, with = "ordered_map")]
     pub initial: Vec<(String, f64)>,
+}
+
+/// An instance as written in a file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InstanceSpec {
+    /// The instance's name, the prefix of its names.
+    pub name: String,
+    /// The component: one defined in the file, in an included file, or in
+    /// the library.
+    pub component: String,
+    /// Parameter values (numbers) or expressions of the model's names.
+    #[serde(default, with = "ordered_map", skip_serializing_if = "Vec::is_empty")]
+    pub parameters: Vec<(String, OverrideSpec)>,
+    /// Signal ports bound to expressions of the model's names.
+    #[serde(default, with = "ordered_map", skip_serializing_if = "Vec::is_empty")]
+    pub signals: Vec<(String, String)>,
+}
+
+/// A parameter's value for an instance: a number or an expression.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum OverrideSpec {
+    /// A value of the instance's own parameter.
+    Number(f64),
+    /// An expression of the enclosing model's names, in place of the parameter.
+    Expr(String),
+}
+
+/// A power port as written in a file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PortSpec {
+    /// The port's name.
+    pub name: String,
+    /// The element it attaches to, or a port of an instance (`part.port`).
+    pub element: String,
+    /// Which way power crosses it.
+    pub power: Power,
 }
 
 fn ron_options() -> ron::Options {
@@ -88,31 +146,47 @@ impl ModelFile {
     /// where a law or an expression's string belongs), the message says what
     /// to write instead.
     pub fn parse(text: &str) -> Result<ModelFile> {
-        ron_options().from_str(text).map_err(|e| {
-            let (line, column) = (e.span.start.line, e.span.start.col);
-            match hint(text, offset(text, line, column), &e.code) {
-                Some((at, message)) => {
-                    let (line, column) = line_column(text, at);
-                    Error::Ron {
-                        line,
-                        column,
-                        message,
+        ron_options().from_str(text).or_else(|e| match &e.code {
+            // A component file opens with `Component(`: read it as the unnamed
+            // struct it is, blanked out so that every position stays.
+            ron::Error::ExpectedDifferentStructName { found, .. } if found == "Component" => {
+                let at = offset(text, e.span.start.line, e.span.start.col);
+                match text.get(at..at + found.len()) {
+                    Some("Component") => {
+                        let blanked = format!("{}{}{}", &text[..at], " ".repeat(found.len()), &text[at + found.len()..]);
+                        ron_options().from_str(&blanked).map_err(|e| reader_error(&blanked, e))
                     }
+                    _ => Err(reader_error(text, e)),
                 }
-                None => Error::Ron {
-                    line,
-                    column,
-                    message: e.code.to_string(),
-                },
             }
+            _ => Err(reader_error(text, e)),
         })
     }
 
-    /// Builds the model.
+    /// Builds the model, its instances flattened ([`crate::model::compose`]).
+    /// Included component files cannot be found from text alone: use
+    /// [`ModelFile::build_in`].
     ///
     /// # Errors
-    /// The builder's errors ([`BondGraph::add`], [`BondGraph::bond`], …).
+    /// The builder's errors ([`BondGraph::add`], [`BondGraph::bond`], …) and
+    /// the components' ([`crate::model::compose::Component::flatten`]).
     pub fn build(&self) -> Result<BondGraph> {
+        compose::build(self, None)
+    }
+
+    /// As [`ModelFile::build`], with included files found relative to `folder`
+    /// (the model file's).
+    ///
+    /// # Errors
+    /// As [`ModelFile::build`], and [`Error::ComponentFile`] for an included
+    /// file that cannot be read, [`Error::InFile`] around errors inside one.
+    pub fn build_in(&self, folder: &std::path::Path) -> Result<BondGraph> {
+        compose::build(self, Some(folder))
+    }
+
+    /// The body of the file: its own parameters, inputs, elements and the
+    /// bonds between them, with bonds reaching ports left to `connect`.
+    fn body(&self, connect: &mut dyn FnMut(&BondSpec, String) -> Result<()>) -> Result<BondGraph> {
         let mut g = BondGraph::new(&self.name);
         for (name, value) in &self.parameters {
             g.parameter(name, *value)?;
@@ -123,10 +197,15 @@ impl ModelFile {
         for el in &self.elements {
             g.add(&el.name, el.kind.clone())?;
         }
-        for b in &self.bonds {
+        for (i, b) in self.bonds.iter().enumerate() {
+            if b.from.contains('.') || b.to.contains('.') {
+                // Named by its place, as bonds between elements are.
+                connect(b, b.name.clone().unwrap_or_else(|| format!("b{}", i + 1)))?;
+                continue;
+            }
             let id = match &b.name {
                 Some(name) => g.bond_named(name, &b.from, &b.to)?,
-                None => g.bond(&b.from, &b.to)?,
+                None => g.bond_named(&format!("b{}", i + 1), &b.from, &b.to)?,
             };
             if let Some(end) = b.effort_by {
                 g.fix_causality(id, end)?;
@@ -152,6 +231,10 @@ impl ModelFile {
             name: g.name().to_string(),
             parameters: g.parameters().to_vec(),
             inputs: g.inputs().to_vec(),
+            components: Vec::new(),
+            include: Vec::new(),
+            instances: Vec::new(),
+            ports: Vec::new(),
             elements,
             bonds: g
                 .bonds()
@@ -176,6 +259,34 @@ impl ModelFile {
             .to_string_pretty(self, pretty)
             .expect("a model file always serialises")
     }
+}
+
+/// The reader's error at its line and column, with a hint where its words
+/// would puzzle.
+fn reader_error(text: &str, e: ron::error::SpannedError) -> Error {
+    let (line, column) = (e.span.start.line, e.span.start.col);
+    match hint(text, offset(text, line, column), &e.code) {
+        Some((at, message)) => {
+            let (line, column) = line_column(text, at);
+            Error::Ron {
+                line,
+                column,
+                message,
+            }
+        }
+        None => Error::Ron {
+            line,
+            column,
+            message: e.code.to_string(),
+        },
+    }
+}
+
+/// The component of a library file.
+pub(crate) fn component_of(
+    spec: &ModelFile,
+) -> Result<std::sync::Arc<super::compose::Component>> {
+    compose::component_of(spec)
 }
 
 /// What to write instead, for the reader errors that a newcomer meets (a law
@@ -237,6 +348,17 @@ impl BondGraph {
         ModelFile::parse(text)?.build().map_err(|e| locate(text, e))
     }
 
+    /// As [`BondGraph::from_ron`], for the text of a file in `folder`, where
+    /// the component files it includes are found.
+    ///
+    /// # Errors
+    /// As [`BondGraph::from_ron`] and [`ModelFile::build_in`].
+    pub fn from_ron_in(text: &str, folder: &std::path::Path) -> Result<BondGraph> {
+        ModelFile::parse(text)?
+            .build_in(folder)
+            .map_err(|e| locate(text, e))
+    }
+
     /// The model as RON text.
     pub fn to_ron(&self) -> String {
         ModelFile::from_model(self).to_ron()
@@ -265,9 +387,25 @@ pub(crate) fn law_text(arena: &mut Arena, e: ExprId) -> String {
 /// entry in `bonds`, a parameter, input or initial value by its key in its
 /// map, and inside an expression the offending text itself.
 pub fn locate(text: &str, error: Error) -> Error {
-    let offset = ModelFile::parse(text)
-        .ok()
-        .and_then(|file| Places::new(&file, text).of(&error));
+    let Ok(file) = ModelFile::parse(text) else {
+        return error;
+    };
+    let places = Places::new(&file, text);
+    let (offset, error) = match places.of(&error) {
+        Some(at) => (Some(at), error),
+        // An error about a flattened name is shown at its instance.
+        None => match places.instance_of(&error) {
+            Some((at, instance)) => (
+                Some(at),
+                Error::InInstance {
+                    path: vec![instance.name.clone()],
+                    component: instance.component.clone(),
+                    error: Box::new(error),
+                },
+            ),
+            None => (None, error),
+        },
+    };
     match offset {
         Some(at) => {
             let (line, column) = line_column(text, at);
@@ -284,15 +422,72 @@ pub fn locate(text: &str, error: Error) -> Error {
 /// The typed content of a file beside where each part of it is written.
 struct Places<'a> {
     file: &'a ModelFile,
+    text: &'a str,
     layout: Layout,
 }
 
 impl<'a> Places<'a> {
-    fn new(file: &'a ModelFile, text: &str) -> Self {
+    fn new(file: &'a ModelFile, text: &'a str) -> Self {
         Places {
             file,
+            text,
             layout: Layout::scan(text),
         }
+    }
+
+    /// The instance an error about a flattened name is inside (the one
+    /// whose prefix the name has), and where its entry is.
+    fn instance_of(&self, error: &Error) -> Option<(usize, &'a InstanceSpec)> {
+        let name = match error {
+            Error::InExpression { element, .. }
+            | Error::PortCount { element, .. }
+            | Error::BondDirection { element, .. }
+            | Error::NonlinearDerivative { element }
+            | Error::NoInputDerivative { element, .. }
+            | Error::SelfBond { element } => element,
+            Error::CausalConflict { conflicts } => &conflicts.first()?.at,
+            Error::DuplicateName { name, .. } | Error::UnknownName { name, .. } => name,
+            _ => return None,
+        };
+        let bare = name.split_once('_').map_or(name.as_str(), |(_, rest)| rest);
+        let (i, instance) = self.file.instances.iter().enumerate().find(|(_, inst)| {
+            [name.as_str(), bare]
+                .iter()
+                .any(|n| n.strip_prefix(inst.name.as_str()).is_some_and(|r| r.starts_with('_')))
+        })?;
+        Some((self.instance(i)?, instance))
+    }
+
+    /// The name in the entry of the `i`-th instance.
+    fn instance(&self, i: usize) -> Option<usize> {
+        self.layout.instances.get(i)?.string("name").map(|s| s.at)
+    }
+
+    fn instance_named(&self, name: &str) -> Option<usize> {
+        self.instance(self.file.instances.iter().position(|i| i.name == name)?)
+    }
+
+    /// The `n`-th end of a bond written `end` (`stage1.right`).
+    fn bond_end_written(&self, end: &str, n: usize) -> Option<usize> {
+        self.file
+            .bonds
+            .iter()
+            .zip(&self.layout.bonds)
+            .flat_map(|(b, item)| {
+                [("from", &b.from), ("to", &b.to)]
+                    .into_iter()
+                    .filter(|(_, e)| e.as_str() == end)
+                    .filter_map(|(field, _)| item.string(field).map(|s| s.at))
+            })
+            .nth(n)
+    }
+
+    /// A string written `"name"` inside field `key` of the `i`-th instance.
+    fn in_instance(&self, i: usize, key: &str, name: &str) -> Option<usize> {
+        let item = self.layout.instances.get(i)?;
+        item.strings_in(key, key)
+            .find(|s| self.text.get(s.content..s.content_end) == Some(name))
+            .map(|s| s.at)
     }
 
     /// The byte offset in the text that `error` is about.
@@ -340,6 +535,44 @@ impl<'a> Places<'a> {
             | Error::NonlinearDerivative { element }
             | Error::NoInputDerivative { element, .. } => self.element(element),
             Error::CausalConflict { conflicts } => self.element(&conflicts.first()?.at),
+            Error::UnknownComponent { name, .. } => {
+                let i = self.file.instances.iter().position(|i| i.component == *name)?;
+                self.layout.instances.get(i)?.string("component").map(|s| s.at)
+            }
+            Error::UnknownOverride {
+                instance,
+                parameter,
+                ..
+            } => {
+                let i = self.file.instances.iter().position(|i| i.name == *instance)?;
+                self.in_instance(i, "parameters", parameter)
+                    .or_else(|| self.in_instance(i, "signals", parameter))
+            }
+            Error::PortUnconnected { instance, .. } => self.instance_named(instance),
+            Error::InInstance { path, .. } => self.instance_named(path.first()?),
+            Error::PortConnectedTwice { instance, port } => {
+                self.bond_end_written(&format!("{instance}.{port}"), 1)
+            }
+            Error::UnknownPort { instance, port, .. } | Error::PortDirection { instance, port, .. } => {
+                let written = format!("{instance}.{port}");
+                self.bond_end_written(&written, 0).or_else(|| {
+                    let i = self.file.ports.iter().position(|p| p.element == written)?;
+                    self.layout.ports.get(i)?.string("element").map(|s| s.at)
+                })
+            }
+            Error::UnknownInstance { name } => self
+                .file
+                .bonds
+                .iter()
+                .flat_map(|b| [&b.from, &b.to])
+                .find(|e| e.split_once('.').is_some_and(|(i, _)| i == name))
+                .and_then(|e| self.bond_end_written(e, 0)),
+            Error::ComponentFile { path, .. } => self
+                .layout
+                .include
+                .iter()
+                .find(|s| self.text.get(s.string.content..s.string.content_end) == Some(path))
+                .map(|s| s.string.at),
             _ => None,
         }
     }
