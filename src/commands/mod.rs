@@ -22,7 +22,8 @@ pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
         .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
     // Component files a model includes are found next to it.
     let folder = path.parent().unwrap_or(Path::new(""));
-    let model = BondGraph::from_ron_in(&text, folder).map_err(|e| Failure::model(path, &text, e))?;
+    let model =
+        BondGraph::from_ron_in(&text, folder).map_err(|e| Failure::model(path, &text, e))?;
     Ok((model, text))
 }
 

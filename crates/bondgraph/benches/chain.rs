@@ -4,12 +4,19 @@
 //! - `derive/N`: build the bond graph, assign causality, derive the equations, for
 //!   N = 40 (80 states), 1 000 and 10 000. Peers on this chain (figures from the
 //!   issue): BondGraphTools 107 s and the Python `bondgraph` package 58 s at N = 40.
+//! - `derive-composed/10000`: the chain of 10 000 instances of one stage
+//!   component (a mass with the spring and damper that tie it to what is
+//!   before it: a fixed wall for the first), flattened and derived, against
+//!   `derive-composed/flat-10000`, the same graph built element by element.
 //! - `rhs/*`: one evaluation of the compiled right-hand side at N = 1 000 against a
 //!   hand-written Rust function of the same chain.
 
 use std::hint::black_box;
 
+use std::sync::Arc;
+
 use bondgraph::equations::Equations;
+use bondgraph::model::compose::{Component, Power};
 use bondgraph::model::{BondGraph, ElementKind};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
@@ -74,6 +81,119 @@ fn build_chain(n: usize, masses_first: bool) -> BondGraph {
     g.add("force", ElementKind::se("F")).unwrap();
     g.bond("force", &format!("v{n}")).unwrap();
     g
+}
+
+/// One stage of the composed chain: the mass's 1-junction `v`, and the spring
+/// and damper on the relative velocity `base − v` (a 0-junction and a
+/// 1-junction), with the gains of the model bound by expression.
+fn stage() -> Arc<Component> {
+    let mut body = BondGraph::new("stage");
+    for p in ["m", "k", "b"] {
+        body.parameter(p, 1.0).unwrap();
+    }
+    body.add("link", ElementKind::Zero).unwrap();
+    body.add("rel", ElementKind::One).unwrap();
+    body.add("spring", ElementKind::stiffness("k")).unwrap();
+    body.add("damper", ElementKind::resistance("b")).unwrap();
+    body.add("v", ElementKind::One).unwrap();
+    body.add("mass", ElementKind::inertance("m")).unwrap();
+    for (from, to) in [
+        ("link", "rel"),
+        ("rel", "spring"),
+        ("rel", "damper"),
+        ("link", "v"),
+        ("v", "mass"),
+    ] {
+        body.bond(from, to).unwrap();
+    }
+    let mut stage = Component::new(body);
+    stage.port("base", "link", Power::In).unwrap();
+    stage.port("load", "v", Power::Out).unwrap();
+    Arc::new(stage)
+}
+
+/// The model around the stages: the gains, the force and the wall.
+fn chain_ends(name: &str) -> BondGraph {
+    let mut g = BondGraph::new(name);
+    g.parameter("m", M).unwrap();
+    g.parameter("k", K).unwrap();
+    g.parameter("b", B).unwrap();
+    g.input("F", Some("1")).unwrap();
+    g.add("wall", ElementKind::sf("0")).unwrap();
+    g.add("end", ElementKind::One).unwrap();
+    g.add("force", ElementKind::se("F")).unwrap();
+    g.bond("force", "end").unwrap();
+    g
+}
+
+/// The chain of `n` instances of [`stage`].
+fn composed_chain(n: usize, stage: &Arc<Component>) -> BondGraph {
+    let mut model = Component::new(chain_ends("chain of stages"));
+    for i in 1..=n {
+        let s = model.instance(&format!("s{i}"), stage).unwrap();
+        for p in ["m", "k", "b"] {
+            s.set(p, p).unwrap();
+        }
+        let before = match i {
+            1 => "wall".to_string(),
+            _ => format!("s{}.load", i - 1),
+        };
+        model.connect(&before, &format!("s{i}.base")).unwrap();
+    }
+    model.connect(&format!("s{n}.load"), "end").unwrap();
+    model.flatten().unwrap()
+}
+
+/// The graph [`composed_chain`] flattens to, built element by element.
+fn composed_chain_flat(n: usize) -> BondGraph {
+    let mut g = chain_ends("chain of stages");
+    for i in 1..=n {
+        let name = |part: &str| format!("s{i}_{part}");
+        g.add(&name("link"), ElementKind::Zero).unwrap();
+        g.add(&name("rel"), ElementKind::One).unwrap();
+        g.add(&name("spring"), ElementKind::stiffness("k")).unwrap();
+        g.add(&name("damper"), ElementKind::resistance("b"))
+            .unwrap();
+        g.add(&name("v"), ElementKind::One).unwrap();
+        g.add(&name("mass"), ElementKind::inertance("m")).unwrap();
+        for (from, to) in [
+            ("link", "rel"),
+            ("rel", "spring"),
+            ("rel", "damper"),
+            ("link", "v"),
+            ("v", "mass"),
+        ] {
+            g.bond(&name(from), &name(to)).unwrap();
+        }
+    }
+    // The bonds between the stages come last, as flattening adds them.
+    for i in 1..=n {
+        let before = match i {
+            1 => "wall".to_string(),
+            _ => format!("s{}_v", i - 1),
+        };
+        g.bond(&before, &format!("s{i}_link")).unwrap();
+    }
+    g.bond(&format!("s{n}_v"), "end").unwrap();
+    g
+}
+
+fn bench_derive_composed(c: &mut Criterion) {
+    let n = 10_000;
+    let stage = stage();
+    // Both derive to the same equations.
+    let composed = Equations::derive(&composed_chain(n, &stage)).unwrap();
+    let flat = Equations::derive(&composed_chain_flat(n)).unwrap();
+    assert_eq!(composed.to_text(), flat.to_text());
+    let mut group = c.benchmark_group("derive-composed");
+    group.sample_size(10);
+    group.bench_function(BenchmarkId::from_parameter(n), |bench| {
+        bench.iter(|| black_box(Equations::derive(&composed_chain(n, &stage)).unwrap()))
+    });
+    group.bench_function(BenchmarkId::new("flat", n), |bench| {
+        bench.iter(|| black_box(Equations::derive(&composed_chain_flat(n)).unwrap()))
+    });
+    group.finish();
 }
 
 /// The same chain by hand, states ordered as the derivation orders them:
@@ -155,5 +275,5 @@ fn bench_rhs(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_derive, bench_rhs);
+criterion_group!(benches, bench_derive, bench_derive_composed, bench_rhs);
 criterion_main!(benches);

@@ -166,7 +166,9 @@ pub enum Error {
         library: Vec<String>,
     },
     /// An instance overrides a parameter its component does not have.
-    #[error("component `{component}` has no parameter or signal port `{parameter}` for instance `{instance}` to set")]
+    #[error(
+        "component `{component}` has no parameter or signal port `{parameter}` for instance `{instance}` to set"
+    )]
     UnknownOverride {
         /// The instance.
         instance: String,

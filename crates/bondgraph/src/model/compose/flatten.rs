@@ -58,7 +58,8 @@ pub(super) fn flatten(top: &Component) -> Result<BondGraph> {
         bound: FxHashMap::default(),
         elements: &top.body,
     };
-    parts(&mut g, top, &scope)?;
+    let ports = parts(&mut g, top, &scope)?;
+    all_connected(top, &ports)?;
     Ok(g)
 }
 
@@ -127,7 +128,12 @@ fn use_port(
             instance: instance.to_string(),
             component: inst.component.name().to_string(),
             port: port.to_string(),
-            ports: inst.component.ports.iter().map(|p| p.name.clone()).collect(),
+            ports: inst
+                .component
+                .ports
+                .iter()
+                .map(|p| p.name.clone())
+                .collect(),
         });
     };
     if p.power != power {
@@ -243,10 +249,14 @@ fn emit(g: &mut BondGraph, instance: &Instance, outer: &Scope) -> Result<Vec<Res
         let element = match &port.at {
             Terminal::Element(n) => {
                 let flat = format!("{prefix}{n}");
-                g.element_id(&flat).map_err(|_| Error::UnknownElement { name: n.clone() })?;
+                g.element_id(&flat)
+                    .map_err(|_| Error::UnknownElement { name: n.clone() })?;
                 flat
             }
-            Terminal::Port { instance, port: inner } => {
+            Terminal::Port {
+                instance,
+                port: inner,
+            } => {
                 let used = format!("it is passed on as port `{}` ({:?})", port.name, port.power);
                 use_port(c, &mut parts, instance, inner, port.power, used)?
             }
@@ -258,14 +268,7 @@ fn emit(g: &mut BondGraph, instance: &Instance, outer: &Scope) -> Result<Vec<Res
             uses: 0,
         });
     }
-    for (part, resolved) in c.instances.iter().zip(&parts) {
-        if let Some(p) = resolved.iter().find(|p| p.uses == 0) {
-            return Err(Error::PortUnconnected {
-                instance: part.name.clone(),
-                port: p.name.clone(),
-            });
-        }
-    }
+    all_connected(c, &parts)?;
     for (state, value) in body.initial_values() {
         let flat = scope.name(state);
         // A value the model gives the same state wins over the component's.
@@ -277,6 +280,19 @@ fn emit(g: &mut BondGraph, instance: &Instance, outer: &Scope) -> Result<Vec<Res
     Ok(ports)
 }
 
+/// Checks that a bond reached every port of the instances of `c`.
+fn all_connected(c: &Component, ports: &[Vec<Resolved>]) -> Result<()> {
+    for (part, resolved) in c.instances.iter().zip(ports) {
+        if let Some(p) = resolved.iter().find(|p| p.uses == 0) {
+            return Err(Error::PortUnconnected {
+                instance: part.name.clone(),
+                port: p.name.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// An error inside `instance`, with the instance's path in front.
 fn in_instance(instance: &Instance, error: Error) -> Error {
     let (mut path, component, error) = match error {
@@ -285,7 +301,11 @@ fn in_instance(instance: &Instance, error: Error) -> Error {
             component,
             error,
         } => (path, component, error),
-        other => (Vec::new(), instance.component.name().to_string(), Box::new(other)),
+        other => (
+            Vec::new(),
+            instance.component.name().to_string(),
+            Box::new(other),
+        ),
     };
     path.insert(0, instance.name.clone());
     Error::InInstance {

@@ -22,13 +22,25 @@ use crate::model::file::ModelFile;
 
 /// The library's files, by component name.
 const FILES: &[(&str, &str)] = &[
-    ("bearing_friction", include_str!("../../../library/bearing_friction.ron")),
+    (
+        "bearing_friction",
+        include_str!("../../../library/bearing_friction.ron"),
+    ),
     ("capacitor", include_str!("../../../library/capacitor.ron")),
-    ("current_source", include_str!("../../../library/current_source.ron")),
+    (
+        "current_source",
+        include_str!("../../../library/current_source.ron"),
+    ),
     ("damper", include_str!("../../../library/damper.ron")),
     ("dc_motor", include_str!("../../../library/dc_motor.ron")),
-    ("fixed_wall", include_str!("../../../library/fixed_wall.ron")),
-    ("force_source", include_str!("../../../library/force_source.ron")),
+    (
+        "fixed_wall",
+        include_str!("../../../library/fixed_wall.ron"),
+    ),
+    (
+        "force_source",
+        include_str!("../../../library/force_source.ron"),
+    ),
     ("gear", include_str!("../../../library/gear.ron")),
     ("ground", include_str!("../../../library/ground.ron")),
     ("inductor", include_str!("../../../library/inductor.ron")),
@@ -37,11 +49,26 @@ const FILES: &[(&str, &str)] = &[
     ("resistor", include_str!("../../../library/resistor.ron")),
     ("robot", include_str!("../../../library/robot.ron")),
     ("spring", include_str!("../../../library/spring.ron")),
-    ("torsion_spring", include_str!("../../../library/torsion_spring.ron")),
-    ("virtual_link", include_str!("../../../library/virtual_link.ron")),
-    ("virtual_link_unidirectional", include_str!("../../../library/virtual_link_unidirectional.ron")),
-    ("velocity_source", include_str!("../../../library/velocity_source.ron")),
-    ("voltage_source", include_str!("../../../library/voltage_source.ron")),
+    (
+        "torsion_spring",
+        include_str!("../../../library/torsion_spring.ron"),
+    ),
+    (
+        "virtual_link",
+        include_str!("../../../library/virtual_link.ron"),
+    ),
+    (
+        "virtual_link_unidirectional",
+        include_str!("../../../library/virtual_link_unidirectional.ron"),
+    ),
+    (
+        "velocity_source",
+        include_str!("../../../library/velocity_source.ron"),
+    ),
+    (
+        "voltage_source",
+        include_str!("../../../library/voltage_source.ron"),
+    ),
 ];
 
 /// The library's files, read once.

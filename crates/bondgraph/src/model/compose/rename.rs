@@ -59,7 +59,10 @@ mod tests {
 
     #[test]
     fn names_change_and_numbers_calls_and_operators_stay() {
-        assert_eq!(prefixed("k*q + 1.5e-3*sin(x)^2"), "s_k*s_q + 1.5e-3*sin(s_x)^2");
+        assert_eq!(
+            prefixed("k*q + 1.5e-3*sin(x)^2"),
+            "s_k*s_q + 1.5e-3*sin(s_x)^2"
+        );
         assert_eq!(prefixed("2e5 + .5 + e"), "2e5 + .5 + s_e");
         assert_eq!(prefixed("atan2 (y, x) - é"), "atan2 (s_y, s_x) - é");
         assert_eq!(prefixed("q_spring/C_1"), "s_q_spring/s_C_1");

@@ -54,7 +54,11 @@ enum Found<'s> {
 
 impl<'a> Scope<'a> {
     /// The scope of `file`'s definitions, reading the files it includes.
-    fn new(file: &'a ModelFile, folder: Option<PathBuf>, parent: Option<&'a Scope<'a>>) -> Result<Self> {
+    fn new(
+        file: &'a ModelFile,
+        folder: Option<PathBuf>,
+        parent: Option<&'a Scope<'a>>,
+    ) -> Result<Self> {
         let included = file
             .include
             .iter()
@@ -126,12 +130,18 @@ struct Builder {
 impl Builder {
     /// The component of definition `spec`, known as `key`, whose names are
     /// resolved in `scope` (the scope of its own definitions).
-    fn component(&mut self, spec: &ModelFile, key: String, scope: &Scope) -> Result<Arc<Component>> {
+    fn component(
+        &mut self,
+        spec: &ModelFile,
+        key: String,
+        scope: &Scope,
+    ) -> Result<Arc<Component>> {
         if let Some(done) = self.built.get(&key) {
             return Ok(Arc::clone(done));
         }
         if let Some(i) = self.building.iter().position(|(k, _)| *k == key) {
-            let mut cycle: Vec<String> = self.building[i..].iter().map(|(_, n)| n.clone()).collect();
+            let mut cycle: Vec<String> =
+                self.building[i..].iter().map(|(_, n)| n.clone()).collect();
             cycle.push(spec.name.clone());
             return Err(Error::ComponentCycle { cycle });
         }

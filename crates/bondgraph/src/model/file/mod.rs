@@ -153,8 +153,15 @@ impl ModelFile {
                 let at = offset(text, e.span.start.line, e.span.start.col);
                 match text.get(at..at + found.len()) {
                     Some("Component") => {
-                        let blanked = format!("{}{}{}", &text[..at], " ".repeat(found.len()), &text[at + found.len()..]);
-                        ron_options().from_str(&blanked).map_err(|e| reader_error(&blanked, e))
+                        let blanked = format!(
+                            "{}{}{}",
+                            &text[..at],
+                            " ".repeat(found.len()),
+                            &text[at + found.len()..]
+                        );
+                        ron_options()
+                            .from_str(&blanked)
+                            .map_err(|e| reader_error(&blanked, e))
                     }
                     _ => Err(reader_error(text, e)),
                 }
@@ -283,9 +290,7 @@ fn reader_error(text: &str, e: ron::error::SpannedError) -> Error {
 }
 
 /// The component of a library file.
-pub(crate) fn component_of(
-    spec: &ModelFile,
-) -> Result<std::sync::Arc<super::compose::Component>> {
+pub(crate) fn component_of(spec: &ModelFile) -> Result<std::sync::Arc<super::compose::Component>> {
     compose::component_of(spec)
 }
 
@@ -451,9 +456,10 @@ impl<'a> Places<'a> {
         };
         let bare = name.split_once('_').map_or(name.as_str(), |(_, rest)| rest);
         let (i, instance) = self.file.instances.iter().enumerate().find(|(_, inst)| {
-            [name.as_str(), bare]
-                .iter()
-                .any(|n| n.strip_prefix(inst.name.as_str()).is_some_and(|r| r.starts_with('_')))
+            [name.as_str(), bare].iter().any(|n| {
+                n.strip_prefix(inst.name.as_str())
+                    .is_some_and(|r| r.starts_with('_'))
+            })
         })?;
         Some((self.instance(i)?, instance))
     }
@@ -536,15 +542,27 @@ impl<'a> Places<'a> {
             | Error::NoInputDerivative { element, .. } => self.element(element),
             Error::CausalConflict { conflicts } => self.element(&conflicts.first()?.at),
             Error::UnknownComponent { name, .. } => {
-                let i = self.file.instances.iter().position(|i| i.component == *name)?;
-                self.layout.instances.get(i)?.string("component").map(|s| s.at)
+                let i = self
+                    .file
+                    .instances
+                    .iter()
+                    .position(|i| i.component == *name)?;
+                self.layout
+                    .instances
+                    .get(i)?
+                    .string("component")
+                    .map(|s| s.at)
             }
             Error::UnknownOverride {
                 instance,
                 parameter,
                 ..
             } => {
-                let i = self.file.instances.iter().position(|i| i.name == *instance)?;
+                let i = self
+                    .file
+                    .instances
+                    .iter()
+                    .position(|i| i.name == *instance)?;
                 self.in_instance(i, "parameters", parameter)
                     .or_else(|| self.in_instance(i, "signals", parameter))
             }
@@ -553,7 +571,8 @@ impl<'a> Places<'a> {
             Error::PortConnectedTwice { instance, port } => {
                 self.bond_end_written(&format!("{instance}.{port}"), 1)
             }
-            Error::UnknownPort { instance, port, .. } | Error::PortDirection { instance, port, .. } => {
+            Error::UnknownPort { instance, port, .. }
+            | Error::PortDirection { instance, port, .. } => {
                 let written = format!("{instance}.{port}");
                 self.bond_end_written(&written, 0).or_else(|| {
                     let i = self.file.ports.iter().position(|p| p.element == written)?;
