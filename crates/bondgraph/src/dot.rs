@@ -103,7 +103,10 @@ mod tests {
         )"#;
         let g = BondGraph::from_ron(text).unwrap();
         let dot = to_dot(&g, &Causality::assign(&g));
-        let at = |needle: &str| dot.find(needle).unwrap_or_else(|| panic!("{needle}: {dot}"));
+        let at = |needle: &str| {
+            dot.find(needle)
+                .unwrap_or_else(|| panic!("{needle}: {dot}"))
+        };
         // The model's own element first, outside; then o's cluster holding its
         // junction and a's cluster, which holds the C.
         assert!(at("tooltip=\"s\"") < at("label=\"o (outer)\""));

@@ -65,7 +65,9 @@
 //!
 //! # Modules
 //!
-//! - [`model`]: the graph, its builder API, and RON model files ([`model::file`]).
+//! - [`model`]: the graph, its builder API, RON model files ([`model::file`]),
+//!   and components with ports, flattened into one graph, with a library of
+//!   them reached by name ([`model::compose`]).
 //! - [`causality`]: SCAP, with conflicts, derivative causality and algebraic loops
 //!   reported as data.
 //! - [`equations`]: derivation, printing (text, LaTeX), linear and affine

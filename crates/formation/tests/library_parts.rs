@@ -59,8 +59,7 @@ const HEAD: &str = r#"
     parameters: { "m": 1.5, "b_r": 0.7, "b_L": 0.4, "k_1": 20.0, "b_1": 9.0 },
 "#;
 
-const LINK_SIGNALS: &str =
-    r#"signals: { "xf": "B_x", "yf": "B_y", "xp": "A_x", "yp": "A_y" }"#;
+const LINK_SIGNALS: &str = r#"signals: { "xf": "B_x", "yf": "B_y", "xp": "A_x", "yp": "A_y" }"#;
 
 fn power_coupled() -> String {
     format!(

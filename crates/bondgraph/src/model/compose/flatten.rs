@@ -65,6 +65,12 @@ pub(super) fn flatten(top: &Component) -> Result<BondGraph> {
 
 /// The instances of `c` and the connections between them, into `g`.
 fn parts(g: &mut BondGraph, c: &Component, scope: &Scope) -> Result<Vec<Vec<Resolved>>> {
+    let index: FxHashMap<&str, usize> = c
+        .instances
+        .iter()
+        .enumerate()
+        .map(|(i, inst)| (inst.name.as_str(), i))
+        .collect();
     let mut ports = Vec::with_capacity(c.instances.len());
     for instance in &c.instances {
         let emitted = emit(g, instance, scope).map_err(|e| in_instance(instance, e))?;
@@ -77,8 +83,8 @@ fn parts(g: &mut BondGraph, c: &Component, scope: &Scope) -> Result<Vec<Vec<Reso
             None if scope.prefix.is_empty() => format!("b{}", g.bond_count() + 1),
             None => format!("{}b{}", scope.prefix, body_bonds + k + 1),
         };
-        let from = end(c, &mut ports, scope, &conn.from, Power::Out, &name)?;
-        let to = end(c, &mut ports, scope, &conn.to, Power::In, &name)?;
+        let from = end(c, &index, &mut ports, scope, &conn.from, Power::Out, &name)?;
+        let to = end(c, &index, &mut ports, scope, &conn.to, Power::In, &name)?;
         let id = g.bond_named(&name, &from, &to)?;
         if let Some(end) = conn.effort_by {
             g.fix_causality(id, end)?;
@@ -91,6 +97,7 @@ fn parts(g: &mut BondGraph, c: &Component, scope: &Scope) -> Result<Vec<Vec<Reso
 /// must pass power the way the bond does.
 fn end(
     c: &Component,
+    index: &FxHashMap<&str, usize>,
     ports: &mut [Vec<Resolved>],
     scope: &Scope,
     terminal: &Terminal,
@@ -103,21 +110,25 @@ fn end(
     };
     match terminal {
         Terminal::Element(n) => Ok(format!("{}{n}", scope.prefix)),
-        Terminal::Port { instance, port } => use_port(c, ports, instance, port, power, used),
+        Terminal::Port { instance, port } => {
+            let i = index.get(instance.as_str()).copied();
+            use_port(c, i, ports, instance, port, power, used)
+        }
     }
 }
 
-/// Takes port `port` of instance `instance` of `c` for one use that passes
-/// power `power` (described by `used`).
+/// Takes port `port` of instance `instance` of `c` (the `i`-th, if there is
+/// one) for one use that passes power `power` (described by `used`).
 fn use_port(
     c: &Component,
+    i: Option<usize>,
     ports: &mut [Vec<Resolved>],
     instance: &str,
     port: &str,
     power: Power,
     used: String,
 ) -> Result<String> {
-    let Some(i) = c.instances.iter().position(|i| i.name == instance) else {
+    let Some(i) = i else {
         return Err(Error::UnknownInstance {
             name: instance.to_string(),
         });
@@ -258,7 +269,8 @@ fn emit(g: &mut BondGraph, instance: &Instance, outer: &Scope) -> Result<Vec<Res
                 port: inner,
             } => {
                 let used = format!("it is passed on as port `{}` ({:?})", port.name, port.power);
-                use_port(c, &mut parts, instance, inner, port.power, used)?
+                let i = c.instances.iter().position(|i| i.name == *instance);
+                use_port(c, i, &mut parts, instance, inner, port.power, used)?
             }
         };
         ports.push(Resolved {

@@ -218,6 +218,8 @@ pub struct Component {
     body: BondGraph,
     ports: Vec<Port>,
     instances: Vec<Instance>,
+    /// The instances' names, to refuse a second one quickly.
+    instance_names: rustc_hash::FxHashSet<String>,
     connections: Vec<Connection>,
 }
 
@@ -229,6 +231,7 @@ impl Component {
             body,
             ports: Vec::new(),
             instances: Vec::new(),
+            instance_names: Default::default(),
             connections: Vec::new(),
         }
     }
@@ -289,7 +292,7 @@ impl Component {
     /// [`Error::DuplicateName`] when an instance has that name.
     pub fn instance(&mut self, name: &str, component: &Arc<Component>) -> Result<&mut Instance> {
         check_identifier(name)?;
-        if self.instances.iter().any(|i| i.name == name) {
+        if !self.instance_names.insert(name.to_string()) {
             return Err(Error::DuplicateName {
                 what: "instance",
                 name: name.to_string(),
