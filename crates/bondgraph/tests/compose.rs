@@ -103,8 +103,8 @@ fn assert_same(composed: &Equations, flat: &mut Equations, rename: &dyn Fn(&str)
         );
         assert_eq!(here, there, "d/dt {name}: the same canonical expression");
         assert_eq!(
-            s.initial,
-            flat.state(name).unwrap().initial,
+            s.initial.to_bits(),
+            flat.state(name).unwrap().initial.to_bits(),
             "initial {name}"
         );
     }
@@ -118,15 +118,15 @@ fn assert_same(composed: &Equations, flat: &mut Equations, rename: &dyn Fn(&str)
             .unwrap();
         assert_eq!(here, there.value, "output {}", out.name);
     }
-    let values: HashMap<String, f64> = flat
+    let values: HashMap<String, u64> = flat
         .parameters
         .iter()
-        .map(|(p, v)| (p.name.clone(), *v))
+        .map(|(p, v)| (p.name.clone(), v.to_bits()))
         .collect();
     for (p, v) in &composed.parameters {
         assert_eq!(
             values.get(&rename(&p.name)),
-            Some(v),
+            Some(&v.to_bits()),
             "parameter {}",
             p.name
         );
