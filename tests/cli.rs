@@ -1267,3 +1267,35 @@ fn check_and_dot_refuse_a_law_that_does_not_parse() {
         );
     }
 }
+
+#[test]
+fn a_non_finite_output_is_a_failure_at_its_time() {
+    // The input is NaN before t = 0.5 (the square root of a negative number)
+    // and reaches the CSV through its column; no state depends on it.
+    let text = std::fs::read_to_string("examples/models/mass-spring-damper.ron")
+        .unwrap()
+        .replace(
+            "inputs: { \"F\": \"sin(t)\" }",
+            "inputs: { \"F\": \"sin(t)\", \"u\": \"sqrt(0.5 - t)\" }",
+        );
+    let path = temp_file("nan-output.ron", &text);
+    let csv = path.with_extension("csv");
+    let o = bondkit(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--t-end",
+        "1",
+        "--every",
+        "0.25",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    // sqrt(0.5 - t) is first NaN at the output time after 0.5: 0.75.
+    assert!(
+        stderr(&o).contains("`u` is NaN at t = 0.75"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!csv.exists());
+}

@@ -118,6 +118,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     bar.finish_and_clear();
     // The state list is written only into a message about an unknown state.
     let trajectory = trajectory.map_err(|e| failure(args, &text, &state_list(&eq), e))?;
+    if let Some((name, t, value)) = trajectory.first_non_finite() {
+        return Err(Failure::solver(format!(
+            "`{name}` is {value} at t = {}: an output or input left its domain (nothing written)",
+            shortest(t)
+        )));
+    }
     let mut csv = Vec::new();
     trajectory
         .write_csv(&mut csv)

@@ -120,6 +120,21 @@ impl Trajectory {
         &self.names[self.states + self.outputs..]
     }
 
+    /// The earliest value that is infinite or NaN, with its variable's name and
+    /// time: a sensor output or an input outside its domain (`sqrt(t - 0.5)`
+    /// before t = 0.5). The integrator refuses non-finite states, so only
+    /// outputs and inputs can hold one. Of two at the same time, the first
+    /// column's.
+    pub fn first_non_finite(&self) -> Option<(&str, f64, f64)> {
+        let (row, column) = self
+            .columns
+            .iter()
+            .enumerate()
+            .filter_map(|(c, values)| Some((values.iter().position(|v| !v.is_finite())?, c)))
+            .min()?;
+        Some((&self.names[column], self.t[row], self.columns[column][row]))
+    }
+
     /// Every state at the last output time (empty when there is none).
     pub fn final_state(&self) -> &[f64] {
         &self.final_state
