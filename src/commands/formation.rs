@@ -77,8 +77,7 @@ pub fn load(path: &Path) -> Result<Scenario, Failure> {
     // Bad values and names are reported at their place in the file, before any
     // work is done.
     scenario
-        .formation()
-        .and_then(|_| scenario.output_times())
+        .check()
         .map_err(|e| match formation::source::locate(&text, &e) {
             Some((line, column)) => Failure::at(path, &text, line, column, &e.to_string()),
             None => Failure::input(format!("{}: error: {e}", path.display())),

@@ -439,3 +439,23 @@ fn a_number_in_place_of_a_string_says_to_quote_it() {
     assert_eq!((line, column), (2, 11));
     assert_eq!(message, "write it as a string: \"7\"");
 }
+
+#[test]
+fn an_element_kind_reads_as_a_file_writes_it() {
+    use bondgraph::model::ElementKind;
+    use bondgraph::model::{ILaw, Law};
+    assert_eq!(ElementKind::from_ron("One").unwrap(), ElementKind::One);
+    assert_eq!(
+        ElementKind::from_ron(r#"Se(effort: "V")"#).unwrap(),
+        ElementKind::se("V")
+    );
+    assert_eq!(
+        ElementKind::from_ron(r#"I(Inertance("m"))"#).unwrap(),
+        ElementKind::I(ILaw::Inertance(Law::Text("m".into())))
+    );
+    // The position is the one in the kind's own text: line 2, column 3.
+    match ElementKind::from_ron("R(\n  Resistanc(\"b\"))") {
+        Err(Error::Ron { line, column, .. }) => assert_eq!((line, column), (2, 3)),
+        other => panic!("expected a RON error, got {other:?}"),
+    }
+}

@@ -266,6 +266,17 @@ impl Scenario {
         })
     }
 
+    /// Everything a run checks before it starts: the formation and the output
+    /// times. [`crate::source::locate`] finds the place in the file of what it
+    /// reports.
+    ///
+    /// # Errors
+    /// As [`Scenario::formation`] and [`Scenario::output_times`].
+    pub fn check(&self) -> Result<()> {
+        self.formation()?;
+        self.output_times().map(drop)
+    }
+
     /// The formation, without field forces (the caller adds those).
     ///
     /// # Errors

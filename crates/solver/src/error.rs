@@ -84,6 +84,25 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// The time an integration failed at; `None` for an error of the settings,
+    /// found before anything was integrated.
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            Error::StepSizeUnderflow { t, .. }
+            | Error::NonFinite { t }
+            | Error::TooManySteps { t, .. }
+            | Error::SingularMatrix { t }
+            | Error::OutsideStep { t, .. } => Some(*t),
+            Error::BadTolerance { .. }
+            | Error::BadOption { .. }
+            | Error::FixedStepRequired
+            | Error::MassMatrixUnsupported { .. }
+            | Error::DimensionMismatch { .. } => None,
+        }
+    }
+}
+
 /// A time as messages show it: ten significant digits at most, in scientific
 /// notation when very small or large, so that `0.09999999999999999` reads `0.1`
 /// and a time next to zero does not print hundreds of digits.

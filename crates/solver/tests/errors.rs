@@ -36,6 +36,9 @@ impl System for NanAfter {
 fn blow_up_reports_step_size_underflow_near_the_singularity() {
     for method in [Method::Dopri5, Method::Rodas4] {
         let err = solve(&BlowUp, 0.0, &[1.0], 2.0, Options::new(method)).unwrap_err();
+        // The time the error carries is the one it is reported at.
+        let at = err.time().expect("a failure during integration has a time");
+        assert!((at - 1.0).abs() < 1e-6, "{method:?}: time() = {at}");
         match err {
             Error::StepSizeUnderflow { t, h } => {
                 assert!(
@@ -72,6 +75,7 @@ fn nan_right_hand_side_reports_its_time() {
     )
     .unwrap_err();
     assert_eq!(err, Error::NonFinite { t: 0.0 });
+    assert_eq!(err.time(), Some(0.0));
     let err = solve(&Decay { k: 1.0 }, 0.0, &[f64::NAN], 1.0, Options::default()).unwrap_err();
     assert_eq!(err, Error::NonFinite { t: 0.0 });
 }
@@ -93,6 +97,8 @@ fn bad_tolerances_are_rejected() {
             matches!(err, Error::BadTolerance { .. }),
             "rtol {rtol}, atol {atol}: {err:?}"
         );
+        // Refused before anything was integrated: no time.
+        assert_eq!(err.time(), None);
     }
     let opts = Options::default().atol_per_component(vec![1e-9, 1e-9]);
     let err = solve(&sys, 0.0, &[1.0], 1.0, opts).unwrap_err();

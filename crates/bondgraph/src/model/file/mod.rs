@@ -243,6 +243,22 @@ impl BondGraph {
     }
 }
 
+impl ElementKind {
+    /// Reads an element kind as a model file writes it after `kind:`
+    /// (`One`, `Se(effort: "V")`, `I(Inertance("m"))`), for programs that take
+    /// kinds as text.
+    ///
+    /// # Errors
+    /// [`Error::Ron`] with the line and column in `text`.
+    pub fn from_ron(text: &str) -> Result<ElementKind> {
+        ron_options().from_str(text).map_err(|e| Error::Ron {
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })
+    }
+}
+
 /// The text of an expression law, with the element's locals (placeholders in
 /// the arena) written as the plain names text laws use.
 fn law_text(arena: &mut Arena, e: ExprId) -> String {
