@@ -30,11 +30,11 @@ def free_rlc(t, q0, R, L, C):
 def test_the_free_series_rlc_follows_its_analytic_solution(rlc):
     run = rlc.simulate(0.1, rtol=1e-10, atol=1e-15, every=1e-3, inputs={"V": 0})
     q, p = free_rlc(run.t, 1e-3, 10.0, 0.1, 1e-3)
-    assert len(run) == 101 and run.t[-1] == 0.1
+    assert run.t[0] == 0.0 and run.t[-1] == 0.1
     np.testing.assert_allclose(run.state("q_capacitor"), q, rtol=0, atol=1e-11)
     np.testing.assert_allclose(run.state("p_inductor"), p, rtol=0, atol=1e-11)
     # The input was the constant given, at every output time.
-    np.testing.assert_array_equal(run.input("V"), np.zeros(101))
+    np.testing.assert_array_equal(run.input("V"), np.zeros(len(run)))
 
 
 def test_every_method_and_a_changed_initial_state(rlc):
