@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use formation::metrics::Metrics;
+use formation::metrics::{COME_APART, Metrics};
 use formation::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -86,10 +86,6 @@ pub fn load(path: &Path) -> Result<Scenario, Failure> {
     Ok(scenario)
 }
 
-/// A link stretched by more than this many times the longest natural length
-/// means the formation has come apart, which the report warns of.
-const COME_APART: f64 = 10.0;
-
 /// A distance for the report: fixed-point, or scientific when it is huge.
 fn metres(x: f64) -> String {
     if x.abs() < 1e4 {
@@ -141,10 +137,11 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
         let _ = writeln!(summary, "  wrote {}", f.display());
     }
     crate::output::stdout(&summary)?;
-    let longest = run.scenario.topology().map_or(0.0, |t| {
-        t.links.iter().map(|l| l.length).fold(0.0, f64::max)
-    });
-    if longest > 0.0 && metrics.max_shape_error > COME_APART * longest {
+    let came_apart = run
+        .scenario
+        .topology()
+        .is_ok_and(|t| metrics.came_apart(&t));
+    if came_apart {
         crate::output::stderr(&format!(
             "warning: {}: the formation came apart (a link stretched by {}, over {COME_APART} times \
              the longest natural length): its links are too soft, or a deep cascade of unidirectional \

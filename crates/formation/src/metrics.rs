@@ -8,9 +8,14 @@ use serde::Serialize;
 use crate::error::Result;
 use crate::formation::LeaderControl;
 use crate::run::Run;
+use crate::topology::Topology;
 
 /// Distance within which the leader counts as at the goal, for `time_to_goal`.
 pub const GOAL_RADIUS: f64 = 0.05;
+
+/// A link stretched by more than this many times the longest natural length
+/// means the formation has come apart.
+pub const COME_APART: f64 = 10.0;
 
 /// Time series and summary figures of a run.
 #[derive(Debug, Clone, Serialize)]
@@ -86,6 +91,14 @@ fn closest_pair(points: &[[f64; 2]]) -> Option<f64> {
 }
 
 impl Metrics {
+    /// Whether the formation came apart: at some output time a link of
+    /// `topology` stretched by more than [`COME_APART`] times the longest natural
+    /// length.
+    pub fn came_apart(&self, topology: &Topology) -> bool {
+        let longest = topology.links.iter().map(|l| l.length).fold(0.0, f64::max);
+        longest > 0.0 && self.max_shape_error > COME_APART * longest
+    }
+
     /// Computes the metrics of a run.
     ///
     /// # Errors
