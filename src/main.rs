@@ -42,6 +42,8 @@ enum Command {
     /// Formation scenarios: virtual bond graphs of multi-robot formations.
     #[command(subcommand)]
     Formation(commands::formation::Command),
+    /// Parameter sweeps of a formation scenario: run (sharded, resumable), merge, plot.
+    Sweep(commands::sweep::Args),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate::run(&args),
         Command::Formation(command) => commands::formation::run(&command),
         Command::Paper(args) => commands::paper::run(&args),
+        Command::Sweep(args) => commands::sweep::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -15,13 +15,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The pages whose sessions are checked.
-const PAGES: [&str; 6] = [
+const PAGES: [&str; 7] = [
     "README.md",
     "docs/tutorial.md",
     "docs/cli.md",
     "docs/model-format.md",
     "docs/scenario-format.md",
     "docs/paper-reproduction.md",
+    "docs/sweeps.md",
 ];
 
 /// One command of a session and the output shown for it.

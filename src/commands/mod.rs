@@ -7,6 +7,7 @@ pub mod equilibrium;
 pub mod formation;
 pub mod paper;
 pub mod simulate;
+pub mod sweep;
 
 use std::path::Path;
 

@@ -42,6 +42,7 @@
 //! - [`figures`]: one function per figure of a run — snapshots of the formation,
 //!   the leader's paths, its tracking error, the potential field.
 //! - [`animation`]: the run as an animated GIF.
+//! - [`heatmap`]: a metric of a parameter sweep coloured over two of its axes.
 //! - [`plot`]: what every figure shares (charts, axis labels that never read
 //!   `-0.0`, legends, SVG or PNG by the file's extension), and [`time_series`],
 //!   the plot of `bondkit simulate --plot`.
@@ -54,6 +55,7 @@ pub mod error;
 pub mod export;
 pub mod figures;
 mod fonts;
+pub mod heatmap;
 pub mod paper;
 pub mod plot;
 mod scene;
