@@ -36,17 +36,34 @@ const SMALL: &str = "examples/sweeps/small.ron";
 fn shards_run_as_background_processes_merge_to_the_unsharded_run() {
     let work = folder("shards");
     let whole = work.join("whole");
-    let o = run(&["sweep", SMALL, "--out", whole.to_str().unwrap(), "--jobs", "1"]);
+    let o = run(&[
+        "sweep",
+        SMALL,
+        "--out",
+        whole.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary = String::from_utf8_lossy(&o.stdout);
-    assert!(summary.contains("6 points, shard 0/1: 6 of them, 0 already in"), "{summary}");
+    assert!(
+        summary.contains("6 points, shard 0/1: 6 of them, 0 already in"),
+        "{summary}"
+    );
 
     // Three shards at once, as an array job's tasks would run.
     let children: Vec<_> = (0..3)
         .map(|k| {
             let out = work.join(format!("shard-{k}"));
             bondkit()
-                .args(["sweep", SMALL, "--out", out.to_str().unwrap(), "--jobs", "1"])
+                .args([
+                    "sweep",
+                    SMALL,
+                    "--out",
+                    out.to_str().unwrap(),
+                    "--jobs",
+                    "1",
+                ])
                 .args(["--shard", &format!("{k}/3")])
                 .stdout(std::process::Stdio::null())
                 .spawn()
@@ -59,7 +76,11 @@ fn shards_run_as_background_processes_merge_to_the_unsharded_run() {
     let merged = work.join("merged");
     let mut args = vec!["sweep", "merge"];
     let shards: Vec<String> = (0..3)
-        .map(|k| work.join(format!("shard-{k}")).to_string_lossy().into_owned())
+        .map(|k| {
+            work.join(format!("shard-{k}"))
+                .to_string_lossy()
+                .into_owned()
+        })
         .collect();
     args.extend(shards.iter().map(String::as_str));
     args.extend(["--out", merged.to_str().unwrap()]);
@@ -69,16 +90,36 @@ fn shards_run_as_background_processes_merge_to_the_unsharded_run() {
         assert_eq!(read(&merged.join(file)), read(&whole.join(file)), "{file}");
     }
     // The shards together hold every point once: 2 + 2 + 2 rows.
-    let rows = |d: &Path| String::from_utf8(read(&d.join("results.csv"))).unwrap().lines().count() - 1;
-    assert_eq!((0..3).map(|k| rows(&work.join(format!("shard-{k}")))).sum::<usize>(), 6);
+    let rows = |d: &Path| {
+        String::from_utf8(read(&d.join("results.csv")))
+            .unwrap()
+            .lines()
+            .count()
+            - 1
+    };
+    assert_eq!(
+        (0..3)
+            .map(|k| rows(&work.join(format!("shard-{k}"))))
+            .sum::<usize>(),
+        6
+    );
 
     // A heat map of the merged results, as SVG and PNG.
     for ext in ["svg", "png"] {
         let figure = work.join(format!("map.{ext}"));
         let o = run(&[
-            "sweep", "plot", merged.to_str().unwrap(), "--x", "friction", "--y",
-            "formation.gains[1].k", "--metric", "final_shape_error", "--log",
-            "--out", figure.to_str().unwrap(),
+            "sweep",
+            "plot",
+            merged.to_str().unwrap(),
+            "--x",
+            "friction",
+            "--y",
+            "formation.gains[1].k",
+            "--metric",
+            "final_shape_error",
+            "--log",
+            "--out",
+            figure.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
         let bytes = read(&figure);
@@ -87,7 +128,10 @@ fn shards_run_as_background_processes_merge_to_the_unsharded_run() {
             _ => {
                 let svg = String::from_utf8(bytes).unwrap();
                 // Six cells and the colour bar's strips, the axes' names.
-                assert!(svg.matches("<rect").count() >= 6 + 100, "too few rectangles");
+                assert!(
+                    svg.matches("<rect").count() >= 6 + 100,
+                    "too few rectangles"
+                );
                 assert!(svg.contains("formation.gains[1].k") && svg.contains("friction"));
             }
         }
@@ -108,7 +152,12 @@ fn a_bad_path_in_a_spec_exits_1_at_its_place() {
         ),
     )
     .unwrap();
-    let o = run(&["sweep", spec.to_str().unwrap(), "--out", work.join("out").to_str().unwrap()]);
+    let o = run(&[
+        "sweep",
+        spec.to_str().unwrap(),
+        "--out",
+        work.join("out").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(
@@ -118,10 +167,20 @@ fn a_bad_path_in_a_spec_exits_1_at_its_place() {
         )),
         "{e}"
     );
-    assert!(e.contains("3 |     axes: [(path: \"formation.gain[1].k\""), "{e}");
-    assert!(!work.join("out").exists(), "nothing is written for a bad spec");
+    assert!(
+        e.contains("3 |     axes: [(path: \"formation.gain[1].k\""),
+        "{e}"
+    );
+    assert!(
+        !work.join("out").exists(),
+        "nothing is written for a bad spec"
+    );
     let o = run(&["sweep", SMALL, "--shard", "3/3"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("shard `3/3`: K must be below N"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("shard `3/3`: K must be below N"),
+        "{}",
+        stderr(&o)
+    );
     std::fs::remove_dir_all(&work).unwrap();
 }

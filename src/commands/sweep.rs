@@ -83,7 +83,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 .clone()
                 .unwrap_or_else(|| dir.join(format!("{metric}.svg")));
             let title = title.clone().unwrap_or_else(|| metric.clone());
-            plot(dir, [x, y, metric], &out, report::heatmap::Options { title, log: *log })
+            plot(
+                dir,
+                [x, y, metric],
+                &out,
+                report::heatmap::Options { title, log: *log },
+            )
         }
         None => {
             let spec = args.spec.as_deref().expect("clap requires the spec");

@@ -107,7 +107,9 @@ impl HeatMap<'_> {
             .iter()
             .flatten()
             .filter_map(|&v| self.scaled(v))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
         if lo > hi {
             (0.0, 1.0)
         } else if lo == hi {

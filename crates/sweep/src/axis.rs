@@ -117,7 +117,9 @@ impl Values {
             }
             Values::Log { from, to, .. } => {
                 if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0) {
-                    return Err(format!("Log needs finite positive ends, got {from} and {to}"));
+                    return Err(format!(
+                        "Log needs finite positive ends, got {from} and {to}"
+                    ));
                 }
                 let (a, b) = (from.ln(), to.ln());
                 Ok((0..count)
@@ -158,36 +160,84 @@ mod tests {
 
     #[test]
     fn ranges_include_both_ends() {
-        let lin = Values::Linear { from: 0.1, to: 0.7, count: 4 };
+        let lin = Values::Linear {
+            from: 0.1,
+            to: 0.7,
+            count: 4,
+        };
         let x = numbers(&lin);
         assert_eq!(x.len(), 4);
         assert_eq!((x[0], x[3]), (0.1, 0.7));
         assert!((x[1] - 0.3).abs() < 1e-15 && (x[2] - 0.5).abs() < 1e-15);
-        let log = Values::Log { from: 0.5, to: 20.0, count: 3 };
+        let log = Values::Log {
+            from: 0.5,
+            to: 20.0,
+            count: 3,
+        };
         let y = numbers(&log);
         // The middle of a log range is the geometric mean: √(0.5·20) = √10.
         assert_eq!((y[0], y[2]), (0.5, 20.0));
         assert!((y[1] - 10f64.sqrt()).abs() < 1e-14);
-        assert_eq!(numbers(&Values::Linear { from: 3.0, to: 9.0, count: 1 }), [3.0]);
+        assert_eq!(
+            numbers(&Values::Linear {
+                from: 3.0,
+                to: 9.0,
+                count: 1
+            }),
+            [3.0]
+        );
     }
 
     #[test]
     fn whole_numbers_stay_whole() {
-        let levels = Values::Linear { from: 2.0, to: 40.0, count: 20 }.expand().unwrap();
+        let levels = Values::Linear {
+            from: 2.0,
+            to: 40.0,
+            count: 20,
+        }
+        .expand()
+        .unwrap();
         assert_eq!(levels[0], json!(2));
         assert_eq!(levels[1], json!(4));
         assert_eq!(levels[19], json!(40));
         assert!(levels.iter().all(|v| v.is_i64()));
-        let halves = Values::Linear { from: 0.0, to: 1.0, count: 3 }.expand().unwrap();
+        let halves = Values::Linear {
+            from: 0.0,
+            to: 1.0,
+            count: 3,
+        }
+        .expand()
+        .unwrap();
         assert_eq!(halves, [json!(0), json!(0.5), json!(1)]);
     }
 
     #[test]
     fn bad_axes_say_why() {
         for (v, why) in [
-            (Values::Linear { from: 0.0, to: 1.0, count: 0 }, "no values"),
-            (Values::Log { from: 0.0, to: 1.0, count: 3 }, "positive"),
-            (Values::Linear { from: f64::NAN, to: 1.0, count: 3 }, "finite"),
+            (
+                Values::Linear {
+                    from: 0.0,
+                    to: 1.0,
+                    count: 0,
+                },
+                "no values",
+            ),
+            (
+                Values::Log {
+                    from: 0.0,
+                    to: 1.0,
+                    count: 3,
+                },
+                "positive",
+            ),
+            (
+                Values::Linear {
+                    from: f64::NAN,
+                    to: 1.0,
+                    count: 3,
+                },
+                "finite",
+            ),
             (Values::List(vec![]), "no values"),
         ] {
             assert!(v.expand().unwrap_err().contains(why), "{v:?}");

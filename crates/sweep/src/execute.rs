@@ -108,7 +108,9 @@ pub fn run(
     let manifest = manifest(sweep, options.shard);
     let mut table = prepare(dir, &manifest)?;
     let mine: Vec<usize> = options.shard.points(sweep.len()).collect();
-    table.rows.retain(|r| Table::point(r).is_some_and(|p| options.shard.contains(p) && p < sweep.len()));
+    table
+        .rows
+        .retain(|r| Table::point(r).is_some_and(|p| options.shard.contains(p) && p < sweep.len()));
     let have: std::collections::BTreeSet<usize> =
         table.rows.iter().filter_map(|r| Table::point(r)).collect();
     let todo: Vec<usize> = mine.iter().copied().filter(|p| !have.contains(p)).collect();
@@ -132,7 +134,9 @@ pub fn run(
         })
     })?;
     drop(appender);
-    table.rows.extend(rows.into_inner().expect("no writer panics"));
+    table
+        .rows
+        .extend(rows.into_inner().expect("no writer panics"));
     table.sort();
     let files = write_results(dir, &table)?;
     let status = table.column("status").expect("every table has a status");

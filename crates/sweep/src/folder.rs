@@ -59,10 +59,12 @@ impl Manifest {
             return Ok(None);
         }
         let text = std::fs::read_to_string(&path).map_err(|e| read_error(&path, e))?;
-        serde_json::from_str(&text).map(Some).map_err(|e| Error::Folder {
-            dir: dir.to_path_buf(),
-            message: format!("has a {MANIFEST} that is not a sweep's: {e}"),
-        })
+        serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| Error::Folder {
+                dir: dir.to_path_buf(),
+                message: format!("has a {MANIFEST} that is not a sweep's: {e}"),
+            })
     }
 
     /// The shard it names.

@@ -140,6 +140,9 @@ mod tests {
         let e = Grid::of(&t, "a", "b", "m").unwrap_err().to_string();
         assert!(e.contains("several points have a = 1 and b = 1"), "{e}");
         let e = Grid::of(&t, "a", "c", "m").unwrap_err().to_string();
-        assert!(e.contains("no column `c`; they have point, a, b, status, m"), "{e}");
+        assert!(
+            e.contains("no column `c`; they have point, a, b, status, m"),
+            "{e}"
+        );
     }
 }

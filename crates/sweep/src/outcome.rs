@@ -86,7 +86,9 @@ fn cascade(scenario: &Scenario) -> [Option<f64>; 2] {
     let Ok(topology) = scenario.topology() else {
         return [None, None];
     };
-    let peak = formation::cascade::largest_peak_gain(scenario).ok().flatten();
+    let peak = formation::cascade::largest_peak_gain(scenario)
+        .ok()
+        .flatten();
     let least = topology
         .links
         .iter()
@@ -150,7 +152,8 @@ impl Outcome {
     /// An outcome without a run: empty metrics but the cascade's.
     fn with_cascade(mut self, peak: Option<f64>, least: Option<f64>) -> Outcome {
         let runs = COLUMNS.len() - 2 - self.metrics.len() - 2;
-        self.metrics.extend(std::iter::repeat_n(String::new(), runs));
+        self.metrics
+            .extend(std::iter::repeat_n(String::new(), runs));
         self.metrics.extend([cell(peak), cell(least)]);
         self
     }

@@ -100,15 +100,21 @@ pub fn write(table: &Table, path: &Path) -> Result<()> {
         match physical {
             Physical::INT64 => {
                 let values: Vec<i64> = present.filter_map(|v| v.parse().ok()).collect();
-                column.typed::<Int64Type>().write_batch(&values, Some(&levels), None)
+                column
+                    .typed::<Int64Type>()
+                    .write_batch(&values, Some(&levels), None)
             }
             Physical::DOUBLE => {
                 let values: Vec<f64> = present.filter_map(|v| v.parse().ok()).collect();
-                column.typed::<DoubleType>().write_batch(&values, Some(&levels), None)
+                column
+                    .typed::<DoubleType>()
+                    .write_batch(&values, Some(&levels), None)
             }
             _ => {
                 let values: Vec<ByteArray> = present.map(ByteArray::from).collect();
-                column.typed::<ByteArrayType>().write_batch(&values, Some(&levels), None)
+                column
+                    .typed::<ByteArrayType>()
+                    .write_batch(&values, Some(&levels), None)
             }
         }
         .map_err(bad)?;

@@ -57,7 +57,10 @@ impl NamePath {
                     .unwrap_or(rest.len());
                 let name = &rest[..end];
                 if name.is_empty() || name.starts_with(|c: char| c.is_ascii_digit()) {
-                    return Err(bad(format!("expected a field name at character {}", at + 1)));
+                    return Err(bad(format!(
+                        "expected a field name at character {}",
+                        at + 1
+                    )));
                 }
                 steps.push(Step::Field(name.to_string()));
                 rest = &rest[end..];
@@ -200,10 +203,9 @@ fn missing(value: &Value, step: &Step) -> Option<String> {
             "is empty in the base scenario (None): give it a value there, or set it whole"
                 .to_string(),
         ),
-        (Step::Field(name), other) => Some(format!(
-            "is {}, which has no field `{name}`",
-            kind(other)
-        )),
+        (Step::Field(name), other) => {
+            Some(format!("is {}, which has no field `{name}`", kind(other)))
+        }
         (Step::Index(i), other) => Some(format!("is {}, which has no index {i}", kind(other))),
     }
 }
@@ -241,7 +243,9 @@ mod tests {
     fn paths_parse_into_fields_and_indices() {
         let p = NamePath::parse("formation.gains[1].k").unwrap();
         assert_eq!(p.steps.len(), 4);
-        for bad in ["", "a.", ".a", "a[", "a[x]", "a[-1]", "a b", "a..b", "1a", "a]"] {
+        for bad in [
+            "", "a.", ".a", "a[", "a[x]", "a[-1]", "a b", "a..b", "1a", "a]",
+        ] {
             assert!(NamePath::parse(bad).is_err(), "{bad:?} parsed");
         }
     }
@@ -265,7 +269,8 @@ mod tests {
 
     #[test]
     fn a_missing_part_is_named_with_what_is_there() {
-        let v = json!({"formation": {"Pyramid": {"levels": 3, "gains": [{"k": 1}]}}, "field": null});
+        let v =
+            json!({"formation": {"Pyramid": {"levels": 3, "gains": [{"k": 1}]}}, "field": null});
         let message = |p: &str| NamePath::parse(p).unwrap().get(&v).unwrap_err().to_string();
         assert_eq!(
             message("formation.gains[4].k"),

@@ -115,7 +115,11 @@ mod tests {
         let first: Vec<u64> = (0..3).map(|_| rng.next_u64()).collect();
         assert_eq!(
             first,
-            [6_457_827_717_110_365_317, 3_203_168_211_198_807_973, 9_817_491_932_198_370_423]
+            [
+                6_457_827_717_110_365_317,
+                3_203_168_211_198_807_973,
+                9_817_491_932_198_370_423
+            ]
         );
     }
 
@@ -131,20 +135,43 @@ mod tests {
         let n = 40_000;
         // Uniform on [2, 6): mean 4, std 4/√12; the standard error of the mean is
         // 1.15/200 = 0.006, so 0.03 is five of them.
-        let u = Distribution::Uniform { low: 2.0, high: 6.0 }.samples(n, 7);
+        let u = Distribution::Uniform {
+            low: 2.0,
+            high: 6.0,
+        }
+        .samples(n, 7);
         let (m, s) = mean_and_std(&u);
         assert!((m - 4.0).abs() < 0.03 && (s - 4.0 / 12f64.sqrt()).abs() < 0.03);
         assert!(u.iter().all(|&x| (2.0..6.0).contains(&x)));
-        let g = Distribution::Normal { mean: -1.0, std: 3.0 }.samples(n, 8);
+        let g = Distribution::Normal {
+            mean: -1.0,
+            std: 3.0,
+        }
+        .samples(n, 8);
         let (m, s) = mean_and_std(&g);
         assert!((m + 1.0).abs() < 0.08 && (s - 3.0).abs() < 0.08, "{m} {s}");
         // ln of a log-uniform sample on [1, e⁴) is uniform on [0, 4): mean 2.
-        let l = Distribution::LogUniform { low: 1.0, high: 4f64.exp() }.samples(n, 9);
+        let l = Distribution::LogUniform {
+            low: 1.0,
+            high: 4f64.exp(),
+        }
+        .samples(n, 9);
         let logs: Vec<f64> = l.iter().map(|x| x.ln()).collect();
         assert!((mean_and_std(&logs).0 - 2.0).abs() < 0.03);
         // One seed, one stream; another seed, another.
-        let again = Distribution::Uniform { low: 2.0, high: 6.0 }.samples(n, 7);
+        let again = Distribution::Uniform {
+            low: 2.0,
+            high: 6.0,
+        }
+        .samples(n, 7);
         assert_eq!(u, again);
-        assert_ne!(u[..5], Distribution::Uniform { low: 2.0, high: 6.0 }.samples(5, 8)[..]);
+        assert_ne!(
+            u[..5],
+            Distribution::Uniform {
+                low: 2.0,
+                high: 6.0
+            }
+            .samples(5, 8)[..]
+        );
     }
 }

@@ -178,7 +178,12 @@ impl Sweep {
             axis.path.set(&mut form, value.clone())?;
         }
         serde_json::from_value(form).map_err(|e| Error::BadValue {
-            path: self.axes.iter().map(|a| a.path.as_str()).collect::<Vec<_>>().join(", "),
+            path: self
+                .axes
+                .iter()
+                .map(|a| a.path.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
             value: format!("of point {point}"),
             message: e.to_string(),
         })
@@ -211,9 +216,9 @@ impl Sweep {
 pub fn locate(text: &str, error: &Error) -> Option<(usize, usize)> {
     let path = match error {
         Error::Ron { line, column, .. } => return Some((*line, *column)),
-        Error::BadPath { path, .. } | Error::BadValue { path, .. } | Error::BadAxis { path, .. } => {
-            path
-        }
+        Error::BadPath { path, .. }
+        | Error::BadValue { path, .. }
+        | Error::BadAxis { path, .. } => path,
         _ => return None,
     };
     let at = bondgraph::model::file::find_quoted(text, path, 0)?;

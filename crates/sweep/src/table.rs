@@ -85,7 +85,11 @@ impl Table {
             if row.len() != table.columns.len() {
                 return Err(bad(
                     line,
-                    format!("{} cells where the header has {}", row.len(), table.columns.len()),
+                    format!(
+                        "{} cells where the header has {}",
+                        row.len(),
+                        table.columns.len()
+                    ),
                 ));
             }
             if Table::point(&row).is_none() {
@@ -183,7 +187,12 @@ mod tests {
     fn csv_reads_back_to_the_same_cells() {
         let t = table(&[
             &["0", "0.5", "ok", ""],
-            &["1", "(3.5, 3.5)", "solver failure", "at t = 2: \"step\" too small,\nstop"],
+            &[
+                "1",
+                "(3.5, 3.5)",
+                "solver failure",
+                "at t = 2: \"step\" too small,\nstop",
+            ],
         ]);
         let csv = t.to_csv();
         assert_eq!(

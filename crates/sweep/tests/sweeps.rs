@@ -12,7 +12,10 @@ use sweep::folder::{MANIFEST, RESULTS_CSV};
 use sweep::{Error, Shard, SpecFile, Sweep, Table};
 
 fn scenario(name: &str) -> Scenario {
-    let path = format!("{}/../../scenarios/paper/{name}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../../scenarios/paper/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    );
     Scenario::from_ron(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
@@ -89,9 +92,15 @@ fn bad_paths_and_values_are_named_at_their_place_in_the_spec() {
     // Line 5, the column of the path's first letter (after the quote).
     assert_eq!(sweep::spec::locate(text, &e), Some((5, 17)));
 
-    let text = "Sweep(base: \"s1.ron\", axes: [(path: \"formation.levels\", values: List([2, 2.5]))])";
+    let text =
+        "Sweep(base: \"s1.ron\", axes: [(path: \"formation.levels\", values: List([2, 2.5]))])";
     let e = sweep_of(text, &s1).unwrap_err();
-    let Error::BadValue { path, value, message } = &e else {
+    let Error::BadValue {
+        path,
+        value,
+        message,
+    } = &e
+    else {
         panic!("{e:?}")
     };
     assert_eq!((path.as_str(), value.as_str()), ("formation.levels", "2.5"));
@@ -101,15 +110,20 @@ fn bad_paths_and_values_are_named_at_their_place_in_the_spec() {
     for (path, says) in [
         ("frction", "the scenario has no field `frction`"),
         ("field.law.gain", "`field` is empty in the base scenario"),
-        ("obstacles[0].center.x", "`obstacles[0].center` is a list, which has no field `x`"),
+        (
+            "obstacles[0].center.x",
+            "`obstacles[0].center` is a list, which has no field `x`",
+        ),
         ("formation..levels", "expected a field name at character 11"),
     ] {
-        let text = format!("Sweep(base: \"s1.ron\", axes: [(path: \"{path}\", values: List([1]))])");
+        let text =
+            format!("Sweep(base: \"s1.ron\", axes: [(path: \"{path}\", values: List([1]))])");
         let e = sweep_of(&text, &s1).unwrap_err().to_string();
         assert!(e.contains(says), "{path}: {e}");
     }
     // A value of the wrong shape for a point, and one in `set`.
-    let text = r#"Sweep(base: "s1.ron", axes: [(path: "obstacles[0].center", values: List([3.0]))])"#;
+    let text =
+        r#"Sweep(base: "s1.ron", axes: [(path: "obstacles[0].center", values: List([3.0]))])"#;
     assert!(matches!(sweep_of(text, &s1), Err(Error::BadValue { .. })));
     let text = r#"Sweep(base: "s1.ron", set: {"horizon": "long"}, axes: [])"#;
     assert!(matches!(sweep_of(text, &s1), Err(Error::BadValue { .. })));
@@ -139,7 +153,14 @@ fn points_are_every_combination_last_axis_fastest() {
         .collect();
     assert_eq!(
         pairs,
-        [(1.0, 0.5), (1.0, 1.0), (1.0, 1.5), (2.0, 0.5), (2.0, 1.0), (2.0, 1.5)]
+        [
+            (1.0, 0.5),
+            (1.0, 1.0),
+            (1.0, 1.5),
+            (2.0, 0.5),
+            (2.0, 1.0),
+            (2.0, 1.5)
+        ]
     );
 }
 
@@ -163,7 +184,10 @@ proptest! {
 
 #[test]
 fn shards_parse_and_refuse_what_is_not_one() {
-    assert_eq!("2/5".parse::<Shard>().unwrap(), Shard { index: 2, count: 5 });
+    assert_eq!(
+        "2/5".parse::<Shard>().unwrap(),
+        Shard { index: 2, count: 5 }
+    );
     for bad in ["5/5", "1/0", "a/2", "3", "-1/2"] {
         assert!(bad.parse::<Shard>().is_err(), "{bad}");
     }
@@ -207,8 +231,14 @@ fn a_sweep_runs_resumes_and_its_shards_merge_to_the_whole() {
             let run = formation::run::run(&s).unwrap();
             let m = formation::Metrics::of(&run).unwrap();
             assert_eq!(row[col("status")], "ok");
-            assert_eq!(row[col("final_shape_error")], m.final_shape_error.to_string());
-            assert_eq!(row[col("min_clearance")], m.min_clearance.unwrap().to_string());
+            assert_eq!(
+                row[col("final_shape_error")],
+                m.final_shape_error.to_string()
+            );
+            assert_eq!(
+                row[col("min_clearance")],
+                m.min_clearance.unwrap().to_string()
+            );
             assert_eq!(row[col("steps")], run.stats.steps.to_string());
             assert_eq!(row[col("robots")], "6");
             // The cascade's bound for S1's stiffest links, by hand: √(20² + 2·200·1.5) − 20.
@@ -231,8 +261,16 @@ fn a_sweep_runs_resumes_and_its_shards_merge_to_the_whole() {
     assert_eq!((report.points, report.skipped), (4, 1));
     assert_eq!(results(&whole), full);
     // A run with nothing left to do changes nothing.
-    let report = run(&sweep, &whole, Options { jobs: Some(1), ..Options::default() }, |_, _| {})
-        .unwrap();
+    let report = run(
+        &sweep,
+        &whole,
+        Options {
+            jobs: Some(1),
+            ..Options::default()
+        },
+        |_, _| {},
+    )
+    .unwrap();
     assert_eq!(report.skipped, 4);
     assert_eq!(results(&whole), full);
 
@@ -260,18 +298,32 @@ fn a_sweep_runs_resumes_and_its_shards_merge_to_the_whole() {
 
     // Two shards leave a point out, and say which.
     let e = sweep::merge::merge(&shards[..2], &folder("partial")).unwrap_err();
-    assert!(e.to_string().contains("1 of the sweep's 4 points are in none of the folders: 2"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("1 of the sweep's 4 points are in none of the folders: 2"),
+        "{e}"
+    );
     // A shard folder is not another shard's, nor another sweep's.
-    let options = Options { shard: Shard { index: 1, count: 3 }, jobs: Some(1) };
+    let options = Options {
+        shard: Shard { index: 1, count: 3 },
+        jobs: Some(1),
+    };
     let e = run(&sweep, &shards[0], options, |_, _| {}).unwrap_err();
-    assert!(e.to_string().contains("holds shard 0/3 of this sweep, not 1/3"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("holds shard 0/3 of this sweep, not 1/3"),
+        "{e}"
+    );
     let other = sweep_of(
         r#"Sweep(base: "s1.ron", axes: [(path: "friction", values: List([1]))])"#,
         &scenario("s1.ron"),
     )
     .unwrap();
     let e = run(&other, &whole, Options::default(), |_, _| {}).unwrap_err();
-    assert!(e.to_string().contains("holds the results of another sweep"), "{e}");
+    assert!(
+        e.to_string().contains("holds the results of another sweep"),
+        "{e}"
+    );
     assert_eq!(results(&whole), full, "nothing was overwritten");
     for d in shards.iter().chain([&whole, &merged]) {
         std::fs::remove_dir_all(d).unwrap();
@@ -284,7 +336,10 @@ fn a_results_file_the_folder_did_not_make_is_left_alone() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join(RESULTS_CSV), "mine\n").unwrap();
     let e = run(&small_sweep(), &dir, Options::default(), |_, _| {}).unwrap_err();
-    assert!(e.to_string().contains("that no sweep.json describes"), "{e}");
+    assert!(
+        e.to_string().contains("that no sweep.json describes"),
+        "{e}"
+    );
     assert_eq!(results(&dir), "mine\n");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -301,7 +356,13 @@ fn parquet_table(dir: &Path) -> Vec<(String, String, Vec<String>)> {
     let mut columns: Vec<(String, String, Vec<String>)> = schema
         .columns()
         .iter()
-        .map(|c| (c.name().to_string(), format!("{}", c.physical_type()), vec![]))
+        .map(|c| {
+            (
+                c.name().to_string(),
+                format!("{}", c.physical_type()),
+                vec![],
+            )
+        })
         .collect();
     for row in reader.get_row_iter(None).unwrap() {
         for (c, (_, field)) in row.unwrap().get_column_iter().enumerate() {
