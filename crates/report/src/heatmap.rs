@@ -68,7 +68,7 @@ fn short(label: &str) -> String {
     let Ok(x) = label.parse::<f64>() else {
         return label.to_string();
     };
-    if x == 0.0 || !x.is_finite() {
+    if !x.is_normal() {
         return label.to_string();
     }
     let decimals = (2 - x.abs().log10().floor() as i32).max(0) as usize;
@@ -112,7 +112,8 @@ impl HeatMap<'_> {
             });
         if lo > hi {
             (0.0, 1.0)
-        } else if lo == hi {
+        } else if hi - lo < f64::EPSILON * lo.abs().max(1.0) {
+            // One value: a scale around it.
             (lo - 0.5, hi + 0.5)
         } else {
             (lo, hi)

@@ -61,6 +61,7 @@ pub struct Axis {
 const EXACT_WHOLE: f64 = 9_007_199_254_740_992.0;
 
 /// A number as a value: a whole number when it is one.
+#[allow(clippy::float_cmp, reason = "a whole number has no fraction at all")]
 fn number(x: f64) -> Value {
     if x.fract() == 0.0 && x.abs() <= EXACT_WHOLE {
         Value::from(x as i64)
@@ -146,6 +147,7 @@ impl Values {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp, reason = "the ends of a range are exact")]
 mod tests {
     use super::Values;
     use serde_json::json;

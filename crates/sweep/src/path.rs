@@ -121,8 +121,7 @@ impl NamePath {
 
     fn slot<'a>(&self, root: &'a mut Value) -> Result<&'a mut Value> {
         let mut here = root;
-        let mut walked = 0;
-        for step in &self.steps {
+        for (walked, step) in self.steps.iter().enumerate() {
             here = through_variant(here, step);
             if let Some(message) = missing(here, step) {
                 return Err(Error::BadPath {
@@ -135,7 +134,6 @@ impl NamePath {
                 (Step::Index(i), Value::Array(list)) => &mut list[*i],
                 _ => unreachable!("`missing` has refused every other pair"),
             };
-            walked += 1;
         }
         Ok(here)
     }

@@ -2,6 +2,11 @@
 //! the points of a spec, shards, the folder (resume, another sweep's folder),
 //! merging, and the tables read back (CSV and Parquet).
 
+#![allow(
+    clippy::float_cmp,
+    reason = "values set through a path read back exactly"
+)]
+
 use std::path::{Path, PathBuf};
 
 use formation::obstacle::Obstacle;
