@@ -44,6 +44,8 @@ enum Command {
     /// Formation scenarios: virtual bond graphs of multi-robot formations.
     #[command(subcommand)]
     Formation(commands::formation::Command),
+    /// Parameter sweeps of a formation scenario: run (sharded, resumable), merge, plot.
+    Sweep(commands::sweep::Args),
 }
 
 fn main() -> ExitCode {
@@ -57,6 +59,7 @@ fn main() -> ExitCode {
         Command::Formation(command) => commands::formation::run(&command),
         Command::Paper(args) => commands::paper::run(&args),
         Command::Fmu(args) => commands::fmu::run(&args),
+        Command::Sweep(args) => commands::sweep::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

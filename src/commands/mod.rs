@@ -9,6 +9,7 @@ pub mod formation;
 pub mod paper;
 pub mod ph;
 pub mod simulate;
+pub mod sweep;
 
 use std::path::Path;
 

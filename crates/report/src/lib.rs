@@ -44,6 +44,7 @@
 //! - [`paper_figures`]: the paper's figures 8 (the obstacle spring's avoidance
 //!   function) and 10 (the scenario and the desired trajectory).
 //! - [`animation`]: the run as an animated GIF.
+//! - [`heatmap`]: a metric of a parameter sweep coloured over two of its axes.
 //! - [`plot`]: what every figure shares (charts, axis labels that never read
 //!   `-0.0`, legends, SVG or PNG by the file's extension), and [`time_series`],
 //!   the plot of `bondkit simulate --plot`.
@@ -63,6 +64,7 @@ pub mod export;
 pub mod figure21;
 pub mod figures;
 mod fonts;
+pub mod heatmap;
 pub mod paper;
 pub mod paper_figures;
 pub mod plot;
