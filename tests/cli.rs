@@ -1015,7 +1015,7 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
         "moving obstacles possible",
         "Figure 21",
         "| s3-soft |",
-        "![snapshots](s1/snapshots.png)",
+        "![s1 snapshots](s1/snapshots.png)",
         // The peaks of (b·s + k) / (m·s² + (b + b_r)·s + k) at m = 1.5, b_r = 1,
         // found by a frequency sweep outside bondkit: (200, 20) and (20, 9).
         "amplified by up to 1.316 in S3 and 1.109 in S3-soft",
