@@ -104,7 +104,7 @@ def test_derivative_causality_is_reported_and_leaves_no_matrices_when_nonlinear(
 def test_an_affine_model_has_its_constant_term():
     # The quarter car carries gravity: ẋ = A x + B u + e with e ≠ 0.
     # The weights act on the two momenta: e = (-m_s g, -m_u g, 0, 0).
-    eq = bondkit.load(MODELS / "quarter-car.ron").derive()
+    eq = bondkit.load(MODELS / "quarter-car-flat.ron").derive()
     assert eq.affine and not eq.linear
     assert eq.states == ["p_body", "p_wheel", "q_spring", "q_tyre"]
     np.testing.assert_allclose(eq.e, [-250.0 * 9.81, -35.0 * 9.81, 0.0, 0.0], rtol=4e-16, atol=0)

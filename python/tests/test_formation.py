@@ -39,15 +39,18 @@ def test_s1_equals_the_command_lines_trajectory(s1_cli):
 def test_s1_metrics_are_the_summarys(s1_cli):
     _, _, summary = s1_cli
     run = bondkit.formation.run(SCENARIOS / "s1.ron")
-    assert run.metrics.keys() == summary["metrics"].keys()
-    for name, value in summary["metrics"].items():
-        if value is None:
-            assert run.metrics[name] is None, name
+    # summary.json holds the metrics at its top level, beside the scenario's name,
+    # the solver's work and the timings.
+    assert run.metrics.keys() <= summary.keys()
+    assert {"final_goal_error", "max_tracking_error", "min_clearance"} <= run.metrics.keys()
+    for name, value in run.metrics.items():
+        if summary[name] is None:
+            assert value is None, name
         else:
-            assert run.metrics[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
+            assert value == pytest.approx(summary[name], rel=1e-12, abs=1e-12), name
     assert run.stats["steps"] == summary["solver"]["steps"]
     # The series behind the summary: its largest tracking error is the summary's.
-    assert run.tracking_error.max() == pytest.approx(summary["metrics"]["max_tracking_error"], rel=1e-12)
+    assert run.tracking_error.max() == pytest.approx(summary["max_tracking_error"], rel=1e-12)
 
 
 def test_a_shorter_horizon_ends_there():
