@@ -3,7 +3,9 @@
 //! with bondkit's own evaluation, for every example model: with tree
 //! evaluation at random parameters bit for bit (the code keeps its order of
 //! operations), with the compiled tapes at the model's parameters (which
-//! factor sums first, so round differently) to 1e-13 relative.
+//! factor sums first, so round differently) to 1e-13 relative. And the
+//! `formation controller` code of every robot of S1 (static and moving
+//! obstacle) against the evaluation of its law.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -12,6 +14,8 @@ use bondgraph::equations::Equations;
 use bondgraph::model::BondGraph;
 use bondgraph::symbolic::codegen::{self, Arg, Function, Unit};
 use bondgraph::symbolic::{Arena, ExprId, SymbolKind};
+use formation::laws::{Laws, controller};
+use formation::scenario::Scenario;
 
 /// A small deterministic generator (xorshift), for points in ranges.
 struct Random(u64);
@@ -356,5 +360,133 @@ fn main() {
             assert!(close(*g, *w), "{lang}: {g} != {w}");
         }
         std::fs::remove_dir_all(dir).expect("cleaned up");
+    }
+}
+
+/// The C harness of a controller: reads records `s.. p..`, prints the force
+/// and its terms.
+fn c_controller_main(prefix: &str) -> String {
+    let up = prefix.to_uppercase();
+    format!(
+        r#"#include "model.c"
+#include <stdio.h>
+#define NS {up}_N_SENSED
+#define NP {up}_N_PARAMETERS
+#define NT {up}_N_TERMS
+int main(void) {{
+    double s[NS + 1], p[NP + 1], u[2], f[2 * NT + 1];
+    for (;;) {{
+        for (int i = 0; i < NS; i++) if (scanf("%lf", &s[i]) != 1) return 0;
+        for (int i = 0; i < NP; i++) if (scanf("%lf", &p[i]) != 1) return 1;
+        {prefix}_control(s, p, u);
+        {prefix}_terms(s, p, f);
+        for (int i = 0; i < 2; i++) printf("%.17g\n", u[i]);
+        for (int i = 0; i < 2 * NT; i++) printf("%.17g\n", f[i]);
+    }}
+}}
+"#
+    )
+}
+
+/// The Rust harness of a controller.
+const RUST_CONTROLLER_MAIN: &str = r#"#[path = "model.rs"]
+#[allow(dead_code)]
+mod model;
+use std::io::Read;
+fn main() {
+    let mut text = String::new();
+    std::io::stdin().read_to_string(&mut text).unwrap();
+    let v: Vec<f64> = text.split_whitespace().map(|w| w.parse().unwrap()).collect();
+    for record in v.chunks(model::N_SENSED + model::N_PARAMETERS) {
+        let (s, p) = record.split_at(model::N_SENSED);
+        let (s, p) = (s.try_into().unwrap(), p.try_into().unwrap());
+        let mut u = [0.0; 2];
+        let mut f = [0.0; 2 * model::N_TERMS];
+        model::control(s, p, &mut u);
+        model::terms(s, p, &mut f);
+        for x in u.iter().chain(&f) { println!("{x:?}"); }
+    }
+}
+"#;
+
+/// Every robot's controller of a paper scenario, generated code against the
+/// evaluation of its law at random sensed values and parameters.
+fn check_controllers(scenario: &str, lang: &str, cc: &str) {
+    let path = format!("scenarios/paper/{scenario}.ron");
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let laws = Laws::of_scenario(&Scenario::from_ron(&text).expect("parses")).expect("laws");
+    assert_eq!(laws.robots.len(), 6);
+    for law in &laws.robots {
+        let unit = controller::unit(&laws, law, "the codegen test");
+        let (code, main) = match lang {
+            "c" => (
+                codegen::c(&laws.arena, &unit),
+                c_controller_main(&unit.prefix),
+            ),
+            _ => (
+                codegen::rust(&laws.arena, &unit),
+                RUST_CONTROLLER_MAIN.to_string(),
+            ),
+        };
+        let dir = scratch(&format!("{lang}-{}", unit.prefix));
+        let exe = build(&dir, lang, &code.expect("generates"), &main, cc);
+        let mut random = Random(0x2545_f491_4f6c_dd1d ^ law.symbols.len() as u64);
+        let (mut input, mut want) = (Vec::new(), Vec::new());
+        for _ in 0..50 {
+            // Distances positive, the rest of either sign.
+            let s: Vec<(ExprId, f64)> = law
+                .symbols
+                .iter()
+                .map(|q| {
+                    let (lo, hi) = if q.name.starts_with("l_") {
+                        (0.3, 4.0)
+                    } else {
+                        (-2.0, 2.0)
+                    };
+                    (q.symbol, random.uniform(lo, hi))
+                })
+                .collect();
+            let p: Vec<(ExprId, f64)> = law
+                .parameters
+                .iter()
+                .map(|q| (q.symbol, q.value * random.uniform(0.5, 2.0)))
+                .collect();
+            let value = |e: ExprId| {
+                laws.arena
+                    .eval(e, &|leaf| {
+                        s.iter().chain(&p).find(|b| b.0 == leaf).map(|b| b.1)
+                    })
+                    .expect("bound")
+            };
+            want.extend([value(law.ux), value(law.uy)]);
+            want.extend(law.terms.iter().flat_map(|t| [value(t.ux), value(t.uy)]));
+            input.extend(s.iter().chain(&p).map(|b| b.1));
+        }
+        let got = evaluate(&exe, &dir, &input);
+        assert_eq!(got.len(), want.len(), "{scenario} {}", law.robot);
+        for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+            assert!(
+                close(*g, *w),
+                "{scenario} {} ({lang}), value {k}: {g} != {w}",
+                law.robot
+            );
+        }
+        std::fs::remove_dir_all(dir).expect("cleaned up");
+    }
+}
+
+#[test]
+fn generated_c_controllers_match_the_s1_laws() {
+    if let Some(cc) = c_compiler() {
+        for scenario in ["s1", "s1-moving"] {
+            check_controllers(scenario, "c", &cc);
+        }
+    }
+}
+
+#[test]
+fn generated_rust_controllers_match_the_s1_laws() {
+    for scenario in ["s1", "s1-moving"] {
+        check_controllers(scenario, "rust", "");
     }
 }

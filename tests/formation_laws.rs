@@ -308,3 +308,36 @@ fn a_malformed_scenario_is_refused_at_its_place() {
     assert!(o.stdout.is_empty());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn controller_code_is_one_robots_law_in_the_language_asked() {
+    let run = |lang: &str| {
+        let args = [
+            "formation",
+            "controller",
+            "scenarios/paper/s2.ron",
+            "--robot",
+            "R3",
+            "--format",
+            lang,
+        ];
+        let out = bondkit(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).expect("UTF-8")
+    };
+    let c = run("c");
+    // R3 of S2: its law and nothing of another robot's; the field is a callback.
+    assert!(c.contains("void s2_r3_control(const double s["), "{c}");
+    assert!(!c.contains("s2_r2_"));
+    assert!(c.contains("double phi_fx(double, double);"));
+    let rust = run("rust");
+    assert!(rust.contains("pub fn control(s: &[f64; "), "{rust}");
+    assert!(rust.contains("pub trait Externals"));
+    // The robot is required: without it clap says so (exit 2).
+    let out = bondkit(&["formation", "controller", "scenarios/paper/s2.ron"]);
+    assert_eq!(out.status.code(), Some(2));
+}

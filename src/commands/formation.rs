@@ -2,8 +2,10 @@
 //! its trajectory, summary and figures. `bondkit formation model SCENARIO`: write
 //! the scenario's virtual bond graph as a model file, for `derive`, `check`,
 //! `dot` and `simulate`. `bondkit formation laws SCENARIO`: each robot's control
-//! law in what it senses ([`laws`]).
+//! law in what it senses ([`laws`]); `bondkit formation controller SCENARIO
+//! --robot NAME`: that law as C or Rust source ([`controller`]).
 
+mod controller;
 mod laws;
 
 use std::fmt::Write as _;
@@ -36,6 +38,9 @@ pub enum Command {
     /// Print each robot's derived control force in the quantities it senses,
     /// term by term with the paper's equation numbers.
     Laws(laws::Args),
+    /// Write one robot's control law as a C or Rust source file: a function
+    /// from what it senses to its force (u_x, u_y).
+    Controller(controller::Args),
 }
 
 pub fn run(command: &Command) -> Result<(), Failure> {
@@ -43,6 +48,7 @@ pub fn run(command: &Command) -> Result<(), Failure> {
         Command::Run { scenario, out } => run_one(scenario, out),
         Command::Model { scenario, out } => write_model(scenario, out.as_deref()),
         Command::Laws(args) => laws::run(args),
+        Command::Controller(args) => controller::run(args),
     }
 }
 

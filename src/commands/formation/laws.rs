@@ -28,17 +28,7 @@ enum Format {
 }
 
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let path: &Path = &args.scenario;
-    let scenario = super::load(path)?;
-    let input = |e: formation::Error| Failure::input(format!("{}: {e}", path.display()));
-    let mut laws = Laws::of_scenario(&scenario).map_err(input)?;
-    if let Some(robot) = &args.robot {
-        let known: Vec<&str> = laws.robots.iter().map(|r| r.robot.as_str()).collect();
-        let known = known.join(", ");
-        laws = laws.only(robot).map_err(|e| {
-            Failure::input(format!("{}: {e} (its robots: {known})", path.display()))
-        })?;
-    }
+    let laws = read(&args.scenario, args.robot.as_deref())?;
     let out = match args.format {
         Format::Text => laws.to_text(),
         Format::Latex => laws.to_latex(),
@@ -48,6 +38,20 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
     };
     crate::output::stdout(&out)
+}
+
+/// The laws of a scenario file's robots, or of the one named.
+pub fn read(path: &Path, robot: Option<&str>) -> Result<Laws, Failure> {
+    let scenario = super::load(path)?;
+    let input = |e: formation::Error| Failure::input(format!("{}: {e}", path.display()));
+    let laws = Laws::of_scenario(&scenario).map_err(input)?;
+    let Some(robot) = robot else {
+        return Ok(laws);
+    };
+    let known: Vec<&str> = laws.robots.iter().map(|r| r.robot.as_str()).collect();
+    let known = known.join(", ");
+    laws.only(robot)
+        .map_err(|e| Failure::input(format!("{}: {e} (its robots: {known})", path.display())))
 }
 
 /// One robot's law in the JSON of `formation laws` (documented in docs/cli.md).

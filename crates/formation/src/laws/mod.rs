@@ -45,8 +45,10 @@
 //! ```
 //!
 //! [`RobotLaw::inputs`] and [`RobotLaw::outputs`] are what a code emitter needs:
-//! the sensed symbols in order, and [u_x, u_y], all in [`Laws::arena`].
+//! the sensed symbols in order, and [u_x, u_y], all in [`Laws::arena`];
+//! [`controller`] lays them out as a C or Rust source file for the robot.
 
+pub mod controller;
 mod frame;
 mod render;
 
