@@ -40,10 +40,7 @@ pub fn to_dot(graph: &BondGraph, causality: &Causality) -> String {
             }
             next_span += 1;
         }
-        let label = match el.kind.type_name() {
-            "0" | "1" => el.kind.type_name().to_string(),
-            t => format!("{t}:{}", el.name),
-        };
+        let label = el.diagram_label();
         let _ = writeln!(
             s,
             "  n{} [label=\"{}\", tooltip=\"{}\"];",

@@ -459,3 +459,28 @@ fn an_element_kind_reads_as_a_file_writes_it() {
         other => panic!("expected a RON error, got {other:?}"),
     }
 }
+
+#[test]
+fn a_sensor_is_named_in_messages_as_the_file_writes_it() {
+    let text = r#"(
+    name: "sensed",
+    elements: [
+        (name: "v", kind: One),
+        (name: "mass", kind: I(Inertance("1"))),
+        (name: "force", kind: Se(effort: "1")),
+        (name: "x", kind: DisplacementSensor),
+    ],
+    bonds: [
+        (from: "force", to: "v"),
+        (from: "v", to: "mass"),
+    ],
+)"#;
+    let graph = BondGraph::from_ron(text).unwrap();
+    let error = graph.validate().unwrap_err().to_string();
+    // The message uses the kind's word in the file, not the diagram's `Dq`.
+    assert!(
+        error.contains("DisplacementSensor element `x` needs 1 bond(s), has 0"),
+        "{error}"
+    );
+    assert!(!error.contains("Dq"), "{error}");
+}

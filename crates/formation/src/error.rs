@@ -145,7 +145,7 @@ pub enum Error {
         j: usize,
     },
     /// A node index outside the grid.
-    #[error("node ({i}, {j}) is outside the {nx} × {ny} potential grid")]
+    #[error("node ({i}, {j}) is outside the potential grid of {nx} × {ny} nodes")]
     NodeOutsideGrid {
         /// Node index along x.
         i: usize,

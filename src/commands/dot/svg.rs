@@ -63,10 +63,7 @@ pub fn render(graph: &BondGraph, causality: &Causality) -> String {
         .elements()
         .enumerate()
         .map(|(i, (_, el))| {
-            let label = match el.kind.type_name() {
-                "0" | "1" => el.kind.type_name().to_string(),
-                t => format!("{t}:{}", el.name),
-            };
+            let label = el.diagram_label();
             Node {
                 half_width: label.chars().count() as f64 * CHAR_WIDTH / 2.0 + 4.0,
                 label,

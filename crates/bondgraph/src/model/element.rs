@@ -72,6 +72,17 @@ pub struct Element {
     pub kind: ElementKind,
 }
 
+impl Element {
+    /// Its label in a diagram: `C:spring`, `Dq:x`, and a junction's `0` or `1`
+    /// alone.
+    pub fn diagram_label(&self) -> String {
+        match self.kind {
+            ElementKind::Zero | ElementKind::One => self.kind.symbol().to_string(),
+            _ => format!("{}:{}", self.kind.symbol(), self.name),
+        }
+    }
+}
+
 /// The law of a C element: effort as a function of its displacement `q`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum CLaw {
@@ -203,7 +214,8 @@ pub(crate) enum CausalRole {
 }
 
 impl ElementKind {
-    /// The name used in files and messages (`Se`, `MTF`, `0`, …).
+    /// The name used in files and messages (`Se`, `MTF`, `0`,
+    /// `DisplacementSensor`, …).
     pub fn type_name(&self) -> &'static str {
         match self {
             ElementKind::Se { .. } => "Se",
@@ -219,10 +231,22 @@ impl ElementKind {
             ElementKind::MGY { .. } => "MGY",
             ElementKind::Zero => "0",
             ElementKind::One => "1",
+            ElementKind::EffortSensor => "EffortSensor",
+            ElementKind::FlowSensor => "FlowSensor",
+            ElementKind::DisplacementSensor => "DisplacementSensor",
+            ElementKind::MomentumSensor => "MomentumSensor",
+        }
+    }
+
+    /// The symbol a diagram draws: the type name, with the bond-graph
+    /// literature's short forms of the sensors (`De`, `Df`, `Dq`, `Dp`).
+    pub fn symbol(&self) -> &'static str {
+        match self {
             ElementKind::EffortSensor => "De",
             ElementKind::FlowSensor => "Df",
             ElementKind::DisplacementSensor => "Dq",
             ElementKind::MomentumSensor => "Dp",
+            other => other.type_name(),
         }
     }
 

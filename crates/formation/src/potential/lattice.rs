@@ -57,7 +57,12 @@ impl Lattice {
     /// (`x[1] ≤ x[0]`), there are fewer than 3 nodes on an axis (a grid needs an
     /// interior node to hold a free value), or more than [`MAX_NODES`] in all.
     pub fn new(x: [f64; 2], y: [f64; 2], nx: usize, ny: usize) -> Result<Self> {
-        for (name, n) in [("nx", nx), ("ny", ny)] {
+        // Named as a scenario writes them: `nodes: (nx, ny)`,
+        // `workspace: ((x0, x1), (y0, y1))`.
+        for (name, n) in [
+            ("nodes.0 (nodes along x)", nx),
+            ("nodes.1 (nodes along y)", ny),
+        ] {
             if n < 3 {
                 return Err(Error::BadFieldSetting {
                     name,
@@ -71,7 +76,13 @@ impl Lattice {
                 value: nx as f64 * ny as f64,
             });
         }
-        for (name, v) in [("x0", x[0]), ("x1", x[1]), ("y0", y[0]), ("y1", y[1])] {
+        let bounds = [
+            ("workspace.0.0 (x from)", x[0]),
+            ("workspace.0.1 (x to)", x[1]),
+            ("workspace.1.0 (y from)", y[0]),
+            ("workspace.1.1 (y to)", y[1]),
+        ];
+        for (name, v) in bounds {
             finite_setting(name, v)?;
         }
         positive_setting("workspace width", x[1] - x[0])?;
@@ -213,6 +224,18 @@ mod tests {
         assert!(Lattice::new([0.0, 1.0], [0.0, 1.0], 10_000, 10_000).is_ok());
         assert!(Lattice::new([0.0, 1.0], [0.0, 1.0], 10_000, 10_001).is_err());
         assert!(Lattice::new([0.0, 1.0], [0.0, 1.0], usize::MAX, 3).is_err());
+    }
+
+    #[test]
+    fn errors_name_the_settings_as_a_scenario_writes_them() {
+        let message = |r: Result<Lattice>| r.unwrap_err().to_string();
+        let few = message(Lattice::new([0.0, 1.0], [0.0, 1.0], 5, 2));
+        assert_eq!(
+            few,
+            "bad potential-field setting `nodes.1 (nodes along y)` = 2"
+        );
+        let open = message(Lattice::new([0.0, f64::NAN], [0.0, 1.0], 5, 5));
+        assert!(open.contains("`workspace.0.1 (x to)` = NaN"), "{open}");
     }
 
     #[test]
