@@ -1303,3 +1303,46 @@ fn a_non_finite_output_is_a_failure_at_its_time() {
     );
     assert!(!csv.exists());
 }
+
+#[test]
+fn a_byte_order_mark_is_read_past_and_bytes_that_are_not_utf8_are_located() {
+    let model = std::fs::read_to_string("examples/models/series-rlc.ron").unwrap();
+    let scenario = std::fs::read_to_string("scenarios/paper/s1.ron").unwrap();
+    // With a byte-order mark, as some editors save: the same equations, and a
+    // scenario that still reads.
+    let plain = bondkit(&["derive", "examples/models/series-rlc.ron"]);
+    let marked = temp_file("marked.ron", &format!("\u{feff}{model}"));
+    let o = bondkit(&["derive", marked.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o), stdout(&plain));
+    let marked = temp_file("marked-s1.ron", &format!("\u{feff}{scenario}"));
+    let o = bondkit(&[
+        "formation",
+        "laws",
+        marked.to_str().unwrap(),
+        "--robot",
+        "R0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A Latin-1 `é` (0xe9) in the third line's comment: its line and column.
+    let mut bytes = model.into_bytes();
+    let third = bytes
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b == b'\n')
+        .nth(1)
+        .unwrap()
+        .0;
+    bytes.splice(third + 1..third + 1, b"// caf\xe9\n".iter().copied());
+    let path = temp_file("latin1.ron", "");
+    std::fs::write(&path, bytes).unwrap();
+    let o = bondkit(&["check", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o).trim_end(),
+        format!(
+            "{}:3:7: error: byte 0xe9 is not UTF-8; bondkit reads UTF-8 text",
+            path.display()
+        )
+    );
+}

@@ -68,6 +68,24 @@ pub fn model_error(message: String, place: Place) -> PyErr {
     )
 }
 
+/// The text of a model or scenario file; raises OSError when it cannot be
+/// read and ModelError at the first byte that is not UTF-8 (a leading
+/// byte-order mark is dropped).
+pub fn read_text(path: &std::path::Path) -> PyResult<String> {
+    let bytes = std::fs::read(path)?;
+    bondgraph::model::file::text_from_bytes(bytes).map_err(|e| match e {
+        bondgraph::Error::NotUtf8 { line, column, byte } => model_error(
+            format!("byte 0x{byte:02x} is not UTF-8; bondkit reads UTF-8 text"),
+            Place {
+                path: Some(path.display().to_string()),
+                line: Some(line),
+                column: Some(column),
+            },
+        ),
+        other => model_error(other.to_string(), Place::default()),
+    })
+}
+
 /// A `SolverError` with the time the integration stopped at.
 pub fn solver_error(message: String, time: Option<f64>) -> PyErr {
     let err = SolverError::new_err(message.clone());

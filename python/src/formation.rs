@@ -61,7 +61,7 @@ fn scenario_error(error: formation::Error, path: &str, text: &str) -> PyErr {
 #[pyo3(signature = (path, horizon=None))]
 pub fn run(py: Python<'_>, path: std::path::PathBuf, horizon: Option<f64>) -> PyResult<Run> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(&path)?;
+    let text = crate::errors::read_text(&path)?;
     let mut scenario = Scenario::from_ron(&text).map_err(|e| scenario_error(e, &shown, &text))?;
     if let Some(h) = horizon {
         if !(h.is_finite() && h > 0.0) {

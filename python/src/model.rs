@@ -326,7 +326,7 @@ impl Model {
 #[pyfunction]
 pub fn load(path: std::path::PathBuf) -> PyResult<Model> {
     guarded(|| {
-        let text = std::fs::read_to_string(&path)?;
+        let text = crate::errors::read_text(&path)?;
         Model::from_text(text, Some(path.display().to_string()))
     })
 }

@@ -38,6 +38,19 @@ def test_a_model_error_in_a_file_names_the_file(tmp_path):
         bondkit.load(tmp_path / "missing.ron")
 
 
+def test_a_byte_order_mark_is_read_past_and_other_bytes_are_located(tmp_path):
+    marked = tmp_path / "marked.ron"
+    marked.write_bytes(b"\xef\xbb\xbf" + RLC.encode())
+    assert bondkit.load(marked).derive().states == bondkit.loads(RLC).derive().states
+    latin1 = tmp_path / "latin1.ron"
+    latin1.write_bytes(b"// caf\xe9\n" + RLC.encode())
+    with pytest.raises(ModelError) as caught:
+        bondkit.load(latin1)
+    e = caught.value
+    assert (e.path, e.line, e.column) == (str(latin1), 1, 7)
+    assert "0xe9" in e.message
+
+
 def test_a_law_that_does_not_parse_is_placed_when_deriving():
     text = RLC.replace('Resistance("R")', 'Resistance("R *")')
     model = bondkit.loads(text)  # laws are read when the model is derived

@@ -77,8 +77,7 @@ fn write_model(path: &Path, out: Option<&Path>) -> Result<(), Failure> {
 
 /// Reads a scenario file, with `file:line:column` on errors.
 pub fn load(path: &Path) -> Result<Scenario, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
+    let text = super::read_text(path)?;
     let scenario = Scenario::from_ron(&text).map_err(|e| match e {
         formation::Error::Ron {
             line,

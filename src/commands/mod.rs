@@ -15,14 +15,27 @@ use std::path::Path;
 
 use bondgraph::equations::Equations;
 use bondgraph::model::BondGraph;
-use bondgraph::model::file::locate;
+use bondgraph::model::file::{locate, text_from_bytes};
 
 use crate::failure::Failure;
 
+/// Reads a text file (model, scenario, sweep), refusing bytes that are not
+/// UTF-8 at their place.
+pub fn read_text(path: &Path) -> Result<String, Failure> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
+    text_from_bytes(bytes).map_err(|e| match e {
+        bondgraph::Error::NotUtf8 { line, column, byte } => Failure::input(format!(
+            "{}:{line}:{column}: error: byte 0x{byte:02x} is not UTF-8; bondkit reads UTF-8 text",
+            path.display()
+        )),
+        other => Failure::input(format!("{}: {other}", path.display())),
+    })
+}
+
 /// Reads a model file.
 pub fn load(path: &Path) -> Result<(BondGraph, String), Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
+    let text = read_text(path)?;
     // Component files a model includes are found next to it.
     let folder = path.parent().unwrap_or(Path::new(""));
     let model =

@@ -103,8 +103,7 @@ fn failure(e: sweep::Error) -> Failure {
 
 /// Reads a spec file and its base scenario, with `file:line:column` on errors.
 fn load(path: &Path) -> Result<Sweep, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
+    let text = super::read_text(path)?;
     let at = |e: &sweep::Error| match sweep::spec::locate(&text, e) {
         Some((line, column)) => {
             let message = match e {

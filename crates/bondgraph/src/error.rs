@@ -215,6 +215,18 @@ pub enum Error {
         /// What is wrong there.
         error: Box<Error>,
     },
+    /// A file whose bytes are not UTF-8 text.
+    #[error(
+        "line {line}, column {column}: byte 0x{byte:02x} is not UTF-8; bondkit reads UTF-8 text"
+    )]
+    NotUtf8 {
+        /// 1-based line of the first byte that is not UTF-8.
+        line: usize,
+        /// 1-based column, in characters.
+        column: usize,
+        /// The byte.
+        byte: u8,
+    },
     /// A component file that cannot be read, or a path that is not allowed.
     #[error("cannot read component file `{path}`: {reason}")]
     ComponentFile {

@@ -105,8 +105,12 @@ fn read(written: &str, folder: Option<&Path>) -> Result<Included> {
         ));
     };
     let path = folder.join(relative);
-    let text = std::fs::read_to_string(&path).map_err(|e| refuse(&e.to_string()))?;
+    let bytes = std::fs::read(&path).map_err(|e| refuse(&e.to_string()))?;
     let shown = path.display().to_string();
+    let text = super::text_from_bytes(bytes).map_err(|e| Error::InFile {
+        path: shown.clone(),
+        error: Box::new(e),
+    })?;
     let file = ModelFile::parse(&text).map_err(|e| Error::InFile {
         path: shown.clone(),
         error: Box::new(e),

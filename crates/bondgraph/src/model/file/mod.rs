@@ -32,6 +32,9 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 mod compose;
 mod layout;
+mod text;
+
+pub use text::text_from_bytes;
 
 use layout::{Entry, Layout, Str};
 
