@@ -1346,3 +1346,24 @@ fn a_byte_order_mark_is_read_past_and_bytes_that_are_not_utf8_are_located() {
         )
     );
 }
+
+#[test]
+fn an_error_after_an_escape_in_a_law_is_shown_at_its_name() {
+    let model = std::fs::read_to_string("examples/models/series-rlc.ron").unwrap();
+    // `\u{56}` reads `V`: the unknown name after it is six bytes on in the file.
+    let text = model.replace(r#"Se(effort: "V")"#, r#"Se(effort: "\u{56} + zz")"#);
+    assert_ne!(text, model);
+    let path = temp_file("escaped.ron", &text);
+    let o = bondkit(&["derive", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let (line, written) = text
+        .lines()
+        .enumerate()
+        .find(|(_, l)| l.contains("+ zz"))
+        .unwrap();
+    let column = written.find("zz").unwrap() + 1;
+    let err = stderr(&o);
+    let head = format!("{}:{}:{column}: error: ", path.display(), line + 1);
+    assert!(err.starts_with(&head), "{err}");
+    assert!(err.contains("unknown name `zz`"), "{err}");
+}

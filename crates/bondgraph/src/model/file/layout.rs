@@ -25,6 +25,46 @@ pub(super) struct Str {
     pub verbatim: bool,
 }
 
+impl Str {
+    /// The offset in `text` of byte `decoded` of the string's value, counting
+    /// each escape (`\n`, `\u{56}`) as the bytes it stands for.
+    pub fn offset_of(&self, text: &str, decoded: usize) -> usize {
+        if self.verbatim {
+            return self.content + decoded;
+        }
+        let written = text.get(self.content..self.content_end).unwrap_or("");
+        let b = written.as_bytes();
+        let (mut i, mut value) = (0, 0);
+        while i < b.len() && value < decoded {
+            let (wrote, stands_for) = match b[i] {
+                b'\\' => escape_lengths(&written[i..]),
+                _ => (1, 1),
+            };
+            i += wrote;
+            value += stands_for;
+        }
+        self.content + i.min(b.len())
+    }
+}
+
+/// The written length of the escape at the start of `s` and the length of
+/// what it stands for, both in bytes.
+fn escape_lengths(s: &str) -> (usize, usize) {
+    match s.as_bytes().get(1) {
+        Some(b'u') => {
+            let written = s.find('}').map_or(s.len(), |n| n + 1);
+            let value = s
+                .get(3..written.saturating_sub(1))
+                .and_then(|hex| u32::from_str_radix(hex, 16).ok())
+                .and_then(char::from_u32)
+                .map_or(1, char::len_utf8);
+            (written, value)
+        }
+        Some(b'x') => (4.min(s.len()), 1),
+        _ => (2.min(s.len()), 1),
+    }
+}
+
 /// An entry of a map section: its key and the strings of its value.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Entry {
@@ -587,6 +627,11 @@ Model(
         assert_eq!(&TEXT[laws[0].content..laws[0].content + 4], "Ra*f");
         let flow: Vec<Str> = l.elements[1].strings_in("kind", "flow").collect();
         assert!(!flow[0].verbatim && laws[0].verbatim);
+        // `f/\"Ra\"` reads `f/"Ra"`: its quote is written as an escape,
+        // and what follows sits one byte further on.
+        assert_eq!(&TEXT[flow[0].offset_of(TEXT, 2)..][..2], "\\\"");
+        assert_eq!(&TEXT[flow[0].offset_of(TEXT, 3)..][..2], "Ra");
+        assert_eq!(flow[0].offset_of(TEXT, 1), flow[0].content + 1);
         assert_eq!(l.bonds.len(), 2);
         assert_eq!(text_of(l.bonds[1].string("to").unwrap()), "\"Ra\"");
         assert_eq!(text_of(l.bonds[1].string("name").unwrap()), "\"b9\"");

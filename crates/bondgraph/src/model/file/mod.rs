@@ -526,10 +526,10 @@ impl<'a> Places<'a> {
             } => {
                 let string = self.expression(element, field)?;
                 let within = match inner.as_ref() {
-                    symbolic::Error::Syntax { span, .. } if string.verbatim => span.start,
+                    symbolic::Error::Syntax { span, .. } => span.start,
                     _ => 0,
                 };
-                Some(string.content + within)
+                Some(string.offset_of(self.text, within))
             }
             Error::DuplicateName { what, name } => self.duplicate(what, name),
             Error::InvalidName { name } | Error::ReservedName { name } => self
