@@ -73,3 +73,21 @@ fn identity(path: &Path) -> PathBuf {
         _ => path.to_path_buf(),
     }
 }
+
+/// The files of folder `dir` that are not among `written`, by name, sorted:
+/// what an earlier run left there beside this run's outputs. Subfolders and
+/// an unreadable folder count as nothing left.
+pub fn left_from_earlier(dir: &Path, written: &[PathBuf]) -> Vec<String> {
+    let ours: Vec<PathBuf> = written.iter().map(|p| identity(p)).collect();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = entries
+        .filter_map(Result::ok)
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .filter(|e| !ours.contains(&identity(&e.path())))
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}

@@ -926,6 +926,26 @@ fn a_formation_run_warns_when_the_formation_came_apart() {
         "{}",
         stderr(&o)
     );
+    assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
+    // Run again into the same folder, where something else has appeared: the
+    // run says what it did not write, and nothing of its own.
+    std::fs::write(out.join("old-figure.png"), "not ours").unwrap();
+    let o = bondkit(&[
+        "formation",
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let note = format!(
+        "note: {} also holds old-figure.png, which this run did not write",
+        out.display()
+    );
+    assert!(stderr(&o).contains(&note), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(out.join("old-figure.png")).unwrap(),
+        b"not ours"
+    );
     // A formation that holds together gets no warning.
     let out = dir.join("s1");
     let o = bondkit(&[

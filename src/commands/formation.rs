@@ -144,10 +144,21 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     line("least clearance", metrics.min_clearance);
     line("final shape error", Some(metrics.final_shape_error));
     line("closest approach", metrics.min_pair_distance);
-    for f in files {
+    for f in &files {
         let _ = writeln!(summary, "  wrote {}", f.display());
     }
     crate::output::stdout(&summary)?;
+    let left = crate::output::left_from_earlier(out, &files);
+    if !left.is_empty() {
+        let shown = match left.len() {
+            n if n > 5 => format!("{} and {} more", left[..5].join(", "), n - 5),
+            _ => left.join(", "),
+        };
+        crate::output::stderr(&format!(
+            "note: {} also holds {shown}, which this run did not write (from an earlier run?)",
+            out.display()
+        ));
+    }
     let came_apart = run
         .scenario
         .topology()
