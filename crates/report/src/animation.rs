@@ -6,7 +6,7 @@ use formation::run::Run;
 use plotters::prelude::*;
 
 use crate::error::Result;
-use crate::plot::{DrawError, Drawn, tick_label};
+use crate::plot::{DrawError, Drawn, axis, tick_label};
 use crate::scene::{Scene, draw_links, draw_obstacles};
 
 /// An animated GIF of the run: the formation with its links, the obstacles where
@@ -46,7 +46,7 @@ fn frames(scene: &Scene<'_>, path: &Path) -> Drawn {
             .margin(10)
             .x_label_area_size(24)
             .y_label_area_size(32)
-            .build_cartesian_2d(x[0]..x[1], y[0]..y[1])?;
+            .build_cartesian_2d(axis("x", x[0]..x[1])?, axis("y", y[0]..y[1])?)?;
         chart
             .configure_mesh()
             .disable_mesh()

@@ -15,7 +15,7 @@ use plotters::prelude::*;
 use sweep::grid::Grid;
 
 use crate::error::Result;
-use crate::plot::{Drawn, Figure, render};
+use crate::plot::{Drawn, Figure, axis, render};
 
 /// How to draw a heat map.
 #[derive(Debug, Clone, PartialEq)]
@@ -188,7 +188,7 @@ impl HeatMap<'_> {
                 },
                 ("sans-serif", 14),
             )
-            .build_cartesian_2d(0.0..1.0, lo..hi)?;
+            .build_cartesian_2d(0.0..1.0, axis("colour", lo..hi)?)?;
         chart
             .configure_mesh()
             .disable_mesh()

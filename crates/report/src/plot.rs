@@ -76,6 +76,23 @@ pub fn tick_label(v: &f64) -> String {
     }
 }
 
+/// `range` as an axis of a chart, checked: plotters searches for tick
+/// positions without end on an axis whose ends or width are not finite
+/// numbers, or that has no width, so such an axis is an error that says
+/// which axis and why (values beyond what a float holds, or none finite).
+pub(crate) fn axis(name: &str, range: Range<f64>) -> Drawn<Range<f64>> {
+    let width = range.end - range.start;
+    if width.is_finite() && width > 0.0 {
+        Ok(range)
+    } else {
+        Err(DrawError(format!(
+            "the {name} axis would run from {:e} to {:e}, which no figure can show \
+             (values too large for a floating-point axis, or none that are finite)",
+            range.start, range.end
+        )))
+    }
+}
+
 /// A chart with two real axes.
 pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
@@ -91,7 +108,7 @@ pub(crate) fn plane_chart<'a, DB: DrawingBackend>(
         .margin(16)
         .x_label_area_size(40)
         .y_label_area_size(50)
-        .build_cartesian_2d(x[0]..x[1], y[0]..y[1])?;
+        .build_cartesian_2d(axis("x", x[0]..x[1])?, axis("y", y[0]..y[1])?)?;
     chart
         .configure_mesh()
         .x_label_formatter(&tick_label)
@@ -118,7 +135,7 @@ pub(crate) fn time_chart<'a, DB: DrawingBackend>(
         .margin(16)
         .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d(t, y)?;
+        .build_cartesian_2d(axis(t_desc, t)?, axis(y_desc.unwrap_or("value"), y)?)?;
     let mut mesh = chart.configure_mesh();
     mesh.x_label_formatter(&tick_label)
         .y_label_formatter(&tick_label)
@@ -310,7 +327,30 @@ impl Figure for TimeSeries<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::tick_label;
+    use super::*;
+
+    #[test]
+    fn a_series_beyond_what_an_axis_can_hold_is_refused_not_drawn_forever() {
+        let dir = std::env::temp_dir().join(format!("bondkit-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("wide.svg");
+        let t = [0.0, 1.0, 2.0];
+        for values in [
+            vec![-1e308, 0.0, 1e308],
+            vec![f64::NAN, f64::INFINITY, f64::NAN],
+        ] {
+            let series = [("x".to_string(), values)];
+            let e = time_series(&path, "too wide", &t, &series).unwrap_err();
+            assert!(
+                e.to_string().contains("the value axis would run from"),
+                "{e}"
+            );
+        }
+        // A range that is wide but holds is drawn.
+        let series = [("x".to_string(), vec![-1e300, 0.0, 1e300])];
+        time_series(&path, "wide", &t, &series).unwrap();
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 
     #[test]
     fn axis_labels_never_read_minus_zero() {
