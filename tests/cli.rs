@@ -1387,3 +1387,113 @@ fn an_error_after_an_escape_in_a_law_is_shown_at_its_name() {
     assert!(err.starts_with(&head), "{err}");
     assert!(err.contains("unknown name `zz`"), "{err}");
 }
+
+/// Every command that prints to standard output, with arguments that succeed.
+const PRINTING: &[&[&str]] = &[
+    &["derive", "examples/models/pendulum.ron"],
+    &[
+        "derive",
+        "examples/models/series-rlc.ron",
+        "--format",
+        "latex",
+    ],
+    &[
+        "derive",
+        "examples/models/series-rlc.ron",
+        "--format",
+        "json",
+    ],
+    &["derive", "examples/models/series-rlc.ron", "--format", "ph"],
+    &["derive", "examples/models/series-rlc.ron", "--format", "c"],
+    &[
+        "derive",
+        "examples/models/series-rlc.ron",
+        "--format",
+        "rust",
+    ],
+    &["check", "examples/models/lever.ron"],
+    &["equilibrium", "examples/models/quarter-car.ron"],
+    &["dot", "examples/models/two-mass-chain-stages.ron"],
+    &[
+        "simulate",
+        "examples/models/series-rlc.ron",
+        "--t-end",
+        "0.05",
+    ],
+    &["formation", "model", "scenarios/paper/s1.ron"],
+    &["formation", "laws", "scenarios/paper/s1.ron"],
+    &[
+        "formation",
+        "controller",
+        "scenarios/paper/s1.ron",
+        "--robot",
+        "R1",
+    ],
+];
+
+#[test]
+fn no_command_panics_on_a_full_disk_or_a_closed_pipe() {
+    for args in PRINTING {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_bondkit"))
+            .args(*args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(full)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("cannot write to standard output: No space left on device"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+        // A reader that leaves after one line: the end of a pipe, not a failure.
+        let (code, err) = with_stdout_closed_early(args);
+        assert!(matches!(code, Some(0 | 141)), "{args:?}: {code:?} {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn no_command_panics_when_the_file_it_writes_meets_a_full_disk() {
+    let rlc = "examples/models/series-rlc.ron";
+    let writing: &[&[&str]] = &[
+        &["simulate", rlc, "--t-end", "0.05", "--out", "/dev/full"],
+        &["simulate", rlc, "--t-end", "0.05", "--plot", "/dev/full"],
+        &[
+            "formation",
+            "model",
+            "scenarios/paper/s1.ron",
+            "--out",
+            "/dev/full",
+        ],
+        &["fmu", rlc, "--out", "/dev/full"],
+    ];
+    for args in writing {
+        let o = bondkit(args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("No space left on device"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+    // A figure named without .svg or .png is refused by name, whatever the disk.
+    let o = bondkit(&[
+        "simulate",
+        rlc,
+        "--t-end",
+        "0.05",
+        "--plot-energy",
+        "/dev/full",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("cannot draw `/dev/full`: a figure's file name ends in .svg or .png"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -43,13 +43,20 @@ pub(crate) trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn;
 }
 
-/// Draws `figure`, `size` pixels, into `path`: SVG when its extension is `svg`,
-/// else a bitmap in the format the extension names (`png`).
+/// Draws `figure`, `size` pixels, into `path`: SVG or PNG by its extension.
+///
+/// # Errors
+/// [`Error::Draw`] for another extension (before anything is written), and
+/// when drawing or writing fails.
 pub(crate) fn render(figure: &impl Figure, size: (u32, u32), path: &Path) -> Result<()> {
-    if path.extension().is_some_and(|e| e == "svg") {
-        svg(figure, size, path)
-    } else {
-        draw_on(figure, BitMapBackend::new(path, size).into_drawing_area()).map_err(|e| e.at(path))
+    let extension = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match extension.as_deref() {
+        Some("svg") => svg(figure, size, path),
+        Some("png") => draw_on(figure, BitMapBackend::new(path, size).into_drawing_area())
+            .map_err(|e| e.at(path)),
+        _ => Err(DrawError("a figure's file name ends in .svg or .png".into()).at(path)),
     }
 }
 
