@@ -30,9 +30,15 @@ pub(crate) fn non_negative(what: &str, field: &'static str, value: f64) -> Resul
 /// finite: a NaN or infinite position would run, or hang a figure, instead of
 /// failing.
 pub(crate) fn finite_point(what: &str, field: &'static str, point: [f64; 2]) -> Result<()> {
-    match point.into_iter().find(|v| !v.is_finite()) {
-        None => Ok(()),
-        Some(value) => Err(bad_value(what, field, "finite", value)),
+    point.into_iter().try_for_each(|v| finite(what, field, v))
+}
+
+/// `value`, the scenario field `field` of `what`, must be finite.
+pub(crate) fn finite(what: &str, field: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(bad_value(what, field, "finite", value))
     }
 }
 

@@ -6,11 +6,12 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use crate::check::{finite_setting, positive_setting};
 use crate::error::Result;
 use crate::formation::{FieldForce, Targets};
 use crate::potential::{
-    EnergyGradient, Field, ForceLaw, Grid, Interpolation, Multigrid, SaturatedGradient, Shape,
-    SolveReport, Solver, Stop,
+    EnergyGradient, Field, ForceLaw, Grid, Interpolation, Lattice, Multigrid, SaturatedGradient,
+    Shape, SolveReport, Solver, Stop,
 };
 
 /// Fixed (Dirichlet) values on part of the grid.
@@ -124,6 +125,30 @@ pub struct SolvedField {
 }
 
 impl FieldSpec {
+    /// The settings' values, checked before anything is solved, so that a
+    /// scenario with a bad one is refused at once (and at its place in the file,
+    /// by [`crate::source::locate`]).
+    ///
+    /// # Errors
+    /// [`crate::Error::BadFieldSetting`] for the workspace, the node counts, the
+    /// tolerance, the initial guess or the law's gains.
+    pub fn check(&self) -> Result<()> {
+        let [x, y] = self.workspace;
+        Lattice::new(x, y, self.nodes[0], self.nodes[1])?;
+        positive_setting("tolerance", self.tolerance)?;
+        finite_setting("initial_guess", self.initial_guess)?;
+        match self.law {
+            FieldLaw::Saturated { gain, max_force } => {
+                positive_setting("gain", gain)?;
+                positive_setting("max_force", max_force)?;
+            }
+            FieldLaw::Energy { gain } => {
+                positive_setting("gain", gain)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Builds the grid, solves Laplace's equation, wraps the force law.
     ///
     /// # Errors

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::check::{finite_point, non_negative, positive};
+use crate::check::{finite, finite_point, non_negative, positive};
 use crate::error::{Error, Result};
 use crate::field_spec::{FieldSpec, SolvedField};
 use crate::formation::{ForceLaw, Formation, LeaderControl};
@@ -239,6 +239,8 @@ impl Scenario {
                 let of_level = |j: u32| gains.get(j as usize - 1).copied().unwrap_or(last);
                 let side = side.unwrap_or(last.length);
                 positive("pyramid side", "side", side)?;
+                finite_point("pyramid apex", "apex", *apex)?;
+                finite("pyramid axis", "axis_degrees", *axis_degrees)?;
                 Ok(pyramid(
                     *levels,
                     *apex,
@@ -266,14 +268,18 @@ impl Scenario {
         })
     }
 
-    /// Everything a run checks before it starts: the formation and the output
-    /// times. [`crate::source::locate`] finds the place in the file of what it
-    /// reports.
+    /// Everything a run checks before it starts: the formation, the field's
+    /// settings and the output times. [`crate::source::locate`] finds the place
+    /// in the file of what it reports.
     ///
     /// # Errors
-    /// As [`Scenario::formation`] and [`Scenario::output_times`].
+    /// As [`Scenario::formation`], [`FieldSpec::check`] and
+    /// [`Scenario::output_times`].
     pub fn check(&self) -> Result<()> {
         self.formation()?;
+        if let Some(field) = &self.field {
+            field.check()?;
+        }
         self.output_times().map(drop)
     }
 

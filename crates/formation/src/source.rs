@@ -23,6 +23,12 @@ pub fn locate(text: &str, error: &Error) -> Option<(usize, usize)> {
             .or_else(|| key(text, "obstacles").next()),
         Error::UnidirectionalCycle { .. } => key(text, "links").next(),
         Error::MissingSetting { at, .. } => key(text, at).next(),
+        // A field setting is named by its field in the file and what it is
+        // (`nodes.0 (nodes along x)`): the field is its first word.
+        Error::BadFieldSetting { name, value } => {
+            let field = name.split(['.', ' ']).next().unwrap_or(name);
+            bad_value(text, field, *value)
+        }
         _ => None,
     }?;
     Some(line_column(text, offset))

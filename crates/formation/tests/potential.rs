@@ -356,7 +356,13 @@ fn bad_settings_are_errors_not_panics() {
     for tol in [f64::NAN, 0.0, -1.0, f64::INFINITY] {
         let e = g.solve(Solver::Multigrid(Multigrid::default()), Stop::residual(tol));
         assert!(
-            matches!(e, Err(Error::BadFieldSetting { name: "tol", .. })),
+            matches!(
+                e,
+                Err(Error::BadFieldSetting {
+                    name: "tolerance",
+                    ..
+                })
+            ),
             "{e:?}"
         );
     }

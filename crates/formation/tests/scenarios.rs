@@ -264,3 +264,72 @@ fn bad_solver_settings_are_bad_input_in_the_files_own_words() {
         assert!(column > 13, "{settings}: {column}");
     }
 }
+
+#[test]
+fn bad_field_settings_and_a_bad_apex_are_refused_at_their_place_before_anything_runs() {
+    let read = |name: &str| {
+        let path = format!(
+            "{}/../../scenarios/paper/{name}",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        std::fs::read_to_string(path).unwrap()
+    };
+    let (s1, saddle) = (read("s1.ron"), read("s2-saddle.ron"));
+    for (text, from, to, message, line, column) in [
+        (
+            &s1,
+            "apex: (1.0, 1.0)",
+            "apex: (NaN, 1.0)",
+            "pyramid apex must be finite, got NaN",
+            9,
+            9,
+        ),
+        (
+            &s1,
+            "axis_degrees: 225.0",
+            "axis_degrees: inf",
+            "pyramid axis must be finite, got inf",
+            11,
+            9,
+        ),
+        (
+            &saddle,
+            "tolerance: 1e-12",
+            "tolerance: -1.0",
+            "bad potential-field setting `tolerance` = -1",
+            28,
+            20,
+        ),
+        (
+            &saddle,
+            "nodes: (100, 100)",
+            "nodes: (100, 2)",
+            "bad potential-field setting `nodes.1 (nodes along y)` = 2",
+            20,
+            22,
+        ),
+        (
+            &saddle,
+            "(0.0, 10.0), (0.0, 10.0)",
+            "(0.0, 10.0), (0.0, -10.0)",
+            "bad potential-field setting `workspace height` = -10",
+            19,
+            40,
+        ),
+        (
+            &saddle,
+            "gain: 1e5",
+            "gain: 0.0",
+            "bad potential-field setting `gain` = 0",
+            32,
+            30,
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let mutated = text.replace(from, to);
+        let e = Scenario::from_ron(&mutated).unwrap().check().unwrap_err();
+        assert_eq!(e.to_string(), message);
+        let at = formation::source::locate(&mutated, &e).expect("located");
+        assert_eq!(at, (line, column), "{to}");
+    }
+}

@@ -74,7 +74,7 @@ impl Stop {
         }
     }
     fn validate(&self) -> Result<()> {
-        positive_setting("tol", self.tol)?;
+        positive_setting("tolerance", self.tol)?;
         if self.max_iterations == 0 {
             return Err(Error::BadFieldSetting {
                 name: "max_iterations",
