@@ -191,6 +191,26 @@ pub enum Error {
         /// Largest scaled residual at the end.
         residual: f64,
     },
+    /// A field solve that would take hours: its estimated work is over
+    /// [`crate::field_spec::MAX_FIELD_WORK`] node updates.
+    #[error(
+        "`solver: {solver}` on {nx} × {ny} nodes needs about {sweeps:.1e} sweeps ({work:.1e} node updates, \
+         over the {limit:.0e} bondkit runs): use Multigrid or ConjugateGradient, or fewer nodes"
+    )]
+    FieldTooSlow {
+        /// The solver, as the file names it.
+        solver: &'static str,
+        /// Nodes along x.
+        nx: usize,
+        /// Nodes along y.
+        ny: usize,
+        /// Estimated sweeps to the tolerance.
+        sweeps: f64,
+        /// Estimated node updates, sweeps × nodes.
+        work: f64,
+        /// The most node updates a solve may take.
+        limit: f64,
+    },
 }
 
 /// Shorthand for results of this crate.

@@ -2,17 +2,23 @@
 //! and its construction: the grid, its Dirichlet data, the solve, and the force
 //! law handed to the bond graph as a [`FieldForce`].
 
+use std::f64::consts::PI;
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
 use crate::check::{finite_setting, positive_setting};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::formation::{FieldForce, Targets};
 use crate::potential::{
     EnergyGradient, Field, ForceLaw, Grid, Interpolation, Lattice, Multigrid, SaturatedGradient,
     Shape, SolveReport, Solver, Stop,
 };
+
+/// The most node updates (sweeps × nodes) a Gauss–Seidel or SOR field solve
+/// may take: at about a nanosecond each, some minutes. The paper's 100 × 100
+/// Gauss–Seidel solve to 1e-12 takes about 3·10⁸.
+pub const MAX_FIELD_WORK: f64 = 1e11;
 
 /// Fixed (Dirichlet) values on part of the grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -137,6 +143,7 @@ impl FieldSpec {
         Lattice::new(x, y, self.nodes[0], self.nodes[1])?;
         positive_setting("tolerance", self.tolerance)?;
         finite_setting("initial_guess", self.initial_guess)?;
+        self.check_work()?;
         match self.law {
             FieldLaw::Saturated { gain, max_force } => {
                 positive_setting("gain", gain)?;
@@ -145,6 +152,35 @@ impl FieldSpec {
             FieldLaw::Energy { gain } => {
                 positive_setting("gain", gain)?;
             }
+        }
+        Ok(())
+    }
+
+    /// Refuses a Gauss–Seidel or SOR solve that would run for hours. Their error
+    /// shrinks per sweep by the spectral radius of the iteration on an N-node
+    /// side, about 1 − π²/N² for Gauss–Seidel and 1 − 2π/N for optimal SOR,
+    /// so reaching `tolerance` from an error of order one takes about
+    /// ln(1/tolerance) N²/π² and ln(1/tolerance) N/(2π) sweeps. Multigrid and
+    /// conjugate gradients need far fewer and are not limited.
+    fn check_work(&self) -> Result<()> {
+        let [nx, ny] = self.nodes;
+        let side = nx.max(ny) as f64;
+        let log_reduction = (1.0 / self.tolerance).ln().max(1.0);
+        let (solver, sweeps) = match self.solver {
+            FieldSolver::GaussSeidel => ("GaussSeidel", log_reduction * side * side / PI.powi(2)),
+            FieldSolver::Sor => ("Sor", log_reduction * side / (2.0 * PI)),
+            FieldSolver::Multigrid | FieldSolver::ConjugateGradient => return Ok(()),
+        };
+        let work = sweeps * nx as f64 * ny as f64;
+        if work > MAX_FIELD_WORK {
+            return Err(Error::FieldTooSlow {
+                solver,
+                nx,
+                ny,
+                sweeps,
+                work,
+                limit: MAX_FIELD_WORK,
+            });
         }
         Ok(())
     }

@@ -23,6 +23,9 @@ pub fn locate(text: &str, error: &Error) -> Option<(usize, usize)> {
             .or_else(|| key(text, "obstacles").next()),
         Error::UnidirectionalCycle { .. } => key(text, "links").next(),
         Error::MissingSetting { at, .. } => key(text, at).next(),
+        Error::FieldTooSlow { .. } => key(text, "field")
+            .next()
+            .and_then(|field| key(text, "solver").find(|&at| at > field)),
         // A field setting is named by its field in the file and what it is
         // (`nodes.0 (nodes along x)`): the field is its first word.
         Error::BadFieldSetting { name, value } => {

@@ -333,3 +333,69 @@ fn bad_field_settings_and_a_bad_apex_are_refused_at_their_place_before_anything_
         assert_eq!(at, (line, column), "{to}");
     }
 }
+
+#[test]
+fn a_field_solve_that_would_take_hours_is_refused_up_front_at_its_solver() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper/s2-saddle.ron"
+    );
+    let saddle = std::fs::read_to_string(path).unwrap();
+    let with = |solver: &str, nodes: &str| {
+        let text = saddle
+            .replace("solver: Multigrid", solver)
+            .replace("nodes: (100, 100)", nodes);
+        assert_ne!(text, saddle);
+        let scenario = Scenario::from_ron(&text).unwrap();
+        (text, scenario)
+    };
+    // Gauss–Seidel on 10⁶ nodes to 1e-12: millions of sweeps.
+    let (text, big) = with("solver: GaussSeidel", "nodes: (1000, 1000)");
+    let e = big.check().unwrap_err();
+    let message = e.to_string();
+    assert!(
+        message.starts_with("`solver: GaussSeidel` on 1000 × 1000 nodes needs about 2.8e6 sweeps"),
+        "{message}"
+    );
+    assert!(
+        message.contains("use Multigrid or ConjugateGradient"),
+        "{message}"
+    );
+    assert_eq!(formation::source::locate(&text, &e), Some((27, 9)));
+    // The same grid with multigrid, and the paper's Gauss–Seidel on 100 × 100,
+    // are fine; so is SOR on 1000 × 1000 (about 4400 sweeps).
+    assert!(
+        with("solver: Multigrid ", "nodes: (1000, 1000)")
+            .1
+            .check()
+            .is_ok()
+    );
+    assert!(
+        with("solver: GaussSeidel", "nodes: (100, 101)")
+            .1
+            .check()
+            .is_ok()
+    );
+    assert!(with("solver: Sor", "nodes: (1000, 1000)").1.check().is_ok());
+}
+
+#[test]
+fn the_sweep_estimate_of_gauss_seidel_is_the_right_size() {
+    // The estimate behind the refusal, against the sweeps a real solve takes.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper/s2-saddle.ron"
+    );
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("solver: Multigrid", "solver: GaussSeidel")
+        .replace("nodes: (100, 100)", "nodes: (40, 40)")
+        .replace("tolerance: 1e-12", "tolerance: 1e-8");
+    let field = Scenario::from_ron(&text).unwrap().field.unwrap();
+    let estimate = (1e8_f64).ln() * 40.0 * 40.0 / std::f64::consts::PI.powi(2);
+    let sweeps = field.solve().unwrap().report.iterations as f64;
+    assert!(
+        (estimate / 3.0..estimate * 3.0).contains(&sweeps),
+        "{sweeps} sweeps against an estimate of {estimate}"
+    );
+}
