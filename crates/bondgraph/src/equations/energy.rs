@@ -54,11 +54,24 @@ pub(super) enum EnergyTerm {
         own: ExprId,
     },
     Source {
+        element: usize,
         bond: usize,
     },
     Resistor {
+        element: usize,
         bond: usize,
     },
+}
+
+/// What one element brings to the power balance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Share {
+    /// The energy it stores (as [`Equations::storage_energies`] has it).
+    Stored(ExprId),
+    /// The power a source delivers, e·f on its bond.
+    Supplied(ExprId),
+    /// The power a resistor takes, e·f on its bond.
+    Dissipated(ExprId),
 }
 
 impl Equations {
@@ -129,6 +142,45 @@ impl Equations {
         }))
     }
 
+    /// The share of element `name` in the power balance, so that a caller can
+    /// group the balance by what the elements stand for; `None` for an element
+    /// without one (junctions, transformers, sensors).
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] when the model has no element `name`; as
+    /// [`Equations::storage_energies`] for a storage law without a supported
+    /// integral.
+    pub fn energy_share(&mut self, name: &str) -> Result<Option<Share>> {
+        let element = self
+            .element_names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| Error::UnknownName {
+                what: "element",
+                name: name.to_string(),
+            })?;
+        let term = self.energy_terms.iter().position(|term| match *term {
+            EnergyTerm::Storage { element: e, .. }
+            | EnergyTerm::NonlinearStorage { element: e, .. }
+            | EnergyTerm::Source { element: e, .. }
+            | EnergyTerm::Resistor { element: e, .. } => e == element,
+        });
+        let Some(i) = term else { return Ok(None) };
+        if let Some((_, h)) = self.storage_energy(i)? {
+            return Ok(Some(Share::Stored(h)));
+        }
+        let a = &mut self.arena;
+        Ok(match self.energy_terms[i] {
+            EnergyTerm::Source { bond, .. } => Some(Share::Supplied(
+                a.mul(self.efforts[bond], self.flows[bond]),
+            )),
+            EnergyTerm::Resistor { bond, .. } => Some(Share::Dissipated(
+                a.mul(self.efforts[bond], self.flows[bond]),
+            )),
+            _ => None,
+        })
+    }
+
     /// Stored energy (see [`Equations::storage_energies`]) and the power of
     /// the sources and resistors.
     ///
@@ -147,10 +199,10 @@ impl Equations {
         let a = &mut self.arena;
         for term in &self.energy_terms {
             match *term {
-                EnergyTerm::Source { bond } => {
+                EnergyTerm::Source { bond, .. } => {
                     sources.push(a.mul(self.efforts[bond], self.flows[bond]));
                 }
-                EnergyTerm::Resistor { bond } => {
+                EnergyTerm::Resistor { bond, .. } => {
                     dissipated.push(a.mul(self.efforts[bond], self.flows[bond]));
                 }
                 _ => {}

@@ -32,7 +32,7 @@ mod print;
 mod root;
 
 pub use compiled::{CompileOptions, Compiled};
-pub use energy::Energy;
+pub use energy::{Energy, Share};
 pub use linear::{Form, LinearModel};
 pub use names::Names;
 pub use port_hamiltonian::{Dissipation, PortHamiltonian, PortVariable, ResistivePort, SourcePort};

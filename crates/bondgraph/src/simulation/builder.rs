@@ -108,6 +108,10 @@ pub struct Simulation<'a> {
     initial: Vec<(String, f64)>,
     state: Option<Vec<f64>>,
     energy: bool,
+    /// Extra columns: expressions recorded at the output times.
+    recorded: Vec<(String, ExprId)>,
+    /// Extra columns: integrals from 0, integrated with the model.
+    accumulated: Vec<(String, ExprId)>,
 }
 
 impl Equations {
@@ -124,6 +128,8 @@ impl Equations {
             initial: Vec::new(),
             state: None,
             energy: false,
+            recorded: Vec::new(),
+            accumulated: Vec::new(),
         }
     }
 }
@@ -141,6 +147,23 @@ impl Simulation<'_> {
     /// [`Error::StorageEnergy`] when a storage law has no supported integral.
     pub fn energy(mut self) -> Self {
         self.energy = true;
+        self
+    }
+
+    /// Adds a column `name` holding `value`, an expression of the states,
+    /// inputs and `t` in the equations' arena, at every output time; read it
+    /// with [`Trajectory::energy`] (it follows the energy balance's columns).
+    pub fn record(mut self, name: &str, value: ExprId) -> Self {
+        self.recorded.push((name.to_string(), value));
+        self
+    }
+
+    /// Adds a column `name` holding `∫₀ᵗ integrand dt`, integrated with the
+    /// model as one more state under the same error control (as the energy
+    /// balance integrates the powers); it follows the columns of
+    /// [`Simulation::record`].
+    pub fn accumulate(mut self, name: &str, integrand: ExprId) -> Self {
+        self.accumulated.push((name.to_string(), integrand));
         self
     }
 
@@ -240,14 +263,19 @@ impl Simulation<'_> {
             let value = self.input_value(&name, &law)?;
             compile = compile.input(&name, value);
         }
-        // With the balance, the integrals of the two powers join the states
-        // and H and the powers the outputs, in a copy of the equations.
-        let mut balanced = match self.energy {
-            true => {
-                x0.extend([0.0, 0.0]);
-                Some(with_energy_integrals(self.eq)?)
-            }
-            false => None,
+        // The balance's H and powers and the recorded expressions join the
+        // outputs, the integrals (the balance's two first) the states, in a
+        // copy of the equations.
+        let (mut recorded, mut accumulated) = match self.energy {
+            true => energy_columns(self.eq)?,
+            false => (Vec::new(), Vec::new()),
+        };
+        recorded.append(&mut self.recorded);
+        accumulated.append(&mut self.accumulated);
+        x0.extend(accumulated.iter().map(|_| 0.0));
+        let mut extended = match recorded.is_empty() && accumulated.is_empty() {
+            true => None,
+            false => Some(with_columns(self.eq, &recorded, &accumulated)),
         };
         let (n, outputs) = (self.eq.states.len(), self.eq.outputs.len());
         let names: Vec<String> = self
@@ -259,8 +287,8 @@ impl Simulation<'_> {
             .chain(self.eq.inputs.iter().map(|u| &u.name))
             .cloned()
             .collect();
-        let eq: &mut Equations = match balanced.as_mut() {
-            Some(balanced) => balanced,
+        let eq: &mut Equations = match extended.as_mut() {
+            Some(extended) => extended,
             None => &mut *self.eq,
         };
         let clock = Instant::now();
@@ -279,16 +307,16 @@ impl Simulation<'_> {
         let mut compiled = sys.compiled();
         let width = compiled.output_count() + compiled.input_count();
         let mut observed = Vec::with_capacity(solution.t.len());
-        let mut energy: [Vec<f64>; 5] = Default::default();
+        // The extra columns: the recorded outputs, then the integrals.
+        let mut extra: Vec<Vec<f64>> = vec![Vec::new(); recorded.len() + accumulated.len()];
         for (t, x) in solution.t.iter().zip(solution.x.iter_mut()) {
             let mut y = vec![0.0; width];
             compiled.observe(*t, x, &mut y)?;
-            if balanced.is_some() {
-                // Outputs H, P_sources, P_dissipated follow the model's own;
-                // the states ∫P_sources, ∫P_dissipated follow its states.
-                let powers: Vec<f64> = y.drain(outputs..outputs + 3).collect();
+            if extended.is_some() {
+                // The extra outputs follow the model's own, the integrals its states.
+                let values: Vec<f64> = y.drain(outputs..outputs + recorded.len()).collect();
                 let integrals = x.split_off(n);
-                for (column, v) in energy.iter_mut().zip(powers.iter().chain(&integrals)) {
+                for (column, v) in extra.iter_mut().zip(values.iter().chain(&integrals)) {
                     column.push(*v);
                 }
             }
@@ -303,8 +331,14 @@ impl Simulation<'_> {
             solution.stats,
             [compiling, integrating],
         );
-        if balanced.is_some() {
-            let [h, supplied, dissipated, e_in, e_out] = energy;
+        let names = recorded.iter().chain(&accumulated).map(|(name, _)| name);
+        let mut columns: Vec<(&String, Vec<f64>)> = names.zip(extra).collect();
+        if self.energy {
+            // The balance's columns come first: H and the powers, then their
+            // integrals, which only enter the residual.
+            let mut balance = columns.drain(..BALANCE_OUTPUTS.len() + BALANCE_INTEGRALS.len());
+            let mut next = || balance.next().map(|(_, c)| c).unwrap_or_default();
+            let (h, supplied, dissipated, e_in, e_out) = (next(), next(), next(), next(), next());
             let h0 = h.first().copied().unwrap_or(0.0);
             let residual = h
                 .iter()
@@ -315,6 +349,9 @@ impl Simulation<'_> {
             trajectory.push_energy("P_sources", supplied);
             trajectory.push_energy("P_dissipated", dissipated);
             trajectory.push_energy("energy_residual", residual);
+        }
+        for (name, column) in columns {
+            trajectory.push_energy(name, column);
         }
         Ok(trajectory)
     }
@@ -378,29 +415,53 @@ impl Simulation<'_> {
     }
 }
 
-/// A copy of `eq` with two more states, `∫P_sources dt` and `∫P_dissipated dt`
-/// (their derivatives the powers), and three more outputs, `H`, `P_sources`
-/// and `P_dissipated`, after the model's own.
-fn with_energy_integrals(eq: &mut Equations) -> Result<Equations> {
+/// The energy balance's outputs (H, P_sources, P_dissipated) and integrals.
+const BALANCE_OUTPUTS: [&str; 3] = ["H", "P_sources", "P_dissipated"];
+const BALANCE_INTEGRALS: [&str; 2] = ["E_sources", "E_dissipated"];
+
+/// Extra columns by name, with their expressions.
+type Columns = Vec<(String, ExprId)>;
+
+/// The energy balance's outputs, H and the two powers, and the two powers
+/// again as the integrands of `∫P_sources dt` and `∫P_dissipated dt`.
+fn energy_columns(eq: &mut Equations) -> Result<(Columns, Columns)> {
     let stored = eq.storage_energies()?;
     let energy = eq.energy();
-    let mut balanced = eq.clone();
-    let a = &mut balanced.arena;
     let h = match energy.stored {
         Some(h) => h,
         None => {
             let terms: Vec<ExprId> = stored.iter().map(|(_, h)| *h).collect();
-            a.sum(&terms)
+            eq.arena.sum(&terms)
         }
     };
-    let n = balanced.states.len();
-    for (name, power) in [
-        ("E_sources", energy.sources),
-        ("E_dissipated", energy.dissipated),
-    ] {
+    let named = |names: &[&str], values: &[ExprId]| {
+        names
+            .iter()
+            .zip(values)
+            .map(|(n, v)| (n.to_string(), *v))
+            .collect()
+    };
+    Ok((
+        named(&BALANCE_OUTPUTS, &[h, energy.sources, energy.dissipated]),
+        named(&BALANCE_INTEGRALS, &[energy.sources, energy.dissipated]),
+    ))
+}
+
+/// A copy of `eq` with one more state per integral (its derivative the
+/// integrand, from 0) and one more output per recorded expression, after the
+/// model's own.
+fn with_columns(
+    eq: &Equations,
+    recorded: &[(String, ExprId)],
+    accumulated: &[(String, ExprId)],
+) -> Equations {
+    let mut extended = eq.clone();
+    let a = &mut extended.arena;
+    let n = extended.states.len();
+    for (name, integrand) in accumulated {
         let symbol = a.symbol(SymbolKind::State, &format!("%{name}"));
-        balanced.states.push(State {
-            name: name.to_string(),
+        extended.states.push(State {
+            name: name.clone(),
             // Not an element's state: the element is only a label here, never
             // shown (these states leave the trajectory).
             element: eq.states.first().map_or(ElementId::new(0), |s| s.element),
@@ -408,21 +469,17 @@ fn with_energy_integrals(eq: &mut Equations) -> Result<Equations> {
             symbol,
             initial: 0.0,
         });
-        balanced.rhs.push(power);
+        extended.rhs.push(*integrand);
     }
-    if let Some(mass) = balanced.mass.as_mut() {
+    if let Some(mass) = extended.mass.as_mut() {
         let one = a.num(1.0);
-        mass.extend([(n, n, one), (n + 1, n + 1, one)]);
+        mass.extend((n..n + accumulated.len()).map(|i| (i, i, one)));
     }
-    for (name, value) in [
-        ("H", h),
-        ("P_sources", energy.sources),
-        ("P_dissipated", energy.dissipated),
-    ] {
-        balanced.outputs.push(Output {
-            name: name.to_string(),
-            value,
+    for (name, value) in recorded {
+        extended.outputs.push(Output {
+            name: name.clone(),
+            value: *value,
         });
     }
-    Ok(balanced)
+    extended
 }

@@ -108,11 +108,17 @@ impl Deriver<'_> {
                     continue;
                 }
                 ElementKind::R(_) => {
-                    terms.push(EnergyTerm::Resistor { bond });
+                    terms.push(EnergyTerm::Resistor {
+                        element: id.index(),
+                        bond,
+                    });
                     continue;
                 }
                 kind if kind.is_source() => {
-                    terms.push(EnergyTerm::Source { bond });
+                    terms.push(EnergyTerm::Source {
+                        element: id.index(),
+                        bond,
+                    });
                     continue;
                 }
                 _ => continue,
