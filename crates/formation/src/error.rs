@@ -87,6 +87,17 @@ pub enum Error {
         /// What the RON reader said.
         message: String,
     },
+    /// An element of the virtual graph is not what the energy bookkeeping
+    /// expects of its name (a bug in the graph or the bookkeeping).
+    #[error("element `{element}` of the virtual graph: expected {expected}, found {found}")]
+    EnergyPart {
+        /// The element.
+        element: String,
+        /// What its part in the energy was expected to be.
+        expected: String,
+        /// Its share in the power balance.
+        found: String,
+    },
     /// An error from the bond-graph core while building or deriving the formation.
     #[error(transparent)]
     BondGraph(#[from] bondgraph::Error),

@@ -163,23 +163,32 @@ impl FieldSpec {
         };
         let report = grid.solve(solver, Stop::residual(self.tolerance))?;
         let field = Arc::new(Field::with_interpolation(&grid, self.interpolation));
-        let law: Arc<dyn ForceLaw> = match self.law {
-            FieldLaw::Saturated { gain, max_force } => {
-                Arc::new(SaturatedGradient::new(field.clone(), gain, max_force)?)
-            }
-            FieldLaw::Energy { gain } => Arc::new(EnergyGradient::new(field.clone(), gain)?),
-        };
-        let (f, j) = (law.clone(), law);
-        let force = FieldForce {
-            name: "phi".into(),
-            on: self.on,
-            force: Arc::new(move |p| f.eval(p).force),
-            jacobian: Arc::new(move |p| j.eval(p).jacobian),
-        };
+        let force = self.force(field.clone())?;
         Ok(SolvedField {
             field,
             report,
             force,
+        })
+    }
+
+    /// The force law of this field on a solved `field` (one of
+    /// [`FieldSpec::solve`]'s).
+    ///
+    /// # Errors
+    /// [`crate::Error::BadFieldSetting`] for a gain or cap that is not positive.
+    pub fn force(&self, field: Arc<Field>) -> Result<FieldForce> {
+        let law: Arc<dyn ForceLaw> = match self.law {
+            FieldLaw::Saturated { gain, max_force } => {
+                Arc::new(SaturatedGradient::new(field, gain, max_force)?)
+            }
+            FieldLaw::Energy { gain } => Arc::new(EnergyGradient::new(field, gain)?),
+        };
+        let (f, j) = (law.clone(), law);
+        Ok(FieldForce {
+            name: "phi".into(),
+            on: self.on,
+            force: Arc::new(move |p| f.eval(p).force),
+            jacobian: Arc::new(move |p| j.eval(p).jacobian),
         })
     }
 }

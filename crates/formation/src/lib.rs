@@ -42,7 +42,8 @@
 //!   SOR, multigrid), gradients, field lines, contours, the force laws of strategies
 //!   2 and 3.
 //! - [`scenario`], [`run`](mod@run), [`metrics`]: scenario files, runs, and what a run is
-//!   judged by; [`source`]: the line and column in a scenario file that an error is
+//!   judged by; [`energy`]: a run's virtual energy, part by part, and its
+//!   power balance; [`source`]: the line and column in a scenario file that an error is
 //!   about.
 //!
 //! A run's files — its CSV and JSON, figures, animation — and the paper's report
@@ -58,6 +59,7 @@
 
 pub mod cascade;
 mod check;
+pub mod energy;
 pub mod error;
 pub mod field_spec;
 pub mod formation;

@@ -83,6 +83,19 @@ pub(crate) mod names {
     pub fn partner_side(prefix: &str, a: &str) -> String {
         format!("{prefix}_p{a}")
     }
+    /// The spring (C) of a spring-damper link.
+    pub fn spring(prefix: &str) -> String {
+        format!("{prefix}_k")
+    }
+    /// The damper (R) of a spring-damper link.
+    pub fn damper(prefix: &str) -> String {
+        format!("{prefix}_b")
+    }
+    /// The flow source carrying a watched partner's velocity into a link (a
+    /// unidirectional link's partner, a moving obstacle).
+    pub fn watched(prefix: &str) -> String {
+        format!("{prefix}_p")
+    }
     /// The state of a spring link's C element.
     pub fn spring_state(prefix: &str) -> String {
         format!("q_{prefix}_k")
@@ -90,6 +103,18 @@ pub(crate) mod names {
     /// The tracking spring-damper's bond to the leader on axis `a`.
     pub fn tracking(a: &str) -> String {
         format!("track_{a}_sum")
+    }
+    /// The flow source of the desired velocity q̇_d on axis `a`.
+    pub fn reference(a: &str) -> String {
+        format!("track_{a}_ref")
+    }
+    /// The tracking spring K_P on axis `a`.
+    pub fn tracking_spring(a: &str) -> String {
+        format!("track_{a}_k")
+    }
+    /// The tracking damper K_D on axis `a`.
+    pub fn tracking_damper(a: &str) -> String {
+        format!("track_{a}_b")
     }
     /// The tracking law's feed-forward effort m·q̈_d on axis `a`.
     pub fn feed_forward(a: &str) -> String {
@@ -177,20 +202,22 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
         let start = desired.at(0.0);
         for (k, (a, law)) in AXES.iter().zip(trajectory.laws()).enumerate() {
             let (sum, track) = (names::tracking(a), format!("track_{a}"));
-            g.add(&format!("track_{a}_ref"), ElementKind::msf(&law.velocity))?;
+            let (reference, spring) = (names::reference(a), names::tracking_spring(a));
+            let damper = names::tracking_damper(a);
+            g.add(&reference, ElementKind::msf(&law.velocity))?;
             g.add(&sum, ElementKind::Zero)?;
             g.add(&track, ElementKind::One)?;
-            g.add(&format!("track_{a}_k"), ElementKind::stiffness("K_P"))?;
-            g.add(&format!("track_{a}_b"), ElementKind::resistance("K_D"))?;
+            g.add(&spring, ElementKind::stiffness("K_P"))?;
+            g.add(&damper, ElementKind::resistance("K_D"))?;
             let acceleration = law_of_time(&mut g, &law.acceleration)?;
             let m = g.symbol("m")?;
             let feed_forward = g.arena_mut().mul(m, acceleration);
             g.add(&names::feed_forward(a), ElementKind::mse(feed_forward))?;
-            g.bond(&format!("track_{a}_ref"), &sum)?;
+            g.bond(&reference, &sum)?;
             g.bond(&sum, &junction(&leader.name, a))?;
             g.bond(&sum, &track)?;
-            g.bond(&track, &format!("track_{a}_k"))?;
-            g.bond(&track, &format!("track_{a}_b"))?;
+            g.bond(&track, &spring)?;
+            g.bond(&track, &damper)?;
             g.bond(&names::feed_forward(a), &junction(&leader.name, a))?;
             g.initial(
                 &names::tracking_state(a),
@@ -302,11 +329,11 @@ fn spring_link(
     let sum = format!("{prefix}_sum");
     g.add(&sum, ElementKind::Zero)?;
     g.add(prefix, ElementKind::One)?;
-    g.add(&format!("{prefix}_k"), ElementKind::C(spring))?;
-    g.add(&format!("{prefix}_b"), ElementKind::resistance(damping))?;
+    g.add(&names::spring(prefix), ElementKind::C(spring))?;
+    g.add(&names::damper(prefix), ElementKind::resistance(damping))?;
     g.bond(&sum, prefix)?;
-    g.bond(prefix, &format!("{prefix}_k"))?;
-    g.bond(prefix, &format!("{prefix}_b"))?;
+    g.bond(prefix, &names::spring(prefix))?;
+    g.bond(prefix, &names::damper(prefix))?;
     g.initial(&names::spring_state(prefix), initial)?;
     for (a, &u) in AXES.iter().zip(&unit) {
         let mtf = names::follower_side(prefix, a);
@@ -337,7 +364,7 @@ fn spring_link(
         let a = g.arena_mut();
         let along = [a.mul(unit[0], v[0]), a.mul(unit[1], v[1])];
         let flow = a.add(along[0], along[1]);
-        let source = format!("{prefix}_p");
+        let source = names::watched(prefix);
         g.add(&source, ElementKind::msf(flow))?;
         g.bond(&source, &sum)?;
     }
@@ -377,7 +404,7 @@ impl Formation {
 }
 
 /// The robots a force law acts on, by name and level.
-fn targets(f: &Formation, on: crate::formation::Targets) -> impl Iterator<Item = &str> {
+pub(crate) fn targets(f: &Formation, on: crate::formation::Targets) -> impl Iterator<Item = &str> {
     f.topology
         .robots
         .iter()
