@@ -121,7 +121,14 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
         other => Failure::input(format!("{}: {other}", path.display())),
     })?;
     let metrics = Metrics::of(&run).map_err(|e| Failure::input(e.to_string()))?;
-    let files = report::write(&run, &metrics, out).map_err(|e| Failure::input(e.to_string()))?;
+    let energy = formation::energy::of(&run).map_err(|e| match e {
+        formation::Error::BondGraph(s @ bondgraph::Error::Simulation { .. }) => {
+            Failure::solver(format!("{}: the energy pass: {s}", path.display()))
+        }
+        other => Failure::input(format!("{}: the energy pass: {other}", path.display())),
+    })?;
+    let files =
+        report::write(&run, &metrics, &energy, out).map_err(|e| Failure::input(e.to_string()))?;
     let mut summary = format!(
         "{}: {} robots, {} states, {} steps\n",
         scenario.name,

@@ -1,8 +1,10 @@
-//! A run's data as text: the trajectory as CSV, the summary (metrics, solver
-//! statistics, field solve, timings, the scenario) as JSON.
+//! A run's data as text: the trajectory and the virtual energy as CSV, the
+//! summary (metrics, energy, solver statistics, field solve, timings, the
+//! scenario) as JSON.
 
 use std::fmt::Write as _;
 
+use formation::energy::{self, Energy};
 use formation::metrics::Metrics;
 use formation::run::{Run, Timings};
 use formation::scenario::Scenario;
@@ -14,6 +16,7 @@ struct Summary<'a> {
     scenario: &'a str,
     #[serde(flatten)]
     metrics: &'a Metrics,
+    energy: &'a energy::Summary,
     solver: SolverSummary,
     field: Option<FieldSummary<'a>>,
     timings: Timings,
@@ -55,13 +58,32 @@ pub fn trajectory_csv(run: &Run) -> String {
     s
 }
 
+/// The virtual energy as CSV: `t`, then the columns of [`Energy::columns`]
+/// (stored parts, `H`, powers, `energy_residual`), at the trajectory's times.
+pub fn energy_csv(energy: &Energy) -> String {
+    let mut s = String::from("t");
+    for (name, _) in &energy.columns {
+        let _ = write!(s, ",{name}");
+    }
+    s.push('\n');
+    for (k, t) in energy.times.iter().enumerate() {
+        let _ = write!(s, "{t}");
+        for (_, column) in &energy.columns {
+            let _ = write!(s, ",{}", column[k]);
+        }
+        s.push('\n');
+    }
+    s
+}
+
 /// The summary document as JSON text (its fields are listed in
-/// `docs/scenario-format.md`).
-pub fn summary_json(run: &Run, metrics: &Metrics) -> String {
+/// `docs/scenario-format.md`, the energy's in `docs/cli.md`).
+pub fn summary_json(run: &Run, metrics: &Metrics, energy: &Energy) -> String {
     let s = run.stats;
     let summary = Summary {
         scenario: &run.scenario.name,
         metrics,
+        energy: &energy.summary,
         solver: SolverSummary {
             steps: s.steps,
             rejected_steps: s.rejected,

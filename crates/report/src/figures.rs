@@ -1,9 +1,11 @@
 //! The figures of a run, one function each, drawn as SVG or PNG by the file's
 //! extension: [`snapshots`] of the formation, the leader's [`paths`], its
-//! [`tracking_error`], and the [`potential`] field of strategies 2 and 3.
+//! [`tracking_error`], the [`potential`] field of strategies 2 and 3, and the
+//! virtual [`energy`].
 
 use std::path::Path;
 
+use formation::energy::{Energy, groups::Store};
 use formation::formation::LeaderControl;
 use formation::metrics::Metrics;
 use formation::potential::{Field, FieldLine, contour};
@@ -52,6 +54,25 @@ pub fn paths(run: &Run, path: &Path) -> Result<()> {
 /// [`crate::Error::Draw`] when the file cannot be drawn.
 pub fn tracking_error(run: &Run, metrics: &Metrics, path: &Path) -> Result<()> {
     render(&TrackingError { run, metrics }, SIZE, path)
+}
+
+/// The virtual energy of a run: its stored parts and their sum `H` over time
+/// above, the balance's residual below on its own axis
+/// ([`crate::energy_balance`]).
+///
+/// # Errors
+/// [`crate::Error::Draw`] when the file cannot be drawn.
+pub fn energy(run: &Run, energy: &Energy, path: &Path) -> Result<()> {
+    let stored = Store::ALL.map(Store::name);
+    let series: Vec<(String, Vec<f64>)> = energy
+        .columns
+        .iter()
+        .filter(|(name, _)| name == "H" || stored.contains(&name.as_str()))
+        .cloned()
+        .collect();
+    let title = format!("{}: virtual energy (J)", run.scenario.name);
+    let residual = energy.column("energy_residual").unwrap_or_default();
+    crate::energy_balance(path, &title, &energy.times, &series, residual)
 }
 
 /// The potential `field` of a run as a shaded map (dark = high) with contours and

@@ -21,6 +21,7 @@
 //! scenario.horizon = 2.0;
 //! let run = formation::run::run(&scenario)?;
 //! let metrics = Metrics::of(&run)?;
+//! let energy = formation::energy::of(&run)?;
 //!
 //! // One row per output time, four columns per robot.
 //! let csv = report::trajectory_csv(&run);
@@ -28,7 +29,7 @@
 //!
 //! // Every file of the run; or one figure alone.
 //! let dir = std::env::temp_dir().join(format!("report-doc-{}", std::process::id()));
-//! let files = report::write(&run, &metrics, &dir)?;
+//! let files = report::write(&run, &metrics, &energy, &dir)?;
 //! assert!(files.contains(&dir.join("snapshots.svg")));
 //! report::figures::paths(&run, &dir.join("leader.png"))?;
 //! # std::fs::remove_dir_all(&dir).unwrap();
@@ -37,8 +38,9 @@
 //!
 //! # Modules
 //!
-//! - [`export`]: the trajectory as CSV, the summary (metrics, solver statistics,
-//!   field solve, timings, the scenario) as JSON.
+//! - [`export`]: the trajectory and the virtual energy as CSV, the summary
+//!   (metrics, energy, solver statistics, field solve, timings, the scenario)
+//!   as JSON.
 //! - [`figures`]: one function per figure of a run — snapshots of the formation,
 //!   the leader's paths, its tracking error, the potential field.
 //! - [`paper_figures`]: the paper's figures 8 (the obstacle spring's avoidance
@@ -74,23 +76,25 @@ pub mod walls;
 
 use std::path::{Path, PathBuf};
 
+use formation::energy::Energy;
 use formation::metrics::Metrics;
 use formation::run::Run;
 
 pub use animation::animate;
 pub use error::{Error, Result};
-pub use export::{summary_json, trajectory_csv};
+pub use export::{energy_csv, summary_json, trajectory_csv};
 pub use plot::{energy_balance, tick_label, time_series};
 
 /// Writes the report of a run into `dir` (created if needed): `trajectory.csv`,
-/// `summary.json`, `animation.gif`, and as SVG and PNG the `potential` (for runs
-/// with a field), `snapshots`, `tracking_error` (for runs with a desired
-/// trajectory) and `paths`; returns the files written, in that order.
+/// `summary.json`, `energy.csv` (of `energy`, [`formation::energy::of`] the
+/// run), `animation.gif`, and as SVG and PNG the `potential` (for runs with a
+/// field), `snapshots`, `tracking_error` (for runs with a desired trajectory),
+/// `paths` and `energy`; returns the files written, in that order.
 ///
 /// # Errors
 /// [`Error::Write`] when a file or the folder cannot be written, [`Error::Draw`]
 /// when a figure cannot be drawn.
-pub fn write(run: &Run, metrics: &Metrics, dir: &Path) -> Result<Vec<PathBuf>> {
+pub fn write(run: &Run, metrics: &Metrics, energy: &Energy, dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Write {
         path: dir.to_path_buf(),
         source,
@@ -98,7 +102,8 @@ pub fn write(run: &Run, metrics: &Metrics, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for (name, text) in [
         ("trajectory.csv", trajectory_csv(run)),
-        ("summary.json", summary_json(run, metrics)),
+        ("summary.json", summary_json(run, metrics, energy)),
+        ("energy.csv", energy_csv(energy)),
     ] {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|source| Error::Write {
@@ -129,5 +134,6 @@ pub fn write(run: &Run, metrics: &Metrics, dir: &Path) -> Result<Vec<PathBuf>> {
         })?;
     }
     both("paths", &|p| figures::paths(run, p))?;
+    both("energy", &|p| figures::energy(run, energy, p))?;
     Ok(written)
 }

@@ -14,6 +14,7 @@ use bondgraph::equations::Equations;
 use formation::cascade;
 use formation::field_spec::FieldLaw;
 use formation::formation::{LeaderControl, Targets};
+use formation::energy::Energy;
 use formation::metrics::Metrics;
 use formation::obstacle::Motion;
 use formation::run::Run;
@@ -25,7 +26,9 @@ use nalgebra::Complex;
 use crate::error::{Error, Result};
 use crate::figure21::{Case, Outcome};
 
+mod energy;
 mod interpolation;
+pub use energy::energy_section;
 pub use interpolation::{InterpolationPair, interpolation_pairs, interpolation_section};
 
 /// The paper's three ways of avoiding obstacles.
@@ -157,6 +160,8 @@ pub struct Entry {
     pub run: Run,
     /// Its metrics.
     pub metrics: Metrics,
+    /// Its virtual energy.
+    pub energy: Energy,
     /// What the scenario is.
     pub role: Role,
 }
@@ -166,12 +171,13 @@ impl Entry {
     ///
     /// # Errors
     /// As [`Role::of`].
-    pub fn new(stem: &str, run: Run, metrics: Metrics) -> Result<Entry> {
+    pub fn new(stem: &str, run: Run, metrics: Metrics, energy: Energy) -> Result<Entry> {
         Ok(Entry {
             role: Role::of(&run.scenario)?,
             stem: stem.to_string(),
             run,
             metrics,
+            energy,
         })
     }
 }
@@ -184,8 +190,9 @@ impl Entry {
 pub fn reproduce(stem: &str, scenario: &Scenario, out: &Path) -> Result<Entry> {
     let run = formation::run::run(scenario)?;
     let metrics = Metrics::of(&run)?;
-    crate::write(&run, &metrics, &out.join(stem))?;
-    Entry::new(stem, run, metrics)
+    let energy = formation::energy::of(&run)?;
+    crate::write(&run, &metrics, &energy, &out.join(stem))?;
+    Entry::new(stem, run, metrics, energy)
 }
 
 /// The scenario files of a folder, sorted by name.
@@ -523,6 +530,7 @@ pub fn report_markdown(
                 | (Strategy::ObstacleField, Variant::SoftLinks)
         )
     };
+    s.push_str(&energy_section(entries));
     let _ = writeln!(s, "\n## Figures of the other runs\n");
     for e in entries.iter().filter(|e| !shown(e)) {
         let _ = writeln!(s, "### {}\n", e.run.scenario.name);

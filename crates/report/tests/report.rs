@@ -20,7 +20,8 @@ fn written_files_have_the_documented_shape() {
     let r = run(&load("s1.ron")).unwrap();
     let m = Metrics::of(&r).unwrap();
     let dir = std::env::temp_dir().join(format!("formation-report-{}", std::process::id()));
-    let files = report::write(&r, &m, &dir).unwrap();
+    let e = formation::energy::of(&r).unwrap();
+    let files = report::write(&r, &m, &e, &dir).unwrap();
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(
@@ -117,7 +118,8 @@ fn the_report_has_a_section_per_paper_figure_and_the_walls() {
             s.horizon = 1.0;
             let r = run(&s).unwrap();
             let m = Metrics::of(&r).unwrap();
-            Entry::new(stem, r, m).unwrap()
+            let e = formation::energy::of(&r).unwrap();
+            Entry::new(stem, r, m, e).unwrap()
         })
         .collect();
     let md = report_markdown(&entries, &[], &[], 1.0);
