@@ -101,6 +101,15 @@ fn metres(x: f64) -> String {
     }
 }
 
+/// An energy for the report: four decimals, or scientific when tiny or huge.
+fn joules(x: f64) -> String {
+    if x != 0.0 && (x.abs() >= 1e4 || x.abs() < 1e-2) {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
 fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     let scenario = load(path)?;
     let bar = ProgressBar::new(1000);
@@ -146,6 +155,20 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     line("least clearance", metrics.min_clearance);
     line("final shape error", Some(metrics.final_shape_error));
     line("closest approach", metrics.min_pair_distance);
+    let e = &energy.summary;
+    let _ = writeln!(
+        summary,
+        "  {:<21} {} J at the start, {} J at most, {} J at the end",
+        "virtual energy",
+        joules(e.initial),
+        joules(e.largest),
+        joules(e.last)
+    );
+    let _ = writeln!(
+        summary,
+        "  {:<21} {:.1e} J ({:.1e} of the largest energy)",
+        "energy residual", e.largest_residual, e.relative_residual
+    );
     for f in files {
         let _ = writeln!(summary, "  wrote {}", f.display());
     }

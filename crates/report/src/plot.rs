@@ -223,7 +223,8 @@ pub fn time_series(
 
 /// The energy balance of a run into `path` (SVG or, by its extension, PNG):
 /// `series` (the stored energy and the powers) above, the balance's
-/// `residual` below on an axis of its own, since it is many orders smaller.
+/// `residual` below on an axis of its own, since it is many orders smaller
+/// (in units of a power of ten that its axis labels can show).
 ///
 /// # Errors
 /// [`Error::Draw`] when the file cannot be written.
@@ -234,7 +235,22 @@ pub fn energy_balance(
     series: &[(String, Vec<f64>)],
     residual: &[f64],
 ) -> Result<()> {
-    let residual = [("energy_residual".to_string(), residual.to_vec())];
+    // The axis labels have a fixed number of decimals: a residual of 1e-9
+    // would read 0.0 at every tick, so it is drawn in units of 10^e.
+    let size = residual
+        .iter()
+        .filter(|r| r.is_finite())
+        .fold(0.0f64, |m, r| m.max(r.abs()));
+    let e = if size > 0.0 && size < 1e-2 {
+        size.log10().floor() as i32
+    } else {
+        0
+    };
+    let (name, unit) = match e {
+        0 => ("energy_residual".to_string(), 1.0),
+        e => (format!("energy_residual (×1e{e})"), 10f64.powi(-e)),
+    };
+    let residual = [(name, residual.iter().map(|r| r * unit).collect())];
     let figure = EnergyBalance {
         top: TimeSeries { title, t, series },
         bottom: TimeSeries {
