@@ -996,6 +996,8 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
         for file in [
             "trajectory.csv",
             "summary.json",
+            "energy.csv",
+            "energy.png",
             "snapshots.png",
             "snapshots.svg",
             "paths.png",
@@ -1023,6 +1025,10 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
         "| S2 | Bilinear |",
         "| S2 | Hermite |",
         "| S2-saddle | Hermite |",
+        // The energy of each strategy.
+        "## Virtual energy",
+        "### Strategy 1: spring-damper obstacle",
+        "### Strategy 3: potential of the obstacle",
     ] {
         assert!(report.contains(needle), "report.md lacks {needle}");
     }
@@ -1037,6 +1043,20 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
         "potential runs report their field solve"
     );
     assert!(summary("fold")["final_min_pair_distance"].as_f64().unwrap() < 0.1);
+    for stem in [
+        "s1",
+        "s1-moving",
+        "s2",
+        "s2-saddle",
+        "s3",
+        "s3-soft",
+        "fold",
+    ] {
+        let residual = summary(stem)["energy"]["relative_residual"].as_f64();
+        assert!(residual.unwrap() < 1e-6, "{stem}: {residual:?}");
+    }
+    // Only a moving obstacle feeds energy in through the obstacle springs.
+    assert!(summary("s1-moving")["energy"]["work"]["obstacles"].is_number());
 }
 
 #[test]

@@ -70,7 +70,13 @@ fn a_stretched_link_starts_with_half_k_stretch_squared_and_loses_it_to_the_dampe
     let e = energy::of(&r).unwrap();
     assert_eq!(
         names(&e),
-        ["kinetic", "link_springs", "H", "P_dissipated", "energy_residual"]
+        [
+            "kinetic",
+            "link_springs",
+            "H",
+            "P_dissipated",
+            "energy_residual"
+        ]
     );
     assert_eq!(e.times, r.times);
     // At rest, stretched by 3 − 2 = 1 m: ½·10·1² = 5 J, all in the spring.
@@ -84,7 +90,11 @@ fn a_stretched_link_starts_with_half_k_stretch_squared_and_loses_it_to_the_dampe
     // into the dampers and the friction.
     let h = column(&e, "H");
     assert!(largest_rise(h) < 1e-9, "rise {}", largest_rise(h));
-    assert!(e.summary.last < 0.05 * 5.0, "mostly dissipated: {}", e.summary.last);
+    assert!(
+        e.summary.last < 0.05 * 5.0,
+        "mostly dissipated: {}",
+        e.summary.last
+    );
     let dissipated = e.summary.work["dissipated"];
     assert!(
         (e.summary.last + dissipated - 5.0).abs() < 1e-6 * 5.0,
@@ -92,13 +102,13 @@ fn a_stretched_link_starts_with_half_k_stretch_squared_and_loses_it_to_the_dampe
         e.summary.last
     );
     assert!(column(&e, "P_dissipated").iter().all(|&p| p >= 0.0));
-    assert!(
-        e.summary.relative_residual < 1e-6,
-        "{:?}",
-        e.summary
-    );
+    assert!(e.summary.relative_residual < 1e-6, "{:?}", e.summary);
     assert_eq!(e.summary.largest, 5.0_f64.max(e.summary.largest));
-    assert!(e.summary.trajectory_gap < 1e-6, "{}", e.summary.trajectory_gap);
+    assert!(
+        e.summary.trajectory_gap < 1e-6,
+        "{}",
+        e.summary.trajectory_gap
+    );
 }
 
 #[test]
@@ -121,7 +131,14 @@ fn a_static_obstacle_stores_energy_but_never_feeds_any() {
     let e = energy::of(&r).unwrap();
     assert_eq!(
         names(&e),
-        ["kinetic", "link_springs", "obstacle_springs", "H", "P_dissipated", "energy_residual"]
+        [
+            "kinetic",
+            "link_springs",
+            "obstacle_springs",
+            "H",
+            "P_dissipated",
+            "energy_residual"
+        ]
     );
     let (k, mu) = (2.0_f64, 0.25_f64);
     let reach = (k / mu).cbrt();

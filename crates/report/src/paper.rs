@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 
 use bondgraph::equations::Equations;
 use formation::cascade;
+use formation::energy::Energy;
 use formation::field_spec::FieldLaw;
 use formation::formation::{LeaderControl, Targets};
-use formation::energy::Energy;
 use formation::metrics::Metrics;
 use formation::obstacle::Motion;
 use formation::run::Run;

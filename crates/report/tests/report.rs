@@ -45,7 +45,40 @@ fn written_files_have_the_documented_shape() {
     }
     assert!(json["solver"]["steps"].as_u64().unwrap() > 0);
     assert_eq!(json["parameters"]["mass"], 1.5);
-    for name in ["snapshots", "tracking_error", "paths"] {
+    // The energy: one row per trajectory row, the balance closed.
+    let energy = std::fs::read_to_string(dir.join("energy.csv")).unwrap();
+    assert_eq!(
+        energy.lines().next().unwrap(),
+        "t,kinetic,link_springs,tracking_spring,obstacle_springs,H,P_path,P_unidirectional,P_dissipated,energy_residual"
+    );
+    assert_eq!(energy.lines().count(), 3002);
+    let times = |text: &str| -> Vec<String> {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(times(&energy), times(&csv));
+    let last: Vec<f64> = energy
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // H is the sum of the four stored parts.
+    let parts: f64 = last[1..5].iter().sum();
+    assert!((last[5] - parts).abs() <= 1e-12 * last[5].abs());
+    let e = &json["energy"];
+    assert_eq!(e["final"].as_f64().unwrap(), last[5]);
+    assert!(e["largest"].as_f64().unwrap() >= e["initial"].as_f64().unwrap());
+    assert!(e["relative_residual"].as_f64().unwrap() < 1e-6, "{e}");
+    assert!(e["work"]["path"].is_number() && e["work"]["dissipated"].as_f64().unwrap() > 0.0);
+    assert!(
+        e["work"]["obstacles"].is_null(),
+        "a static obstacle feeds nothing in"
+    );
+    for name in ["snapshots", "tracking_error", "paths", "energy"] {
         for ext in ["svg", "png"] {
             let path = dir.join(format!("{name}.{ext}"));
             assert!(files.contains(&path), "{}", path.display());

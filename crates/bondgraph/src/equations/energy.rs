@@ -171,9 +171,9 @@ impl Equations {
         }
         let a = &mut self.arena;
         Ok(match self.energy_terms[i] {
-            EnergyTerm::Source { bond, .. } => Some(Share::Supplied(
-                a.mul(self.efforts[bond], self.flows[bond]),
-            )),
+            EnergyTerm::Source { bond, .. } => {
+                Some(Share::Supplied(a.mul(self.efforts[bond], self.flows[bond])))
+            }
             EnergyTerm::Resistor { bond, .. } => Some(Share::Dissipated(
                 a.mul(self.efforts[bond], self.flows[bond]),
             )),

@@ -47,7 +47,12 @@ pub enum Flow {
 
 impl Store {
     /// Every part, in column order.
-    pub const ALL: [Store; 4] = [Store::Kinetic, Store::Links, Store::Tracking, Store::Obstacles];
+    pub const ALL: [Store; 4] = [
+        Store::Kinetic,
+        Store::Links,
+        Store::Tracking,
+        Store::Obstacles,
+    ];
 
     /// The column name.
     pub fn name(self) -> &'static str {
@@ -182,12 +187,13 @@ pub fn parts(f: &Formation, eq: &mut Equations) -> Result<Parts> {
                 // The spring law has no integral from 0 (k_o/l³), so its
                 // energy is written here rather than asked of the equations.
                 let state = names::spring_state(&prefix);
-                let l = eq.state(&state).map(|s| s.symbol).ok_or(
-                    bondgraph::Error::UnknownName {
-                        what: "state",
-                        name: state,
-                    },
-                )?;
+                let l =
+                    eq.state(&state)
+                        .map(|s| s.symbol)
+                        .ok_or(bondgraph::Error::UnknownName {
+                            what: "state",
+                            name: state,
+                        })?;
                 let h = obstacle_energy(eq, spring, l);
                 terms.store(Store::Obstacles, h);
                 terms.add(eq, &names::damper(&prefix), P(Flow::Dissipated))?;

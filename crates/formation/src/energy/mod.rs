@@ -127,7 +127,9 @@ pub fn of(run: &Run) -> Result<Energy> {
             .sum()
     };
     let h0 = h.first().copied().unwrap_or(0.0);
-    let residual: Vec<f64> = (0..h.len()).map(|k| h[k] - h0 - net(k, &|_| true)).collect();
+    let residual: Vec<f64> = (0..h.len())
+        .map(|k| h[k] - h0 - net(k, &|_| true))
+        .collect();
     let external = |part: Flow| matches!(part, Flow::Path | Flow::Obstacles);
     let passivity_excess = (0..h.len())
         .map(|k| h[k] - h0 - net(k, &external))
@@ -153,10 +155,19 @@ pub fn of(run: &Run) -> Result<Energy> {
         largest: largest(h.iter().copied()),
         last: h.last().copied().unwrap_or(0.0),
         largest_residual,
-        relative_residual: if scale > 0.0 { largest_residual / scale } else { 0.0 },
+        relative_residual: if scale > 0.0 {
+            largest_residual / scale
+        } else {
+            0.0
+        },
         work: works
             .iter()
-            .map(|(part, w)| (work_name(*part).to_string(), w.last().copied().unwrap_or(0.0)))
+            .map(|(part, w)| {
+                (
+                    work_name(*part).to_string(),
+                    w.last().copied().unwrap_or(0.0),
+                )
+            })
             .collect(),
         passivity_excess,
         trajectory_gap: gap,
