@@ -82,3 +82,72 @@ fn derived_equations_balance_their_power() {
     );
     assert!(with_loops >= 5, "only {with_loops} with algebraic loops");
 }
+
+/// Element by element, the shares of the balance (`energy_share`) add up to
+/// the whole: the stored parts to H, the sources' to P_sources, the resistors'
+/// to P_dissipated; junctions, transformers and sensors have none.
+#[test]
+fn element_shares_add_up_to_the_balance() {
+    use bondgraph::equations::Share;
+    let mut checked = 0;
+    for seed in 0..100 {
+        let g = random_graph(seed, ResistorLaws::Linear);
+        let Ok(mut eq) = Equations::derive(&g) else {
+            continue;
+        };
+        // Implicit equations leave unknowns that no state value binds.
+        if !eq.is_explicit() {
+            continue;
+        }
+        let energy = eq.energy();
+        let Some(stored) = energy.stored else {
+            continue;
+        };
+        let names: Vec<String> = eq.element_names.iter().map(str::to_string).collect();
+        let (mut h, mut ps, mut pr) = (Vec::new(), Vec::new(), Vec::new());
+        for name in &names {
+            match eq.energy_share(name).unwrap() {
+                Some(Share::Stored(e)) => h.push(e),
+                Some(Share::Supplied(e)) => ps.push(e),
+                Some(Share::Dissipated(e)) => pr.push(e),
+                None => {}
+            }
+        }
+        let sums = [h, ps, pr].map(|terms| eq.arena.sum(&terms));
+        let mut rng = Rng::new(7000 + seed);
+        let mut values: HashMap<ExprId, f64> =
+            eq.parameters.iter().map(|(p, v)| (p.symbol, *v)).collect();
+        for s in &eq.states {
+            values.insert(s.symbol, rng.uniform(-2.0, 2.0));
+        }
+        for u in &eq.inputs {
+            values.insert(u.symbol, rng.uniform(-2.0, 2.0));
+        }
+        for (whole, part) in [stored, energy.sources, energy.dissipated]
+            .into_iter()
+            .zip(sums)
+        {
+            let (w, p) = (
+                evaluate(&eq, whole, &values, 0.5),
+                evaluate(&eq, part, &values, 0.5),
+            );
+            assert!(
+                (w - p).abs() <= 1e-12 * w.abs().max(1.0),
+                "seed {seed}: {w} vs {p}"
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 40, "only {checked} graphs");
+}
+
+#[test]
+fn the_share_of_an_unknown_element_is_an_error_naming_it() {
+    let mut eq = (0..)
+        .find_map(|seed| Equations::derive(&random_graph(seed, ResistorLaws::Linear)).ok())
+        .unwrap();
+    assert!(matches!(
+        eq.energy_share("no such element"),
+        Err(bondgraph::Error::UnknownName { what: "element", name }) if name == "no such element"
+    ));
+}

@@ -340,3 +340,42 @@ fn rodas4_takes_the_time_derivative_from_the_equations() {
         s.jacobian_evals + 5 * (s.steps + s.rejected) + 2
     );
 }
+
+/// Extra columns: a recorded expression of the state and an integral of one,
+/// on the RC decay q(t) = e^(−t) (R = 2, C = 0.5), whose integral from 0 is
+/// 1 − e^(−t).
+#[test]
+fn recorded_and_accumulated_columns_follow_the_solution() {
+    let mut g = BondGraph::new("decay");
+    g.parameter("R", 2.0).unwrap();
+    g.parameter("C", 0.5).unwrap();
+    g.add("c", ElementKind::compliance("C")).unwrap();
+    g.add("r", ElementKind::resistance("R")).unwrap();
+    g.add("node", ElementKind::Zero).unwrap();
+    g.bond("node", "c").unwrap();
+    g.bond("node", "r").unwrap();
+    g.initial("q_c", 1.0).unwrap();
+    let mut eq = Equations::derive(&g).unwrap();
+    let q = eq.state("q_c").unwrap().symbol;
+    let square = eq.arena.mul(q, q);
+    let run = eq
+        .simulate(2.0)
+        .every(0.5)
+        .rtol(1e-10)
+        .atol(1e-12)
+        .record("q2", square)
+        .accumulate("area", q)
+        .run()
+        .unwrap();
+    assert_eq!(run.energy_names(), ["q2", "area"]);
+    assert_eq!(
+        run.state_names(),
+        ["q_c"],
+        "the integral is no state of the model"
+    );
+    for (k, t) in run.t().iter().enumerate() {
+        let exact = (-t).exp();
+        assert!((run.energy("q2").unwrap()[k] - exact * exact).abs() < 1e-8);
+        assert!((run.energy("area").unwrap()[k] - (1.0 - exact)).abs() < 1e-8);
+    }
+}
