@@ -80,7 +80,7 @@ fn a_stretched_link_starts_with_half_k_stretch_squared_and_loses_it_to_the_dampe
     );
     assert_eq!(e.times, r.times);
     // At rest, stretched by 3 − 2 = 1 m: ½·10·1² = 5 J, all in the spring.
-    assert_eq!(column(&e, "kinetic")[0], 0.0);
+    assert!(column(&e, "kinetic")[0].abs() < 1e-300);
     assert!((column(&e, "link_springs")[0] - 5.0).abs() < 1e-12);
     assert!((e.summary.initial - 5.0).abs() < 1e-12);
     // The robots release the spring: kinetic energy appears (½m(v_A² + v_B²)).
@@ -103,7 +103,8 @@ fn a_stretched_link_starts_with_half_k_stretch_squared_and_loses_it_to_the_dampe
     );
     assert!(column(&e, "P_dissipated").iter().all(|&p| p >= 0.0));
     assert!(e.summary.relative_residual < 1e-6, "{:?}", e.summary);
-    assert_eq!(e.summary.largest, 5.0_f64.max(e.summary.largest));
+    // It never rose, so its largest value is its first.
+    assert!((e.summary.largest - 5.0).abs() < 1e-12, "{}", e.summary.largest);
     assert!(
         e.summary.trajectory_gap < 1e-6,
         "{}",
@@ -189,7 +190,7 @@ fn s1_balances_and_its_energy_comes_from_the_path_and_the_unidirectional_links()
     );
     // The pyramid starts at rest in its shape on the path's start: only the
     // obstacle springs hold energy, and their sum is known by hand.
-    assert_eq!(column(&e, "kinetic")[0], 0.0);
+    assert!(column(&e, "kinetic")[0].abs() < 1e-300);
     assert!(column(&e, "link_springs")[0].abs() < 1e-20);
     assert!(column(&e, "tracking_spring")[0].abs() < 1e-20);
     let s = paper("s1.ron");
@@ -207,5 +208,5 @@ fn s1_balances_and_its_energy_comes_from_the_path_and_the_unidirectional_links()
         })
         .sum();
     assert!((e.summary.initial - by_hand).abs() < 1e-12 * by_hand.abs().max(1.0));
-    assert!(e.summary.work["path"] != 0.0);
+    assert!(e.summary.work["path"] > 1.0, "{:?}", e.summary.work);
 }

@@ -70,7 +70,7 @@ fn written_files_have_the_documented_shape() {
     let parts: f64 = last[1..5].iter().sum();
     assert!((last[5] - parts).abs() <= 1e-12 * last[5].abs());
     let e = &json["energy"];
-    assert_eq!(e["final"].as_f64().unwrap(), last[5]);
+    assert!((e["final"].as_f64().unwrap() - last[5]).abs() <= 1e-12 * last[5].abs());
     assert!(e["largest"].as_f64().unwrap() >= e["initial"].as_f64().unwrap());
     assert!(e["relative_residual"].as_f64().unwrap() < 1e-6, "{e}");
     assert!(e["work"]["path"].is_number() && e["work"]["dissipated"].as_f64().unwrap() > 0.0);

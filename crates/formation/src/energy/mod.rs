@@ -146,8 +146,8 @@ pub fn of(run: &Run) -> Result<Energy> {
             trajectory.output(&format!("{r}_x")).unwrap_or_default(),
             trajectory.output(&format!("{r}_y")).unwrap_or_default(),
         );
-        for (k, p) in run.positions.iter().enumerate() {
-            gap = gap.max((x[k] - p[i][0]).hypot(y[k] - p[i][1]));
+        for ((x, y), p) in x.iter().zip(y).zip(&run.positions) {
+            gap = gap.max((x - p[i][0]).hypot(y - p[i][1]));
         }
     }
     let summary = Summary {
