@@ -104,7 +104,11 @@ fn a_stretched_link_starts_with_half_k_stretch_squared_and_loses_it_to_the_dampe
     assert!(column(&e, "P_dissipated").iter().all(|&p| p >= 0.0));
     assert!(e.summary.relative_residual < 1e-6, "{:?}", e.summary);
     // It never rose, so its largest value is its first.
-    assert!((e.summary.largest - 5.0).abs() < 1e-12, "{}", e.summary.largest);
+    assert!(
+        (e.summary.largest - 5.0).abs() < 1e-12,
+        "{}",
+        e.summary.largest
+    );
     assert!(
         e.summary.trajectory_gap < 1e-6,
         "{}",
@@ -209,4 +213,47 @@ fn s1_balances_and_its_energy_comes_from_the_path_and_the_unidirectional_links()
         .sum();
     assert!((e.summary.initial - by_hand).abs() < 1e-12 * by_hand.abs().max(1.0));
     assert!(e.summary.work["path"] > 1.0, "{:?}", e.summary.work);
+}
+
+#[test]
+fn the_moving_obstacle_feeds_energy_in_and_the_balance_still_closes() {
+    let e = balances("s1-moving.ron");
+    assert!(names(&e).contains(&"P_obstacles"), "{:?}", names(&e));
+    assert!(e.summary.work["obstacles"] > 1.0, "{:?}", e.summary.work);
+}
+
+#[test]
+fn the_field_of_s3_is_a_power_and_its_balance_closes() {
+    let e = balances("s3.ron");
+    assert!(names(&e).contains(&"P_forces"), "{:?}", names(&e));
+    assert!(e.summary.work.contains_key("forces"));
+}
+
+#[test]
+fn the_folded_start_holds_the_most_energy_the_run_ever_has() {
+    // Compressed links at rest: their ½k(l − l₀)² is all the energy, and what
+    // the path and the links feed in later never lifts H above it again.
+    let e = balances("fold.ron");
+    let s = paper("fold.ron");
+    let f = s.formation().unwrap();
+    let position = |name: &str| {
+        f.topology
+            .robots
+            .iter()
+            .find(|r| r.name == name)
+            .unwrap()
+            .position
+    };
+    let links: f64 = f
+        .topology
+        .links
+        .iter()
+        .map(|l| {
+            let (a, b) = (position(&l.follower), position(&l.partner));
+            let stretch = (a[0] - b[0]).hypot(a[1] - b[1]) - l.length;
+            0.5 * l.k * stretch * stretch
+        })
+        .sum();
+    assert!((column(&e, "link_springs")[0] - links).abs() < 1e-9 * links);
+    assert!((e.summary.largest - e.summary.initial).abs() < 1e-12 * e.summary.initial);
 }

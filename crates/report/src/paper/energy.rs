@@ -93,7 +93,7 @@ fn reading(name: &str, m: &Summary) -> String {
     let sources: Vec<String> = fed
         .iter()
         .filter(|(_, w)| *w != 0.0)
-        .map(|(what, w)| format!("{what} {}", joules(*w)))
+        .map(|(what, w)| format!("{what} {} J", joules(*w)))
         .collect();
     let mut s = format!(
         "{name}: H goes from {} J to at most {} J and ends at {} J; net energy in: {}; the dampers and friction take {} J.",
@@ -117,18 +117,19 @@ fn reading(name: &str, m: &Summary) -> String {
             joules(m.passivity_excess)
         );
     } else {
+        let through = match (work("unidirectional") > 0.0, work("forces") > 0.0) {
+            (true, true) => "the unidirectional links and the field or force laws",
+            (false, true) => "the field or force laws",
+            _ => {
+                "the unidirectional links, whose partner does not feel the link, so that its \
+                 motion does work on it"
+            }
+        };
         let _ = write!(
             s,
-            " The stored energy exceeds its start plus what the path and the obstacle fed in by up to {} J: \
-             the rest came in through {}, which the passivity argument leaves out.",
-            joules(m.passivity_excess),
-            if work("unidirectional") > 0.0 && work("forces") > 0.0 {
-                "the unidirectional links and the field"
-            } else if work("forces") > 0.0 {
-                "the field or force laws"
-            } else {
-                "the unidirectional links"
-            }
+            " The stored energy exceeds its start plus what the path and the obstacle fed in by \
+             up to {} J, which came in through {through}.",
+            joules(m.passivity_excess)
         );
     }
     s
