@@ -15,7 +15,7 @@ pub struct Trajectory {
     columns: Vec<Vec<f64>>,
     states: usize,
     outputs: usize,
-    /// Energy columns, after the inputs ([`Trajectory::energy`]).
+    /// Energy and extra columns, after the inputs ([`Trajectory::energy`]).
     energy: usize,
     final_state: Vec<f64>,
     stats: solver::Stats,
@@ -126,12 +126,14 @@ impl Trajectory {
 
     /// The values of an energy column (`H`, `P_sources`, `P_dissipated`,
     /// `energy_residual`), present when the simulation was asked for them
-    /// ([`crate::simulation::Simulation::energy`]).
+    /// ([`crate::simulation::Simulation::energy`]), or of an extra column
+    /// ([`crate::simulation::Simulation::record`],
+    /// [`crate::simulation::Simulation::accumulate`]), which follow them.
     pub fn energy(&self, name: &str) -> Option<&[f64]> {
         self.in_group(Group::Energy, name)
     }
 
-    /// The energy columns' names (empty unless asked for).
+    /// The energy and extra columns' names (empty unless asked for).
     pub fn energy_names(&self) -> &[String] {
         &self.names[self.range(Group::Energy)]
     }
