@@ -20,7 +20,7 @@ pub fn energy_section(entries: &[Entry]) -> String {
          the powers fed in by the desired path (eq. 21), the unidirectional links, moving obstacles (eq. 22) and force \
          laws or fields, the power the dampers and friction take, and the balance residual \
          H(t) − H(0) − ∫(P_in − P_dissipated) dt. The energy comes from a second integration with the powers' integrals \
-         as extra states (the run itself keeps its numbers); its robots stay within the gap of the table of the run's. \
+         as extra states (the run itself keeps its numbers); \"gap\" is the farthest its robots ever are from the run's. \
          \"Excess\" is the largest H(t) − H(0) − ∫(P_path + P_obstacles) dt: at most the residual if the stored energy \
          grew only by what the path and a moving obstacle fed in.\n"
     );
@@ -67,7 +67,13 @@ pub fn energy_section(entries: &[Entry]) -> String {
         for e in &runs {
             let _ = writeln!(s, "- {}", reading(&e.run.scenario.name, &e.energy.summary));
         }
-        s.push('\n');
+        let passive = runs.iter().filter(|e| passive(&e.energy.summary)).count();
+        let _ = writeln!(
+            s,
+            "\nThe stored energy grows only by what the path and a moving obstacle feed in, within the residual, in \
+             {passive} of these {} runs.\n",
+            runs.len()
+        );
     }
     s
 }
@@ -79,6 +85,13 @@ fn joules(v: f64) -> String {
     } else {
         format!("{v:.3}")
     }
+}
+
+/// True when the stored energy never exceeded its start plus what the path
+/// and moving obstacles fed in, within the residual (or a millionth of the
+/// energies).
+fn passive(m: &Summary) -> bool {
+    m.passivity_excess <= m.largest_residual.max(1e-6 * m.largest.abs())
 }
 
 /// What one run's energy does, in a sentence or two made from its numbers.
@@ -107,9 +120,7 @@ fn reading(name: &str, m: &Summary) -> String {
         },
         joules(work("dissipated"))
     );
-    // Within the residual (or a millionth of the energies), the excess is nil.
-    let tolerance = m.largest_residual.max(1e-6 * m.largest.abs());
-    if m.passivity_excess <= tolerance {
+    if passive(m) {
         let _ = write!(
             s,
             " The stored energy never exceeds its start plus what the path and the obstacle fed in (excess {} J): \
