@@ -9,7 +9,7 @@
 //! | rotational | `inertia`, `torsion_spring`, `bearing_friction` (`p`, in), `gear` (`input` in, `output` out) |
 //! | electrical | `resistor`, `capacitor`, `inductor` (`p`, in), `voltage_source`, `current_source`, `ground` (`p`, out) |
 //! | machines | `dc_motor` (`terminals` in, `shaft` out) |
-//! | formation | `robot` (`x`, `y` out), `virtual_link` (`follower_x`, `follower_y`, `partner_x`, `partner_y`, in), `virtual_link_unidirectional` (`follower_x`, `follower_y`, in) |
+//! | formation | `robot`, `robot_frictionless` (`x`, `y` out), `virtual_link` (`follower_x`, `follower_y`, `partner_x`, `partner_y`, in), `virtual_link_unidirectional` (`follower_x`, `follower_y`, in) |
 //!
 //! A one-element component names its element after itself: instance `m1`
 //! of `mass` has the element `m1_mass` and the state `p_m1_mass`.
@@ -48,6 +48,10 @@ const FILES: &[(&str, &str)] = &[
     ("mass", include_str!("../../../library/mass.ron")),
     ("resistor", include_str!("../../../library/resistor.ron")),
     ("robot", include_str!("../../../library/robot.ron")),
+    (
+        "robot_frictionless",
+        include_str!("../../../library/robot_frictionless.ron"),
+    ),
     ("spring", include_str!("../../../library/spring.ron")),
     (
         "torsion_spring",

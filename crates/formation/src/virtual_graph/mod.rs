@@ -1,0 +1,424 @@
+//! The virtual bond graph of a formation, composed of parts so that the
+//! bond-graph core derives the control laws: nothing here writes a force.
+//!
+//! The graph is a [`Component`] of instances, flattened into one plain bond
+//! graph (instance `R1` + element `mx` is `R1_mx`, see
+//! [`bondgraph::model::compose`]):
+//!
+//! - each robot `R` is an instance `R` of the library's `robot` (friction `b`
+//!   bound to `b_r`, or to `b_L` for a damped leader) or `robot_frictionless`:
+//!   per axis `a` the velocity junction `R_ja`, the mass `R_ma` (state
+//!   `p_R_ma`), the friction `R_fa`, the position signal `R_a` (state `q_R_a`)
+//!   and the velocity signal `R_va`;
+//! - each link follower ← partner is an instance `L_F_P` of the library's
+//!   `virtual_link` (power-coupled) or `virtual_link_unidirectional`, its
+//!   signal ports bound to the robots' position (and, unidirectional, the
+//!   partner's velocity) signals: the spring `L_F_P_k` (state = elongation
+//!   l − l₀) and damper `L_F_P_b` on the 1-junction `L_F_P_j` give
+//!   e = k(l − l₀) + b·l̇ (eq. 4), and the direction-modulated transformers
+//!   `L_F_P_fa`, `L_F_P_pa` hand it to the robots;
+//! - the parts only a formation has are components built in [`parts`]: the
+//!   leader's tracking law (eq. 21, instance `track`), the obstacle springs
+//!   (section 4.1, instances `O{i}_R`), the expression force laws and the
+//!   field forces (instances `NAME_R`).
+//!
+//! A robot's velocity junction takes one bond per part acting on it, so its
+//! instance is the library robot's body with one port per such bond.
+//! Instances are added robots first, then links, tracking, obstacles, force
+//! laws and fields, and the bonds to the robots in that order too: elements,
+//! states and the bonds at each junction come in a fixed order, the one the
+//! simulation's results depend on.
+
+mod parts;
+
+use std::sync::Arc;
+
+use bondgraph::model::BondGraph;
+use bondgraph::model::compose::{Component, Override, Power, library};
+
+use crate::error::Result;
+use crate::formation::{Formation, LeaderControl, Targets};
+use crate::topology::Coupling;
+
+const AXES: [&str; 2] = ["x", "y"];
+
+/// The element names the graph is built with, which [`crate::laws`] reads the
+/// derived forces back by.
+pub(crate) mod names {
+    /// The velocity junction of robot `r` on axis `a`.
+    pub fn junction(r: &str, a: &str) -> String {
+        format!("{r}_j{a}")
+    }
+    /// The mass of robot `r` on axis `a`.
+    pub fn mass(r: &str, a: &str) -> String {
+        format!("{r}_m{a}")
+    }
+    /// The friction of robot `r` on axis `a`.
+    pub fn friction(r: &str, a: &str) -> String {
+        format!("{r}_f{a}")
+    }
+    /// The instance of link follower ← partner, the prefix of its elements.
+    pub fn link(follower: &str, partner: &str) -> String {
+        format!("L_{follower}_{partner}")
+    }
+    /// The instance of the spring-damper between obstacle `i` and robot `r`.
+    pub fn obstacle(i: usize, r: &str) -> String {
+        format!("O{i}_{r}")
+    }
+    /// The transformer by which a spring link acts on its follower along `a`.
+    pub fn follower_side(prefix: &str, a: &str) -> String {
+        format!("{prefix}_f{a}")
+    }
+    /// The transformer by which a power-coupled link acts on its partner.
+    pub fn partner_side(prefix: &str, a: &str) -> String {
+        format!("{prefix}_p{a}")
+    }
+    /// The state of a spring link's C element.
+    pub fn spring_state(prefix: &str) -> String {
+        format!("q_{prefix}_k")
+    }
+    /// The instance of the leader's tracking law.
+    pub const TRACKING: &str = "track";
+    /// The tracking spring-damper's bond to the leader on axis `a`.
+    pub fn tracking(a: &str) -> String {
+        format!("{TRACKING}_{a}_sum")
+    }
+    /// The tracking law's feed-forward effort m·q̈_d on axis `a`.
+    pub fn feed_forward(a: &str) -> String {
+        format!("{TRACKING}_{a}_ff")
+    }
+    /// The state of the tracking spring on axis `a` (q_d − q).
+    pub fn tracking_state(a: &str) -> String {
+        format!("q_{TRACKING}_{a}_k")
+    }
+    /// The instance of force law or field `law` on robot `r`.
+    pub fn force_part(law: &str, r: &str) -> String {
+        format!("{law}_{r}")
+    }
+    /// The source of force law or field `law` on robot `r` along `a`.
+    pub fn force(law: &str, r: &str, a: &str) -> String {
+        format!("{}_{a}", force_part(law, r))
+    }
+    /// The position state of robot `r` on axis `a`.
+    pub fn position_state(r: &str, a: &str) -> String {
+        format!("q_{r}_{a}")
+    }
+    /// The momentum state of robot `r` on axis `a`.
+    pub fn momentum_state(r: &str, a: &str) -> String {
+        format!("p_{r}_m{a}")
+    }
+}
+
+/// A bond between a robot's velocity junction and a port of another part,
+/// recorded before the robots are instantiated (each is a port of its robot).
+struct Wire {
+    /// The robot, by index in the topology.
+    robot: usize,
+    /// `x` or `y`.
+    axis: &'static str,
+    /// The other part's instance and port.
+    part: String,
+    port: String,
+    /// Which way power crosses the robot's port.
+    power: Power,
+}
+
+impl Wire {
+    /// The robot's port for this bond, named after the other end.
+    fn robot_port(&self) -> String {
+        format!("{}_{}", self.part, self.port)
+    }
+}
+
+/// The parts after the robots, in the order they are instantiated, and the
+/// bonds that tie them to the robots.
+#[derive(Default)]
+struct Plan {
+    parts: Vec<(String, Arc<Component>, Vec<(String, Override)>)>,
+    wires: Vec<Wire>,
+}
+
+impl Plan {
+    fn part(&mut self, name: &str, component: &Arc<Component>, overrides: Vec<(String, Override)>) {
+        self.parts
+            .push((name.to_string(), Arc::clone(component), overrides));
+    }
+
+    /// A bond between `robot`'s junction on `axis` and `part.port`.
+    fn wire(&mut self, robot: usize, axis: &'static str, part: &str, port: &str, power: Power) {
+        self.wires.push(Wire {
+            robot,
+            axis,
+            part: part.to_string(),
+            port: port.to_string(),
+            power,
+        });
+    }
+}
+
+/// Overrides binding each name to the expression `text`.
+fn bind<'a>(pairs: impl IntoIterator<Item = (&'a str, String)>) -> Vec<(String, Override)> {
+    pairs
+        .into_iter()
+        .map(|(name, text)| (name.to_string(), Override::Expr(text)))
+        .collect()
+}
+
+/// A component of the library.
+fn from_library(name: &str) -> Result<Arc<Component>> {
+    library::component(name)
+        .unwrap_or_else(|| {
+            Err(bondgraph::Error::UnknownComponent {
+                name: name.to_string(),
+                library: library::names().map(str::to_string).collect(),
+            })
+        })
+        .map_err(Into::into)
+}
+
+/// Builds the virtual bond graph of a formation.
+///
+/// # Errors
+/// [`Formation::validate`]'s errors, a force law's that does not parse, and
+/// the composition's (which would mean a bug here rather than bad input).
+pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
+    f.validate()?;
+    let topo = &f.topology;
+    let mut top = Component::new(BondGraph::new("formation"));
+    let g = top.body_mut();
+    g.parameter("m", f.mass)?;
+    if f.friction > 0.0 {
+        g.parameter("b_r", f.friction)?;
+    }
+    if f.leader_damping > 0.0 {
+        g.parameter("b_L", f.leader_damping)?;
+    }
+    // One parameter pair per distinct link gain set, in order of appearance.
+    let mut gain_sets: Vec<(f64, f64)> = Vec::new();
+    for l in &topo.links {
+        if !gain_sets
+            .iter()
+            .any(|&(k, b)| k.to_bits() == l.k.to_bits() && b.to_bits() == l.b.to_bits())
+        {
+            gain_sets.push((l.k, l.b));
+            let n = gain_sets.len();
+            g.parameter(&format!("k_{n}"), l.k)?;
+            g.parameter(&format!("b_{n}"), l.b)?;
+        }
+    }
+    if let LeaderControl::Tracking { kp, kd, .. } = &f.leader {
+        g.parameter("K_P", *kp)?;
+        g.parameter("K_D", *kd)?;
+    }
+    if let Some(spring) = &f.avoidance {
+        g.parameter("k_o", spring.k)?;
+        g.parameter("mu_F", spring.mu)?;
+        g.parameter("b_o", spring.b)?;
+    }
+    for r in &topo.robots {
+        for (k, a) in AXES.iter().enumerate() {
+            g.initial(&names::position_state(&r.name, a), r.position[k])?;
+            g.initial(&names::momentum_state(&r.name, a), f.mass * r.velocity[k])?;
+        }
+    }
+
+    let mut plan = Plan::default();
+    add_links(&mut plan, g, f, &gain_sets)?;
+    if let LeaderControl::Tracking { trajectory, .. } = &f.leader {
+        let leader = topo.leader_index();
+        let track = parts::tracking(trajectory)?;
+        plan.part(
+            names::TRACKING,
+            &track,
+            bind(["K_P", "K_D", "m"].map(|p| (p, p.to_string()))),
+        );
+        let mut desired = trajectory.compile()?;
+        let start = desired.at(0.0);
+        for (k, a) in AXES.iter().enumerate() {
+            plan.wire(leader, a, names::TRACKING, a, Power::In);
+            plan.wire(leader, a, names::TRACKING, &format!("ff_{a}"), Power::In);
+            g.initial(
+                &names::tracking_state(a),
+                start.position[k] - topo.robots[leader].position[k],
+            )?;
+        }
+    }
+    if f.avoidance.is_some() {
+        for (i, o) in f.obstacles.iter().enumerate() {
+            let spring = parts::obstacle_spring(o)?;
+            for (ri, r) in topo.robots.iter().enumerate() {
+                let c = o.center;
+                let distance = (r.position[0] - c[0]).hypot(r.position[1] - c[1]);
+                let name = names::obstacle(i, &r.name);
+                let mut overrides = bind(["k_o", "mu_F", "b_o"].map(|p| (p, p.to_string())));
+                overrides.extend(bind([
+                    ("xf", format!("{}_x", r.name)),
+                    ("yf", format!("{}_y", r.name)),
+                ]));
+                plan.part(&name, &spring, overrides);
+                for a in AXES {
+                    plan.wire(ri, a, &name, &format!("follower_{a}"), Power::Out);
+                }
+                g.initial(&names::spring_state(&name), distance)?;
+            }
+        }
+    }
+    for law in &f.forces {
+        let (part, used) = parts::force_law(law, g.parameters())?;
+        add_sources(&mut plan, f, &law.name, law.on, &part, &used);
+    }
+    for field in &f.fields {
+        add_sources(
+            &mut plan,
+            f,
+            &field.name,
+            field.on,
+            &parts::field(field)?,
+            &[],
+        );
+    }
+
+    let robot = from_library("robot")?;
+    let frictionless = from_library("robot_frictionless")?;
+    for (i, r) in topo.robots.iter().enumerate() {
+        let friction = match (r.level, f.friction > 0.0, f.leader_damping > 0.0) {
+            (0, _, true) => Some("b_L"),
+            (0, _, false) => None,
+            (_, true, _) => Some("b_r"),
+            _ => None,
+        };
+        let base = if friction.is_some() {
+            &robot
+        } else {
+            &frictionless
+        };
+        let mut own = Component::new(base.body().clone());
+        for w in plan.wires.iter().filter(|w| w.robot == i) {
+            own.port(&w.robot_port(), &format!("j{}", w.axis), w.power)?;
+        }
+        let instance = top.instance(&r.name, &Arc::new(own))?;
+        instance.set("m", "m")?;
+        if let Some(b) = friction {
+            instance.set("b", b)?;
+        }
+    }
+    for (name, component, overrides) in plan.parts {
+        let instance = top.instance(&name, &component)?;
+        for (parameter, value) in overrides {
+            instance.set(&parameter, value)?;
+        }
+    }
+    for w in &plan.wires {
+        let robot = format!("{}.{}", topo.robots[w.robot].name, w.robot_port());
+        let part = format!("{}.{}", w.part, w.port);
+        match w.power {
+            Power::Out => top.connect(&robot, &part)?,
+            Power::In => top.connect(&part, &robot)?,
+        }
+    }
+    Ok(top.flatten()?)
+}
+
+/// The links as instances of the library's virtual links, with the initial
+/// elongations of their springs.
+fn add_links(
+    plan: &mut Plan,
+    g: &mut BondGraph,
+    f: &Formation,
+    gain_sets: &[(f64, f64)],
+) -> Result<()> {
+    let topo = &f.topology;
+    let coupled = from_library("virtual_link")?;
+    let watched = from_library("virtual_link_unidirectional")?;
+    let ends = topo.link_indices()?;
+    for (l, &(fi, pi)) in topo.links.iter().zip(&ends) {
+        let set = 1 + gain_sets
+            .iter()
+            .position(|&(k, b)| k.to_bits() == l.k.to_bits() && b.to_bits() == l.b.to_bits())
+            .expect("every gain set was recorded");
+        let name = names::link(&l.follower, &l.partner);
+        let (follower, partner) = (&l.follower, &l.partner);
+        let mut overrides = bind([
+            ("k", format!("k_{set}")),
+            ("b", format!("b_{set}")),
+            ("xf", format!("{follower}_x")),
+            ("yf", format!("{follower}_y")),
+            ("xp", format!("{partner}_x")),
+            ("yp", format!("{partner}_y")),
+        ]);
+        for a in AXES {
+            plan.wire(fi, a, &name, &format!("follower_{a}"), Power::Out);
+        }
+        let component = match l.coupling {
+            Coupling::PowerCoupled => {
+                for a in AXES {
+                    plan.wire(pi, a, &name, &format!("partner_{a}"), Power::Out);
+                }
+                &coupled
+            }
+            Coupling::Unidirectional => {
+                overrides.extend(bind([
+                    ("vxp", format!("{partner}_vx")),
+                    ("vyp", format!("{partner}_vy")),
+                ]));
+                &watched
+            }
+        };
+        plan.part(&name, component, overrides);
+        let (a, b) = (topo.robots[fi].position, topo.robots[pi].position);
+        let elongation = (b[0] - a[0]).hypot(b[1] - a[1]) - l.length;
+        g.initial(&names::spring_state(&name), elongation)?;
+    }
+    Ok(())
+}
+
+/// One instance of a force part (a force law's or a field's) per robot it
+/// acts on, its signal ports bound to the robot's signals and the parameters
+/// it uses to the formation's.
+fn add_sources(
+    plan: &mut Plan,
+    f: &Formation,
+    law: &str,
+    on: Targets,
+    part: &Arc<Component>,
+    parameters: &[String],
+) {
+    for (i, r) in f.topology.robots.iter().enumerate() {
+        if !on.includes(r.level) {
+            continue;
+        }
+        let name = names::force_part(law, &r.name);
+        let mut overrides = bind(parameters.iter().map(|p| (p.as_str(), p.clone())));
+        let signals = part
+            .body()
+            .inputs()
+            .iter()
+            .map(|(s, _)| (s.as_str(), format!("{}_{s}", r.name)));
+        overrides.extend(bind(signals));
+        plan.part(&name, part, overrides);
+        for a in AXES {
+            plan.wire(i, a, &name, a, Power::In);
+        }
+    }
+}
+
+impl Formation {
+    /// The formation's virtual bond graph ([`bond_graph`], which checks the
+    /// formation first).
+    ///
+    /// # Errors
+    /// As [`bond_graph`].
+    pub fn bond_graph(&self) -> Result<bondgraph::model::BondGraph> {
+        bond_graph(self)
+    }
+
+    /// The derived equations of the virtual bond graph.
+    ///
+    /// # Errors
+    /// As [`Formation::bond_graph`], and the derivation's errors.
+    pub fn equations(&self) -> Result<bondgraph::equations::Equations> {
+        Ok(bondgraph::equations::Equations::derive(
+            &self.bond_graph()?,
+        )?)
+    }
+}
