@@ -182,3 +182,105 @@ fn a_unidirectional_link_from_the_library_is_the_formations_watched_link() {
     let rhs = composed.arena.to_text(composed.rhs_of("p_A_mx").unwrap());
     assert!(!rhs.contains("q_L_B_A_k"), "{rhs}");
 }
+
+/// A formation with every kind of part: A (the leader, tracking, frictionless
+/// since `leader_damping` is 0) and B, B linked to A, a moving obstacle and a
+/// force law on B.
+fn every_part() -> Formation {
+    use formation::formation::{ForceLaw, Targets};
+    use formation::obstacle::{Motion, Obstacle, Shape, SpringDamper};
+    use formation::trajectory::Trajectory;
+    let mut f = pair(Coupling::PowerCoupled);
+    f.leader_damping = 0.0;
+    f.leader = LeaderControl::Tracking {
+        trajectory: Trajectory::Constant { point: [1.0, 1.0] },
+        kp: 61.0,
+        kd: 193.0,
+    };
+    f.obstacles = vec![Obstacle {
+        center: [0.0, 5.0],
+        shape: Shape::Disc { radius: 1.0 },
+        motion: Motion::Linear {
+            velocity: [0.5, 0.0],
+        },
+    }];
+    f.avoidance = Some(SpringDamper {
+        k: 337.0,
+        mu: 0.1,
+        b: 5.0,
+    });
+    f.forces = vec![ForceLaw {
+        name: "push".into(),
+        on: Targets::Agents,
+        fx: "-k_1 * x".into(),
+        fy: "vy".into(),
+    }];
+    f
+}
+
+#[test]
+fn the_formation_graph_is_made_of_instances_named_as_the_laws_read_them() {
+    let g = bond_graph(&every_part()).unwrap();
+    let spans: Vec<(&str, &str)> = g
+        .instance_spans()
+        .iter()
+        .map(|s| (s.path.as_str(), s.component.as_str()))
+        .collect();
+    assert_eq!(
+        spans,
+        [
+            ("A", "robot_frictionless"),
+            ("B", "robot"),
+            ("L_B_A", "virtual_link"),
+            ("track", "tracking"),
+            ("O0_A", "obstacle_spring"),
+            ("O0_B", "obstacle_spring"),
+            ("push_B", "force_push"),
+        ]
+    );
+    // Robots first, then the link, tracking and obstacle springs, in the
+    // order they are added.
+    let eq = Equations::derive(&g).unwrap();
+    let states: Vec<&str> = eq.states.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(
+        states,
+        [
+            "p_A_mx",
+            "q_A_x",
+            "p_A_my",
+            "q_A_y",
+            "p_B_mx",
+            "q_B_x",
+            "p_B_my",
+            "q_B_y",
+            "q_L_B_A_k",
+            "q_track_x_k",
+            "q_track_y_k",
+            "q_O0_A_k",
+            "q_O0_B_k",
+        ]
+    );
+    // The elements the laws read the forces back by.
+    for name in [
+        "A_jx",
+        "A_mx",
+        "B_fy",
+        "L_B_A_fx",
+        "L_B_A_py",
+        "track_x_sum",
+        "track_y_ff",
+        "O0_B_fx",
+        "O0_B_p",
+        "push_B_x",
+        "push_B_y",
+    ] {
+        assert!(g.element_id(name).is_ok(), "{name}");
+    }
+    assert!(g.element_id("A_fx").is_err(), "the leader has no friction");
+    // The formation's parameters only: every part's are bound to them.
+    let parameters: Vec<&str> = g.parameters().iter().map(|(p, _)| p.as_str()).collect();
+    assert_eq!(
+        parameters,
+        ["m", "b_r", "k_1", "b_1", "K_P", "K_D", "k_o", "mu_F", "b_o"]
+    );
+}

@@ -33,12 +33,13 @@ mod parts;
 
 use std::sync::Arc;
 
-use bondgraph::model::BondGraph;
 use bondgraph::model::compose::{Component, Override, Power, library};
+use bondgraph::model::{BondGraph, ElementKind};
 
 use crate::error::Result;
 use crate::formation::{Formation, LeaderControl, Targets};
 use crate::topology::Coupling;
+use crate::trajectory::Trajectory;
 
 const AXES: [&str; 2] = ["x", "y"];
 
@@ -109,16 +110,16 @@ pub(crate) mod names {
     }
 }
 
-/// A bond between a robot's velocity junction and a port of another part,
-/// recorded before the robots are instantiated (each is a port of its robot).
+/// A bond between a robot's velocity junction and another part, recorded
+/// before the robots are instantiated (each is a port of its robot).
 struct Wire {
     /// The robot, by index in the topology.
     robot: usize,
     /// `x` or `y`.
     axis: &'static str,
-    /// The other part's instance and port.
-    part: String,
-    port: String,
+    /// The other end: a port of an instance (`L_R1_R0.follower_x`) or an
+    /// element of the formation's own body (`track_x_ff`).
+    far: String,
     /// Which way power crosses the robot's port.
     power: Power,
 }
@@ -126,7 +127,7 @@ struct Wire {
 impl Wire {
     /// The robot's port for this bond, named after the other end.
     fn robot_port(&self) -> String {
-        format!("{}_{}", self.part, self.port)
+        self.far.replace('.', "_")
     }
 }
 
@@ -144,13 +145,12 @@ impl Plan {
             .push((name.to_string(), Arc::clone(component), overrides));
     }
 
-    /// A bond between `robot`'s junction on `axis` and `part.port`.
-    fn wire(&mut self, robot: usize, axis: &'static str, part: &str, port: &str, power: Power) {
+    /// A bond between `robot`'s junction on `axis` and `far`.
+    fn wire(&mut self, robot: usize, axis: &'static str, far: String, power: Power) {
         self.wires.push(Wire {
             robot,
             axis,
-            part: part.to_string(),
-            port: port.to_string(),
+            far,
             power,
         });
     }
@@ -162,6 +162,11 @@ fn bind<'a>(pairs: impl IntoIterator<Item = (&'a str, String)>) -> Vec<(String, 
         .into_iter()
         .map(|(name, text)| (name.to_string(), Override::Expr(text)))
         .collect()
+}
+
+/// Overrides binding each parameter to the formation's of the same name.
+fn same_names(parameters: &[&str]) -> Vec<(String, Override)> {
+    bind(parameters.iter().map(|&p| (p, p.to_string())))
 }
 
 /// A component of the library.
@@ -183,9 +188,51 @@ fn from_library(name: &str) -> Result<Arc<Component>> {
 /// the composition's (which would mean a bug here rather than bad input).
 pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
     f.validate()?;
-    let topo = &f.topology;
     let mut top = Component::new(BondGraph::new("formation"));
     let g = top.body_mut();
+    let gain_sets = declare_parameters(g, f)?;
+    for r in &f.topology.robots {
+        for (k, a) in AXES.iter().enumerate() {
+            g.initial(&names::position_state(&r.name, a), r.position[k])?;
+            g.initial(&names::momentum_state(&r.name, a), f.mass * r.velocity[k])?;
+        }
+    }
+    let mut plan = Plan::default();
+    add_links(&mut plan, g, f, &gain_sets)?;
+    if let LeaderControl::Tracking { trajectory, .. } = &f.leader {
+        add_tracking(&mut plan, g, f, trajectory)?;
+    }
+    if f.avoidance.is_some() {
+        add_obstacles(&mut plan, g, f)?;
+    }
+    for law in &f.forces {
+        let (part, used) = parts::force_law(law, g.parameters())?;
+        add_sources(&mut plan, f, &law.name, law.on, &part, &used);
+    }
+    for field in &f.fields {
+        let part = parts::field(field)?;
+        add_sources(&mut plan, f, &field.name, field.on, &part, &[]);
+    }
+    add_robots(&mut top, f, &plan)?;
+    for (name, component, overrides) in &plan.parts {
+        let instance = top.instance(name, component)?;
+        for (parameter, value) in overrides {
+            instance.set(parameter, value.clone())?;
+        }
+    }
+    for w in &plan.wires {
+        let robot = format!("{}.{}", f.topology.robots[w.robot].name, w.robot_port());
+        match w.power {
+            Power::Out => top.connect(&robot, &w.far)?,
+            Power::In => top.connect(&w.far, &robot)?,
+        }
+    }
+    Ok(top.flatten()?)
+}
+
+/// The formation's parameters, in the order the laws list them; returns the
+/// distinct link gain sets (k_n, b_n).
+fn declare_parameters(g: &mut BondGraph, f: &Formation) -> Result<Vec<(f64, f64)>> {
     g.parameter("m", f.mass)?;
     if f.friction > 0.0 {
         g.parameter("b_r", f.friction)?;
@@ -195,11 +242,8 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
     }
     // One parameter pair per distinct link gain set, in order of appearance.
     let mut gain_sets: Vec<(f64, f64)> = Vec::new();
-    for l in &topo.links {
-        if !gain_sets
-            .iter()
-            .any(|&(k, b)| k.to_bits() == l.k.to_bits() && b.to_bits() == l.b.to_bits())
-        {
+    for l in &f.topology.links {
+        if !gain_sets.iter().any(|&set| same_gains(set, l.k, l.b)) {
             gain_sets.push((l.k, l.b));
             let n = gain_sets.len();
             g.parameter(&format!("k_{n}"), l.k)?;
@@ -215,72 +259,21 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
         g.parameter("mu_F", spring.mu)?;
         g.parameter("b_o", spring.b)?;
     }
-    for r in &topo.robots {
-        for (k, a) in AXES.iter().enumerate() {
-            g.initial(&names::position_state(&r.name, a), r.position[k])?;
-            g.initial(&names::momentum_state(&r.name, a), f.mass * r.velocity[k])?;
-        }
-    }
+    Ok(gain_sets)
+}
 
-    let mut plan = Plan::default();
-    add_links(&mut plan, g, f, &gain_sets)?;
-    if let LeaderControl::Tracking { trajectory, .. } = &f.leader {
-        let leader = topo.leader_index();
-        let track = parts::tracking(trajectory)?;
-        plan.part(
-            names::TRACKING,
-            &track,
-            bind(["K_P", "K_D", "m"].map(|p| (p, p.to_string()))),
-        );
-        let mut desired = trajectory.compile()?;
-        let start = desired.at(0.0);
-        for (k, a) in AXES.iter().enumerate() {
-            plan.wire(leader, a, names::TRACKING, a, Power::In);
-            plan.wire(leader, a, names::TRACKING, &format!("ff_{a}"), Power::In);
-            g.initial(
-                &names::tracking_state(a),
-                start.position[k] - topo.robots[leader].position[k],
-            )?;
-        }
-    }
-    if f.avoidance.is_some() {
-        for (i, o) in f.obstacles.iter().enumerate() {
-            let spring = parts::obstacle_spring(o)?;
-            for (ri, r) in topo.robots.iter().enumerate() {
-                let c = o.center;
-                let distance = (r.position[0] - c[0]).hypot(r.position[1] - c[1]);
-                let name = names::obstacle(i, &r.name);
-                let mut overrides = bind(["k_o", "mu_F", "b_o"].map(|p| (p, p.to_string())));
-                overrides.extend(bind([
-                    ("xf", format!("{}_x", r.name)),
-                    ("yf", format!("{}_y", r.name)),
-                ]));
-                plan.part(&name, &spring, overrides);
-                for a in AXES {
-                    plan.wire(ri, a, &name, &format!("follower_{a}"), Power::Out);
-                }
-                g.initial(&names::spring_state(&name), distance)?;
-            }
-        }
-    }
-    for law in &f.forces {
-        let (part, used) = parts::force_law(law, g.parameters())?;
-        add_sources(&mut plan, f, &law.name, law.on, &part, &used);
-    }
-    for field in &f.fields {
-        add_sources(
-            &mut plan,
-            f,
-            &field.name,
-            field.on,
-            &parts::field(field)?,
-            &[],
-        );
-    }
+/// True when gain set `(k, b)` is exactly `k`, `b`.
+fn same_gains((k, b): (f64, f64), k2: f64, b2: f64) -> bool {
+    k.to_bits() == k2.to_bits() && b.to_bits() == b2.to_bits()
+}
 
+/// The robots as instances of the library's `robot` (friction `b_r`, or `b_L`
+/// for a damped leader) or `robot_frictionless`, each with a port per bond of
+/// the plan at its junctions.
+fn add_robots(top: &mut Component, f: &Formation, plan: &Plan) -> Result<()> {
     let robot = from_library("robot")?;
     let frictionless = from_library("robot_frictionless")?;
-    for (i, r) in topo.robots.iter().enumerate() {
+    for (i, r) in f.topology.robots.iter().enumerate() {
         let friction = match (r.level, f.friction > 0.0, f.leader_damping > 0.0) {
             (0, _, true) => Some("b_L"),
             (0, _, false) => None,
@@ -302,21 +295,7 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
             instance.set("b", b)?;
         }
     }
-    for (name, component, overrides) in plan.parts {
-        let instance = top.instance(&name, &component)?;
-        for (parameter, value) in overrides {
-            instance.set(&parameter, value)?;
-        }
-    }
-    for w in &plan.wires {
-        let robot = format!("{}.{}", topo.robots[w.robot].name, w.robot_port());
-        let part = format!("{}.{}", w.part, w.port);
-        match w.power {
-            Power::Out => top.connect(&robot, &part)?,
-            Power::In => top.connect(&part, &robot)?,
-        }
-    }
-    Ok(top.flatten()?)
+    Ok(())
 }
 
 /// The links as instances of the library's virtual links, with the initial
@@ -334,7 +313,7 @@ fn add_links(
     for (l, &(fi, pi)) in topo.links.iter().zip(&ends) {
         let set = 1 + gain_sets
             .iter()
-            .position(|&(k, b)| k.to_bits() == l.k.to_bits() && b.to_bits() == l.b.to_bits())
+            .position(|&set| same_gains(set, l.k, l.b))
             .expect("every gain set was recorded");
         let name = names::link(&l.follower, &l.partner);
         let (follower, partner) = (&l.follower, &l.partner);
@@ -347,12 +326,12 @@ fn add_links(
             ("yp", format!("{partner}_y")),
         ]);
         for a in AXES {
-            plan.wire(fi, a, &name, &format!("follower_{a}"), Power::Out);
+            plan.wire(fi, a, format!("{name}.follower_{a}"), Power::Out);
         }
         let component = match l.coupling {
             Coupling::PowerCoupled => {
                 for a in AXES {
-                    plan.wire(pi, a, &name, &format!("partner_{a}"), Power::Out);
+                    plan.wire(pi, a, format!("{name}.partner_{a}"), Power::Out);
                 }
                 &coupled
             }
@@ -368,6 +347,66 @@ fn add_links(
         let (a, b) = (topo.robots[fi].position, topo.robots[pi].position);
         let elongation = (b[0] - a[0]).hypot(b[1] - a[1]) - l.length;
         g.initial(&names::spring_state(&name), elongation)?;
+    }
+    Ok(())
+}
+
+/// The leader's tracking law (eq. 21): the spring-damper part
+/// [`parts::tracking`] and, per axis, the feed-forward m·q̈_d(t) as a
+/// modulated effort source of the formation's own body.
+fn add_tracking(
+    plan: &mut Plan,
+    g: &mut BondGraph,
+    f: &Formation,
+    trajectory: &Trajectory,
+) -> Result<()> {
+    let leader = f.topology.leader_index();
+    plan.part(
+        names::TRACKING,
+        &parts::tracking(trajectory)?,
+        same_names(&["K_P", "K_D"]),
+    );
+    let start = trajectory.compile()?.at(0.0);
+    for (k, (a, law)) in AXES.iter().zip(trajectory.laws()).enumerate() {
+        // An expression built here, not a part's text law: text is parsed
+        // after the parameters' symbols, which would put m first in the
+        // product and change the last digits of every tracking run.
+        let acceleration = g
+            .arena_mut()
+            .parse(&law.acceleration, &mut |a, n| (n == "t").then(|| a.time()))?;
+        let m = g.symbol("m")?;
+        let feed_forward = g.arena_mut().mul(m, acceleration);
+        g.add(&names::feed_forward(a), ElementKind::mse(feed_forward))?;
+        plan.wire(leader, a, format!("{}.{a}", names::TRACKING), Power::In);
+        plan.wire(leader, a, names::feed_forward(a), Power::In);
+        g.initial(
+            &names::tracking_state(a),
+            start.position[k] - f.topology.robots[leader].position[k],
+        )?;
+    }
+    Ok(())
+}
+
+/// The obstacle springs, one instance of [`parts::obstacle_spring`] per
+/// obstacle and robot, with their initial distances.
+fn add_obstacles(plan: &mut Plan, g: &mut BondGraph, f: &Formation) -> Result<()> {
+    for (i, o) in f.obstacles.iter().enumerate() {
+        let spring = parts::obstacle_spring(o)?;
+        for (ri, r) in f.topology.robots.iter().enumerate() {
+            let c = o.center;
+            let distance = (r.position[0] - c[0]).hypot(r.position[1] - c[1]);
+            let name = names::obstacle(i, &r.name);
+            let mut overrides = same_names(&["k_o", "mu_F", "b_o"]);
+            overrides.extend(bind([
+                ("xf", format!("{}_x", r.name)),
+                ("yf", format!("{}_y", r.name)),
+            ]));
+            plan.part(&name, &spring, overrides);
+            for a in AXES {
+                plan.wire(ri, a, format!("{name}.follower_{a}"), Power::Out);
+            }
+            g.initial(&names::spring_state(&name), distance)?;
+        }
     }
     Ok(())
 }
@@ -397,7 +436,7 @@ fn add_sources(
         overrides.extend(bind(signals));
         plan.part(&name, part, overrides);
         for a in AXES {
-            plan.wire(i, a, &name, a, Power::In);
+            plan.wire(i, a, format!("{name}.{a}"), Power::In);
         }
     }
 }

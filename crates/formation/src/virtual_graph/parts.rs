@@ -1,6 +1,6 @@
 //! The components only a formation has, built here rather than taken from the
-//! library: the leader's tracking law, an obstacle's spring-damper, an
-//! expression force law and a field force. Each is instantiated by
+//! library: the leader's tracking spring-damper, an obstacle's spring-damper,
+//! an expression force law and a field force. Each is instantiated by
 //! [`super::bond_graph`] with its parameters bound to the formation's and its
 //! signal ports to a robot's signals.
 
@@ -16,37 +16,28 @@ use crate::formation::{FieldForce, ForceLaw};
 use crate::obstacle::{Motion, Obstacle};
 use crate::trajectory::Trajectory;
 
-/// The leader's tracking law (eq. 21), per axis `a`: a modulated flow source
-/// `a_ref` with q̇_d(t) and the leader's velocity meet on the 0-junction
-/// `a_sum` (port `a`, out to the leader), whose third bond carries q̇_d − q̇ to
-/// the 1-junction `a` with the spring K_P (state q_d − q) and the damper K_D;
-/// the modulated effort source `a_ff` (port `ff_a`) adds m·q̈_d(t).
-/// Its parameters `K_P`, `K_D` and `m`, like those of the other parts here,
-/// keep their default 1 only until an instance binds them.
+/// The leader's tracking spring-damper (eq. 21), per axis `a`: a modulated
+/// flow source `a_ref` with q̇_d(t) and the leader's velocity meet on the
+/// 0-junction `a_sum` (port `a`, out to the leader), whose third bond carries
+/// q̇_d − q̇ to the 1-junction `a` with the spring K_P (state q_d − q) and the
+/// damper K_D. Its parameters `K_P`, `K_D`, like those of the other parts
+/// here, keep their default 1 only until an instance binds them.
 pub(super) fn tracking(trajectory: &Trajectory) -> Result<Arc<Component>> {
     let mut g = BondGraph::new("tracking");
-    for p in ["K_P", "K_D", "m"] {
-        g.parameter(p, 1.0)?;
-    }
+    g.parameter("K_P", 1.0)?;
+    g.parameter("K_D", 1.0)?;
     for (a, law) in AXES.iter().zip(trajectory.laws()) {
-        let (reference, sum, k, b, ff) = (
+        let (reference, sum, k, b) = (
             format!("{a}_ref"),
             format!("{a}_sum"),
             format!("{a}_k"),
             format!("{a}_b"),
-            format!("{a}_ff"),
         );
         g.add(&reference, ElementKind::msf(&law.velocity))?;
         g.add(&sum, ElementKind::Zero)?;
         g.add(a, ElementKind::One)?;
         g.add(&k, ElementKind::stiffness("K_P"))?;
         g.add(&b, ElementKind::resistance("K_D"))?;
-        let acceleration = g
-            .arena_mut()
-            .parse(&law.acceleration, &mut |a, n| (n == "t").then(|| a.time()))?;
-        let m = g.symbol("m")?;
-        let feed_forward = g.arena_mut().mul(m, acceleration);
-        g.add(&ff, ElementKind::mse(feed_forward))?;
         g.bond(&reference, &sum)?;
         g.bond(&sum, a)?;
         g.bond(a, &k)?;
@@ -55,7 +46,6 @@ pub(super) fn tracking(trajectory: &Trajectory) -> Result<Arc<Component>> {
     let mut c = Component::new(g);
     for a in AXES {
         c.port(a, &format!("{a}_sum"), Power::Out)?;
-        c.port(&format!("ff_{a}"), &format!("{a}_ff"), Power::Out)?;
     }
     Ok(Arc::new(c))
 }
