@@ -32,7 +32,9 @@
 //!   and the friction that keeps a deep pyramid whole.
 //! - [`formation`]: a topology with masses, friction, the leader's control,
 //!   obstacles, expression force laws and field forces.
-//! - [`virtual_graph`]: the bond graph of a formation (the heart of the crate).
+//! - [`virtual_graph`]: the bond graph of a formation (the heart of the crate),
+//!   composed of the component library's robots and virtual links and parts of
+//!   its own (tracking, obstacle springs, force laws, fields).
 //! - [`laws`]: each robot's derived control force read back in what it senses
 //!   (distances, directions, velocities, the desired point), term by term with
 //!   the paper's equation numbers.

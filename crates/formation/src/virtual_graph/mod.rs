@@ -18,16 +18,25 @@
 //!   e = k(l − l₀) + b·l̇ (eq. 4), and the direction-modulated transformers
 //!   `L_F_P_fa`, `L_F_P_pa` hand it to the robots;
 //! - the parts only a formation has are components built in [`parts`]: the
-//!   leader's tracking law (eq. 21, instance `track`), the obstacle springs
-//!   (section 4.1, instances `O{i}_R`), the expression force laws and the
-//!   field forces (instances `NAME_R`).
+//!   leader's tracking spring-damper (eq. 21, instance `track`: per axis the
+//!   reference flow `track_a_ref`, the junctions `track_a_sum`, `track_a`,
+//!   the spring `track_a_k` with state q_d − q, the damper `track_a_b`), the
+//!   obstacle springs (section 4.1, instances `O{i}_R`, built like a
+//!   unidirectional link to the obstacle's centre) and the expression force
+//!   laws and field forces (instances `NAME_R` with sources `NAME_R_a`);
+//! - the tracking law's feed-forward m·q̈_d(t) is an element `track_a_ff` of
+//!   the formation's own body.
+//!
+//! The 1-junction of a link or obstacle spring is `L_F_P_j` or `O{i}_R_j`
+//! (the library's element `j`); every other name is the one [`names`] gives.
 //!
 //! A robot's velocity junction takes one bond per part acting on it, so its
 //! instance is the library robot's body with one port per such bond.
 //! Instances are added robots first, then links, tracking, obstacles, force
-//! laws and fields, and the bonds to the robots in that order too: elements,
-//! states and the bonds at each junction come in a fixed order, the one the
-//! simulation's results depend on.
+//! laws and fields, and the bonds to the robots in that order too. That
+//! order matters beyond the states' order: the derived sums and products are
+//! ordered by when their terms first entered the expression arena, so it is
+//! what keeps the floating-point results of every scenario to the last digit.
 
 mod parts;
 
