@@ -140,18 +140,28 @@ impl Wire {
     }
 }
 
+/// An instance to add: its name, component, parameters and signal ports.
+struct Part {
+    name: String,
+    component: Arc<Component>,
+    overrides: Vec<(String, Override)>,
+}
+
 /// The parts after the robots, in the order they are instantiated, and the
 /// bonds that tie them to the robots.
 #[derive(Default)]
 struct Plan {
-    parts: Vec<(String, Arc<Component>, Vec<(String, Override)>)>,
+    parts: Vec<Part>,
     wires: Vec<Wire>,
 }
 
 impl Plan {
     fn part(&mut self, name: &str, component: &Arc<Component>, overrides: Vec<(String, Override)>) {
-        self.parts
-            .push((name.to_string(), Arc::clone(component), overrides));
+        self.parts.push(Part {
+            name: name.to_string(),
+            component: Arc::clone(component),
+            overrides,
+        });
     }
 
     /// A bond between `robot`'s junction on `axis` and `far`.
@@ -223,10 +233,10 @@ pub fn bond_graph(f: &Formation) -> Result<BondGraph> {
         add_sources(&mut plan, f, &field.name, field.on, &part, &[]);
     }
     add_robots(&mut top, f, &plan)?;
-    for (name, component, overrides) in &plan.parts {
-        let instance = top.instance(name, component)?;
-        for (parameter, value) in overrides {
-            instance.set(parameter, value.clone())?;
+    for part in plan.parts {
+        let instance = top.instance(&part.name, &part.component)?;
+        for (parameter, value) in part.overrides {
+            instance.set(&parameter, value)?;
         }
     }
     for w in &plan.wires {
