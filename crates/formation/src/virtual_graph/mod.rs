@@ -175,7 +175,7 @@ impl Plan {
     }
 }
 
-/// Overrides binding each name to the expression `text`.
+/// Overrides binding each name to its expression (text of the formation's names).
 fn bind<'a>(pairs: impl IntoIterator<Item = (&'a str, String)>) -> Vec<(String, Override)> {
     pairs
         .into_iter()
