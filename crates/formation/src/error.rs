@@ -104,6 +104,17 @@ pub enum Error {
     /// An expression (a force law, a desired path) that does not parse or evaluate.
     #[error(transparent)]
     Expression(#[from] bondgraph::symbolic::Error),
+    /// A force law's expression that does not parse or names a quantity the law
+    /// cannot see.
+    #[error("in {axis} of force `{name}`: {error}")]
+    ForceLaw {
+        /// The force law's name.
+        name: String,
+        /// `fx` or `fy`.
+        axis: &'static str,
+        /// What is wrong, with its place in the expression.
+        error: Box<bondgraph::symbolic::Error>,
+    },
     // ----- control laws ----------------------------------------------------------------
     /// Equations with a mass matrix or implicit equations, from which no robot's
     /// force can be read as an expression.

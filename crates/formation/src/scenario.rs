@@ -268,15 +268,19 @@ impl Scenario {
         })
     }
 
-    /// Everything a run checks before it starts: the formation, the field's
-    /// settings and the output times. [`crate::source::locate`] finds the place
+    /// Everything a run checks before it starts: the formation (its force laws
+    /// included), the field's settings and the output times. [`crate::source::locate`] finds the place
     /// in the file of what it reports.
     ///
     /// # Errors
     /// As [`Scenario::formation`], [`FieldSpec::check`] and
     /// [`Scenario::output_times`].
     pub fn check(&self) -> Result<()> {
-        self.formation()?;
+        let formation = self.formation()?;
+        // Force laws are read where their part of the graph is built.
+        if !formation.forces.is_empty() {
+            crate::virtual_graph::bond_graph(&formation)?;
+        }
         if let Some(field) = &self.field {
             field.check()?;
         }

@@ -23,6 +23,17 @@ pub fn locate(text: &str, error: &Error) -> Option<(usize, usize)> {
             .or_else(|| key(text, "obstacles").next()),
         Error::UnidirectionalCycle { .. } => key(text, "links").next(),
         Error::MissingSetting { at, .. } => key(text, at).next(),
+        Error::ForceLaw { name, axis, error } => {
+            // The law's `fx:`/`fy:` after its name, then the place in the string.
+            let named = definitions(text, name).next()?;
+            let field = key(text, axis).find(|&at| at > named)?;
+            let quote = field + text[field..].find('"')?;
+            let within = match error.as_ref() {
+                bondgraph::symbolic::Error::Syntax { span, .. } => span.start,
+                _ => 0,
+            };
+            Some(quote + 1 + within)
+        }
         Error::FieldTooSlow { .. } => key(text, "field")
             .next()
             .and_then(|field| key(text, "solver").find(|&at| at > field)),

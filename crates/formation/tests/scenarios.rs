@@ -399,3 +399,36 @@ fn the_sweep_estimate_of_gauss_seidel_is_the_right_size() {
         "{sweeps} sweeps against an estimate of {estimate}"
     );
 }
+
+#[test]
+fn a_bad_force_law_is_refused_at_its_place_naming_the_law() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper/s1.ron");
+    let s1 = std::fs::read_to_string(path).unwrap();
+    let end = s1.rfind(')').unwrap();
+    for (fx, fy, message, column) in [
+        (
+            "zz * 2",
+            "0",
+            "in fx of force `pull`: unknown name `zz`",
+            46,
+        ),
+        (
+            "2",
+            "vx +",
+            "in fy of force `pull`: unexpected end of expression",
+            59,
+        ),
+    ] {
+        let line =
+            format!("    forces: [(name: \"pull\", on: Agents, fx: \"{fx}\", fy: \"{fy}\")],\n");
+        let text = format!("{}{line}{}", &s1[..end], &s1[end..]);
+        let e = Scenario::from_ron(&text).unwrap().check().unwrap_err();
+        assert_eq!(e.to_string(), message);
+        let row = text.lines().position(|l| l.contains("forces:")).unwrap() + 1;
+        assert_eq!(
+            formation::source::locate(&text, &e),
+            Some((row, column)),
+            "{fy}"
+        );
+    }
+}

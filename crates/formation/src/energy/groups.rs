@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::formation::{Formation, LeaderControl};
 use crate::obstacle::SpringDamper;
 use crate::topology::Coupling;
-use crate::virtual_graph::{names, targets};
+use crate::virtual_graph::names;
 
 const AXES: [&str; 2] = ["x", "y"];
 
@@ -203,9 +203,9 @@ pub fn parts(f: &Formation, eq: &mut Equations) -> Result<Parts> {
     }
     let laws = f.forces.iter().map(|l| (&l.name, l.on));
     for (name, on) in laws.chain(f.fields.iter().map(|l| (&l.name, l.on))) {
-        for r in targets(f, on) {
+        for r in f.topology.robots.iter().filter(|r| on.includes(r.level)) {
             for a in AXES {
-                terms.add(eq, &names::force(name, r, a), P(Flow::Forces))?;
+                terms.add(eq, &names::force(name, &r.name, a), P(Flow::Forces))?;
             }
         }
     }
