@@ -175,10 +175,11 @@ fn default_output_step() -> f64 {
     0.01
 }
 
-/// The most levels a scenario's pyramid may have: 500 500 robots, far beyond
-/// what a run can derive in memory, so that a slip of the keyboard (`levels:
-/// 30000`) is an error rather than an exhausted machine.
-pub const MAX_PYRAMID_LEVELS: u32 = 1000;
+/// The most levels a scenario's pyramid may have: 45 451 robots, measured to
+/// run (Dormand–Prince) in about 2 GB, memory growing linearly with the robots.
+/// Deeper pyramids are refused up front rather than left to exhaust a machine:
+/// 1 000 levels would need some 20 GB.
+pub const MAX_PYRAMID_LEVELS: u32 = 300;
 
 impl Scenario {
     /// Reads a scenario from RON text.
@@ -226,7 +227,7 @@ impl Scenario {
                     return Err(Error::BadValue {
                         what: "number of pyramid levels".into(),
                         field: "levels",
-                        expected: "between 1 and 1000",
+                        expected: "between 1 and 300 (300 levels take about 2 GB; memory grows with the robots, (levels + 1)(levels + 2)/2)",
                         value: f64::from(*levels),
                     });
                 }
