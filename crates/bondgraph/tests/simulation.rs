@@ -379,3 +379,29 @@ fn recorded_and_accumulated_columns_follow_the_solution() {
         assert!((run.energy("area").unwrap()[k] - (1.0 - exact)).abs() < 1e-8);
     }
 }
+
+#[test]
+fn rodas4_refuses_a_model_too_large_for_its_dense_matrices() {
+    // A chain of independent RC cells: one state each, MAX_DENSE_STATES + 1.
+    let n = bondgraph::simulation::MAX_DENSE_STATES + 1;
+    let mut g = BondGraph::new("cells");
+    for k in 0..n {
+        let (node, cap, res) = (format!("n{k}"), format!("c{k}"), format!("r{k}"));
+        g.add(&node, ElementKind::Zero).unwrap();
+        g.add(&cap, ElementKind::compliance("1")).unwrap();
+        g.add(&res, ElementKind::resistance("1")).unwrap();
+        g.bond(&node, &cap).unwrap();
+        g.bond(&node, &res).unwrap();
+    }
+    let mut eq = Equations::derive(&g).unwrap();
+    assert_eq!(eq.states.len(), n);
+    match eq.simulate(1e-3).method(Method::Rodas4).run() {
+        Err(e @ Error::StiffTooLarge { states, bytes }) => {
+            assert_eq!((states, bytes), (n, n * n * 16));
+            assert!(e.to_string().contains("use Dopri5"), "{e}");
+        }
+        other => panic!("expected a refusal, got {:?}", other.map(|t| t.len())),
+    }
+    // Dormand–Prince keeps no such matrix and runs it.
+    assert!(eq.simulate(1e-3).every(1e-3).run().is_ok());
+}
