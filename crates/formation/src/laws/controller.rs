@@ -1,7 +1,7 @@
 //! One robot's control law as a source unit of its own: the code that would
 //! run on the robot, from what it senses to the force it applies.
 //!
-//! [`unit`] lays out a [`RobotLaw`] for [`bondgraph::symbolic::codegen`]. With
+//! [`unit()`] lays out a [`RobotLaw`] for [`bondgraph::symbolic::codegen`]. With
 //! `s` the sensed quantities of [`RobotLaw::symbols`] and `p` the parameters of
 //! [`RobotLaw::parameters`], both in order, it writes
 //!

@@ -17,7 +17,7 @@
 //!   l − l₀) and damper `L_F_P_b` on the 1-junction `L_F_P_j` give
 //!   e = k(l − l₀) + b·l̇ (eq. 4), and the direction-modulated transformers
 //!   `L_F_P_fa`, `L_F_P_pa` hand it to the robots;
-//! - the parts only a formation has are components built in [`parts`]: the
+//! - the parts only a formation has are components built in `parts`: the
 //!   leader's tracking spring-damper (eq. 21, instance `track`: per axis the
 //!   reference flow `track_a_ref`, the junctions `track_a_sum`, `track_a`,
 //!   the spring `track_a_k` with state q_d − q, the damper `track_a_b`), the
@@ -28,7 +28,7 @@
 //!   the formation's own body.
 //!
 //! The 1-junction of a link or obstacle spring is `L_F_P_j` or `O{i}_R_j`
-//! (the library's element `j`); every other name is the one [`names`] gives.
+//! (the library's element `j`); every other name is the one `names` gives.
 //!
 //! A robot's velocity junction takes one bond per part acting on it, so its
 //! instance is the library robot's body with one port per such bond.
