@@ -3,6 +3,10 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+#[path = "support/scratch.rs"]
+mod support;
+use support::temp_file;
+
 fn bondkit(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_bondkit"))
         .args(args)
@@ -17,14 +21,6 @@ fn stdout(o: &Output) -> String {
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp_file(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bondkit-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
 }
 
 #[test]
@@ -999,20 +995,23 @@ fn a_bad_value_in_a_scenario_is_shown_at_its_place() {
     );
 }
 
+/// The scenarios of `scenarios/paper/`, each a folder of the paper's output.
+const PAPER_SCENARIOS: [&str; 7] = [
+    "s1",
+    "s1-moving",
+    "s2",
+    "s2-saddle",
+    "s3",
+    "s3-soft",
+    "fold",
+];
+
 #[test]
 fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
     let out = std::env::temp_dir().join(format!("bondkit-paper-{}", std::process::id()));
     let o = bondkit(&["paper", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    for stem in [
-        "s1",
-        "s1-moving",
-        "s2",
-        "s2-saddle",
-        "s3",
-        "s3-soft",
-        "fold",
-    ] {
+    for stem in PAPER_SCENARIOS {
         for file in [
             "trajectory.csv",
             "summary.json",
@@ -1063,15 +1062,7 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
         "potential runs report their field solve"
     );
     assert!(summary("fold")["final_min_pair_distance"].as_f64().unwrap() < 0.1);
-    for stem in [
-        "s1",
-        "s1-moving",
-        "s2",
-        "s2-saddle",
-        "s3",
-        "s3-soft",
-        "fold",
-    ] {
+    for stem in PAPER_SCENARIOS {
         let residual = summary(stem)["energy"]["relative_residual"].as_f64();
         assert!(residual.unwrap() < 1e-6, "{stem}: {residual:?}");
     }

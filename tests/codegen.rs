@@ -17,6 +17,10 @@ use bondgraph::symbolic::{Arena, ExprId, SymbolKind};
 use formation::laws::{Laws, controller};
 use formation::scenario::Scenario;
 
+#[path = "support/scratch.rs"]
+mod support;
+use support::scratch;
+
 /// A small deterministic generator (xorshift), for points in ranges.
 struct Random(u64);
 
@@ -27,13 +31,6 @@ impl Random {
         self.0 ^= self.0 << 17;
         lo + (hi - lo) * (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
-}
-
-/// A directory of its own under the system's temporary directory.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bondkit-codegen-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temporary directory");
-    dir
 }
 
 /// The C compiler, or `None` (with the reason printed) when there is none.
@@ -393,6 +390,7 @@ const RUST_CONTROLLER_MAIN: &str = r#"#[path = "model.rs"]
 #[allow(dead_code)]
 mod model;
 use std::io::Read;
+
 fn main() {
     let mut text = String::new();
     std::io::stdin().read_to_string(&mut text).unwrap();

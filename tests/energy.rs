@@ -2,8 +2,11 @@
 //! (the port-Hamiltonian form) and `simulate --energy` (the power balance),
 //! on every model in `examples/models/`.
 
-use std::path::PathBuf;
 use std::process::{Command, Output};
+
+#[path = "support/scratch.rs"]
+mod support;
+use support::temp_file;
 
 fn bondkit(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_bondkit"))
@@ -136,14 +139,6 @@ fn derive_prints_the_form_as_text_and_latex() {
     ]);
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stdout).contains("\\begin{pmatrix}"));
-}
-
-fn temp_file(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bondkit-energy-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
 }
 
 /// A resistor whose law is given only as e = Φ(f), where causality asks for

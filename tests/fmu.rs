@@ -2,8 +2,12 @@
 //! test's own), its model description, and its errors. FMPy's checks of the
 //! same FMUs are in `tests/fmu/check_fmpy.py` (the FMPy stage of `.ci/run`).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
+
+#[path = "support/scratch.rs"]
+mod support;
+use support::scratch;
 
 fn bondkit(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_bondkit"))
@@ -25,12 +29,6 @@ fn has_compiler() -> bool {
         }
     }
     found
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bondkit-fmu-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temporary directory");
-    dir
 }
 
 fn u16_at(b: &[u8], i: usize) -> usize {
