@@ -52,10 +52,6 @@ impl Target for C {
         }
     }
 
-    fn element(&self, name: &str, i: usize) -> Atom {
-        format!("{name}[{i}]")
-    }
-
     fn func1(&self, f: Func1, a: &str, _: &mut Helpers) -> String {
         let name = match f {
             Func1::Sin => "sin",

@@ -213,8 +213,10 @@ type Atom = String;
 trait Target {
     /// A number literal.
     fn literal(&self, x: f64) -> Atom;
-    /// Entry `i` of array argument `name`.
-    fn element(&self, name: &str, i: usize) -> Atom;
+    /// Entry `i` of array argument `name` (the same in C and Rust).
+    fn element(&self, name: &str, i: usize) -> Atom {
+        format!("{name}[{i}]")
+    }
     /// A built-in of one argument; may register a helper.
     fn func1(&self, f: Func1, a: &str, helpers: &mut Helpers) -> String;
     /// A built-in of two arguments.

@@ -31,10 +31,6 @@ impl Target for Rust {
         }
     }
 
-    fn element(&self, name: &str, i: usize) -> Atom {
-        format!("{name}[{i}]")
-    }
-
     // Methods are called as `f64::sin(a)`: a literal receiver would need a
     // type suffix.
     fn func1(&self, f: Func1, a: &str, _: &mut Helpers) -> String {
