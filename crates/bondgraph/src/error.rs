@@ -317,20 +317,6 @@ pub enum Error {
         /// The memory the values would take, in bytes.
         bytes: usize,
     },
-    /// A model too large for Rodas4's dense matrices.
-    #[cfg(feature = "solver")]
-    #[error(
-        "Rodas4 keeps dense {states} × {states} matrices, about {} MB for this model; \
-         it takes at most {} states: use Dopri5 (or Rk4), which keep none",
-        bytes / 1_000_000,
-        crate::simulation::MAX_DENSE_STATES
-    )]
-    StiffTooLarge {
-        /// The model's states.
-        states: usize,
-        /// The memory of the Jacobian and its LU factors, in bytes.
-        bytes: usize,
-    },
     /// Simulation settings the integrator refuses (a tolerance, a step, the
     /// output times).
     #[cfg(feature = "solver")]

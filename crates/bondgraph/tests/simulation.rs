@@ -381,27 +381,38 @@ fn recorded_and_accumulated_columns_follow_the_solution() {
 }
 
 #[test]
-fn rodas4_refuses_a_model_too_large_for_its_dense_matrices() {
-    // A chain of independent RC cells: one state each, MAX_DENSE_STATES + 1.
-    let n = bondgraph::simulation::MAX_DENSE_STATES + 1;
+fn rodas4_runs_a_model_beyond_its_dense_limit_in_the_sparse_pattern() {
+    // A chain of independent RC cells, one state each, MAX_DENSE_STATES + 1 of
+    // them, with different time constants R·C = 1 + k/n: dense matrices would
+    // take 1.6 GB, the pattern has one entry per state.
+    let n = solver::MAX_DENSE_STATES + 1;
+    let tau = |k: usize| 1.0 + k as f64 / n as f64;
     let mut g = BondGraph::new("cells");
     for k in 0..n {
         let (node, cap, res) = (format!("n{k}"), format!("c{k}"), format!("r{k}"));
         g.add(&node, ElementKind::Zero).unwrap();
         g.add(&cap, ElementKind::compliance("1")).unwrap();
-        g.add(&res, ElementKind::resistance("1")).unwrap();
+        g.add(&res, ElementKind::resistance(tau(k).to_string()))
+            .unwrap();
         g.bond(&node, &cap).unwrap();
         g.bond(&node, &res).unwrap();
     }
     let mut eq = Equations::derive(&g).unwrap();
     assert_eq!(eq.states.len(), n);
-    match eq.simulate(1e-3).method(Method::Rodas4).run() {
-        Err(e @ Error::StiffTooLarge { states, bytes }) => {
-            assert_eq!((states, bytes), (n, n * n * 16));
-            assert!(e.to_string().contains("use Dopri5"), "{e}");
-        }
-        other => panic!("expected a refusal, got {:?}", other.map(|t| t.len())),
+    let run = eq
+        .simulate(1.0)
+        .method(Method::Rodas4)
+        .rtol(1e-8)
+        .atol(1e-10)
+        .every(1.0)
+        .initial_state(vec![1.0; n])
+        .run()
+        .unwrap();
+    // q_k(t) = e^{−t/τ_k}.
+    let last = run.final_state();
+    for (k, q) in last.iter().enumerate() {
+        let exact = (-1.0 / tau(k)).exp();
+        assert!((q - exact).abs() < 1e-7, "cell {k}: {q} against {exact}");
     }
-    // Dormand–Prince keeps no such matrix and runs it.
-    assert!(eq.simulate(1e-3).every(1e-3).run().is_ok());
+    assert!(run.stats().lu_decompositions > 0);
 }

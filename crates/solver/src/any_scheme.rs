@@ -17,12 +17,15 @@ pub(crate) enum AnyScheme {
 }
 
 impl AnyScheme {
-    pub(crate) fn new(method: Method, dim: usize) -> Self {
-        match method {
+    /// # Errors
+    /// Rodas4's refusal of a system it cannot hold ([`Error::DenseTooLarge`]).
+    pub(crate) fn new<S: System + ?Sized>(method: Method, sys: &S) -> Result<Self, Error> {
+        let dim = sys.dim();
+        Ok(match method {
             Method::Rk4 => Self::Rk4(Rk4::new(dim)),
             Method::Dopri5 => Self::Dopri5(Dopri5::new(dim)),
-            Method::Rodas4 => Self::Rodas4(Rodas4::new(dim)),
-        }
+            Method::Rodas4 => Self::Rodas4(Rodas4::new(sys)?),
+        })
     }
 
     /// The power of `h` the error estimate scales with, and the controller

@@ -72,6 +72,29 @@ pub enum Error {
         /// Time of the failure.
         t: f64,
     },
+    /// Rodas4 would need dense `states × states` matrices beyond
+    /// [`MAX_DENSE_STATES`](crate::MAX_DENSE_STATES): the system gives no sparse
+    /// Jacobian ([`System::jacobian_pattern`](crate::System::jacobian_pattern)),
+    /// or it has a mass matrix.
+    #[error(
+        "Rodas4 would keep dense {states} × {states} matrices, about {} MB, because the \
+         system has no sparse Jacobian or has a mass matrix; it takes at most {} states \
+         that way: use Dopri5 (or Rk4), which keep none",
+        bytes / 1_000_000,
+        crate::MAX_DENSE_STATES
+    )]
+    DenseTooLarge {
+        /// The system's states.
+        states: usize,
+        /// The memory of the Jacobian and its LU factors, in bytes.
+        bytes: usize,
+    },
+    /// The memory for a sparse LU factorisation could not be had.
+    #[error("out of memory for the sparse LU factors of {states} states")]
+    OutOfMemory {
+        /// The system's states.
+        states: usize,
+    },
     /// Dense output was asked for outside the last step.
     #[error("t = {} is outside the last step [{}, {}]", Time(*t), Time(*start), Time(*end))]
     OutsideStep {
@@ -98,7 +121,9 @@ impl Error {
             | Error::BadOption { .. }
             | Error::FixedStepRequired
             | Error::MassMatrixUnsupported { .. }
-            | Error::DimensionMismatch { .. } => None,
+            | Error::DimensionMismatch { .. }
+            | Error::DenseTooLarge { .. }
+            | Error::OutOfMemory { .. } => None,
         }
     }
 }

@@ -136,7 +136,7 @@ impl<'a, S: System + ?Sized> Integrator<'a, S> {
                 method: opts.method,
             });
         }
-        let scheme = AnyScheme::new(opts.method, n);
+        let scheme = AnyScheme::new(opts.method, sys)?;
         let (order, law) = scheme.control();
         Ok(Self {
             sys,

@@ -41,7 +41,10 @@
 //!   networks with small parasitics), and for DAEs. Each step factorises a
 //!   `dim × dim` matrix, so provide [`System::jacobian`] for speed on larger
 //!   systems; otherwise it is formed by finite differences (`dim` extra
-//!   right-hand-side evaluations per step).
+//!   right-hand-side evaluations per step). A large system that gives its
+//!   Jacobian's pattern ([`System::jacobian_pattern`]) is factorised sparse,
+//!   in memory linear in the pattern's entries; without one Rodas4 takes at
+//!   most [`MAX_DENSE_STATES`] states.
 //! * [`Method::Rk4`]: classical Runge–Kutta on fixed steps
 //!   ([`Options::fixed_step`]), for reproducible fixed-rate simulation.
 //!
@@ -91,6 +94,7 @@ pub use error::{Error, Time};
 pub use event::{Direction, Event};
 pub use integrator::{Integrator, StepOutcome};
 pub use options::{Atol, Method, Options};
+pub use rodas::{MAX_DENSE_STATES, SPARSE_FROM_STATES};
 pub use solution::{
     DECIMALS, EventRecord, MAX_OUTPUT_TIMES, Solution, output_times, solve, solve_at,
 };

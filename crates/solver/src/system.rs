@@ -42,6 +42,26 @@ pub trait System {
         false
     }
 
+    /// Where `∂f/∂x` can be non-zero: its `(row, column)` entries, in the order
+    /// [`sparse_jacobian`](System::sparse_jacobian) writes their values, or
+    /// `None` (the default) when the system does not know. Asked once per
+    /// integration. With it, Rodas4 keeps its matrices in this pattern and
+    /// factorises them by a sparse LU from
+    /// [`SPARSE_FROM_STATES`](crate::SPARSE_FROM_STATES) states on (an ordinary
+    /// ODE only: a system with a mass matrix stays dense).
+    fn jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        None
+    }
+
+    /// The values of `∂f/∂x` at the entries of
+    /// [`jacobian_pattern`](System::jacobian_pattern), in its order, into
+    /// `values`. Return `false` (the default) to have Rodas4 form them by
+    /// finite differences, one right-hand side per state.
+    fn sparse_jacobian(&self, t: f64, x: &[f64], values: &mut [f64]) -> bool {
+        let _ = (t, x, values);
+        false
+    }
+
     /// Analytic time derivative `∂f/∂t` written into `dfdt` (length `dim()`,
     /// preset to zero; all zero for an autonomous system). Return `false` (the
     /// default) to have Rosenbrock methods use a forward difference instead, one

@@ -367,24 +367,51 @@ impl Compiled {
         Ok(())
     }
 
+    /// The (row, column) entries of ∂f/∂x that can be non-zero (a state an
+    /// equation mentions), in the order [`Compiled::sparse_jacobian`] writes
+    /// them; `None` when the Jacobian is unavailable (as for
+    /// [`Compiled::jacobian`]).
+    pub fn jacobian_pattern(&self) -> Option<&[(usize, usize)]> {
+        match self.algebraic.is_some() || self.jacobian.is_none() {
+            true => None,
+            false => Some(&self.jacobian_pattern),
+        }
+    }
+
+    /// ∂f/∂x at (x, t) at the entries of [`Compiled::jacobian_pattern`], in its
+    /// order. Returns `false` (and leaves `values` alone) when it is unavailable.
+    ///
+    /// # Errors
+    /// As [`Compiled::rhs`].
+    pub fn sparse_jacobian(&mut self, t: f64, x: &[f64], values: &mut [f64]) -> Result<bool> {
+        if self.jacobian_pattern().is_none() {
+            return Ok(false);
+        }
+        self.prepare(t, x)?;
+        let tape = self.jacobian.as_ref().expect("checked above");
+        tape.eval_frame(&mut self.frame[..tape.frame_len()], values);
+        Ok(true)
+    }
+
     /// ∂f/∂x at (x, t) into a dense row-major `n × n` slice. Returns `false`
     /// (and leaves `jac` alone) when compiled without it, or when the model has
     /// algebraic unknowns: their
     /// dependence on x would need the implicit-function correction, so callers
     /// should fall back to finite differences.
+    ///
+    /// # Errors
+    /// As [`Compiled::rhs`].
     pub fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) -> Result<bool> {
-        if self.algebraic.is_some() || self.jacobian.is_none() {
-            return Ok(false);
+        let mut values = std::mem::take(&mut self.entries);
+        let available = self.sparse_jacobian(t, x, &mut values[..self.jacobian_pattern.len()]);
+        if let Ok(true) = available {
+            jac.fill(0.0);
+            for (&(i, j), v) in self.jacobian_pattern.iter().zip(&values) {
+                jac[i * self.n + j] = *v;
+            }
         }
-        self.prepare(t, x)?;
-        let tape = self.jacobian.as_ref().expect("checked above");
-        let values = &mut self.entries[..self.jacobian_pattern.len()];
-        tape.eval_frame(&mut self.frame[..tape.frame_len()], values);
-        jac.fill(0.0);
-        for (&(i, j), v) in self.jacobian_pattern.iter().zip(&self.entries) {
-            jac[i * self.n + j] = *v;
-        }
-        Ok(true)
+        self.entries = values;
+        available
     }
 
     /// ∂f/∂t at (x, t) into `dfdt` (length [`Compiled::dim`]; zero for the rows

@@ -20,12 +20,6 @@ pub const DEFAULT_OUTPUT_INTERVALS: u32 = 500;
 /// the run, with its size.
 pub const MAX_TRAJECTORY_VALUES: usize = 50_000_000;
 
-/// The most states Rodas4 takes: it keeps the Jacobian and its LU factors as
-/// dense n × n matrices, 1.6 GB at this size, so a larger model is refused
-/// before the run with the memory it would need (the explicit methods keep no
-/// such matrix and take any size).
-pub const MAX_DENSE_STATES: usize = 10_000;
-
 /// RK4's steps over the whole run when no step is given.
 pub const DEFAULT_RK4_STEPS: u32 = 10_000;
 
@@ -240,9 +234,10 @@ impl Simulation<'_> {
     /// derivative causality, which has none;
     /// [`Error::InExpression`] for an input law that does not parse;
     /// [`Error::InputWithoutValue`] for an input left without a value;
-    /// [`Error::SimulationSettings`] for settings the integrator refuses;
-    /// [`Error::TrajectoryTooLarge`] and [`Error::StiffTooLarge`] for a run
-    /// that would not fit in memory;
+    /// [`Error::SimulationSettings`] for settings the integrator refuses
+    /// (among them a model Rodas4 would have to hold in dense matrices beyond
+    /// [`solver::MAX_DENSE_STATES`]: one with algebraic loops or a mass matrix);
+    /// [`Error::TrajectoryTooLarge`] for a trajectory that would not fit in memory;
     /// [`Error::Simulation`] when the integration fails (with its time and,
     /// when an evaluation failed, the cause).
     pub fn run(self) -> Result<Trajectory> {
@@ -266,13 +261,6 @@ impl Simulation<'_> {
         }
         let mut x0 = self.initial_values()?;
         let options = self.integrator_options();
-        let states = self.eq.states.len();
-        if options.method == Method::Rodas4 && states > MAX_DENSE_STATES {
-            return Err(Error::StiffTooLarge {
-                states,
-                bytes: states.saturating_mul(states).saturating_mul(16),
-            });
-        }
         let mut compile = CompileOptions::new().jacobian(options.method == Method::Rodas4);
         for (name, law) in std::mem::take(&mut self.inputs) {
             let value = self.input_value(&name, &law)?;

@@ -13,8 +13,7 @@ mod system;
 mod trajectory;
 
 pub use builder::{
-    DEFAULT_OUTPUT_INTERVALS, DEFAULT_RK4_STEPS, InputLaw, MAX_DENSE_STATES, MAX_TRAJECTORY_VALUES,
-    Simulation,
+    DEFAULT_OUTPUT_INTERVALS, DEFAULT_RK4_STEPS, InputLaw, MAX_TRAJECTORY_VALUES, Simulation,
 };
 pub use solver::{Method, Options, Stats};
 pub use system::ModelSystem;

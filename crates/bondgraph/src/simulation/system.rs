@@ -1,5 +1,6 @@
 //! [`ModelSystem`]: compiled equations as a [`solver::System`], with the
-//! symbolic Jacobian and time derivative and, for derivative causality left implicit, the mass
+//! symbolic Jacobian (dense, or as its pattern and values for the sparse
+//! stiff solver) and time derivative and, for derivative causality left implicit, the mass
 //! matrix `E(x)`.
 
 use std::cell::RefCell;
@@ -102,6 +103,21 @@ impl System for ModelSystem {
             Err(e) => {
                 self.failure.borrow_mut().get_or_insert(e);
                 jac.fill(f64::NAN);
+                true
+            }
+        }
+    }
+
+    fn jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        self.compiled.borrow().jacobian_pattern().map(<[_]>::to_vec)
+    }
+
+    fn sparse_jacobian(&self, t: f64, x: &[f64], values: &mut [f64]) -> bool {
+        match self.compiled.borrow_mut().sparse_jacobian(t, x, values) {
+            Ok(available) => available,
+            Err(e) => {
+                self.failure.borrow_mut().get_or_insert(e);
+                values.fill(f64::NAN);
                 true
             }
         }

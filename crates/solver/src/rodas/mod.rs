@@ -17,13 +17,24 @@
 //! size must be bounded ([`Options::max_step`](crate::Options)) for accuracy.
 //! (For full order, write `M(x) x' = f(x)` as `x' = z, 0 = M(x) z − f(x)`,
 //! which has a constant mass matrix.)
+//!
+//! `W` is kept dense for small systems and for systems with a mass matrix, and
+//! in the Jacobian's own sparsity pattern, factorised by a sparse LU, for an
+//! ODE from [`SPARSE_FROM_STATES`] states on whose system gives that pattern
+//! ([`System::jacobian_pattern`]): module `stage` makes the choice.
 
-use nalgebra::{DMatrix, DVector, linalg::LU};
+mod dense;
+mod sparse;
+mod stage;
+
+pub use stage::{MAX_DENSE_STATES, SPARSE_FROM_STATES};
 
 use crate::control::ErrorNorm;
 use crate::scheme::{Scheme, Trial, combine};
-use crate::system::{Mass, all_finite, eval_rhs};
+use crate::system::{all_finite, eval_rhs};
 use crate::{Error, Stats, System};
+use dense::increment;
+use stage::StageMatrix;
 
 const GAMMA: f64 = 0.25;
 /// Stage times `c_i`.
@@ -104,38 +115,37 @@ const DENSE: [[f64; 5]; 2] = [
 
 #[derive(Debug)]
 pub(crate) struct Rodas4 {
-    /// `f0`, `ft`, `jac` and `mass` belong to the current point.
+    /// `f0`, `ft` and the stage matrix's `J` and `M` belong to the current point.
     fresh: bool,
     f0: Vec<f64>,
     ft: Vec<f64>,
-    jac: DMatrix<f64>,
-    /// `None` for the identity; evaluated once if constant.
-    mass: Option<DMatrix<f64>>,
+    stage: StageMatrix,
     k: [Vec<f64>; 6],
     u: Vec<f64>,
     fu: Vec<f64>,
-    coupling: DVector<f64>,
-    b: DVector<f64>,
+    coupling: Vec<f64>,
+    b: Vec<f64>,
     /// `x1`, `d2`, `d3` of the last accepted step (`x0` is the integrator's).
     dense: [Vec<f64>; 3],
 }
 
 impl Rodas4 {
-    pub(crate) fn new(n: usize) -> Self {
-        let v = || vec![0.0; n];
-        Self {
+    /// # Errors
+    /// As [`StageMatrix::for_system`].
+    pub(crate) fn new<S: System + ?Sized>(sys: &S) -> Result<Self, Error> {
+        let v = || vec![0.0; sys.dim()];
+        Ok(Self {
             fresh: false,
             f0: v(),
             ft: v(),
-            jac: DMatrix::zeros(n, n),
-            mass: None,
+            stage: StageMatrix::for_system(sys)?,
             k: [v(), v(), v(), v(), v(), v()],
             u: v(),
             fu: v(),
-            coupling: DVector::zeros(n),
-            b: DVector::zeros(n),
+            coupling: v(),
+            b: v(),
             dense: [v(), v(), v()],
-        }
+        })
     }
 
     /// Evaluate everything that belongs to the step's starting point: `f`,
@@ -148,43 +158,19 @@ impl Rodas4 {
         t: f64,
         x: &[f64],
     ) -> Result<(), Error> {
-        let n = x.len();
         eval_rhs(sys, stats, t, x, &mut self.f0);
-        stats.jacobian_evals += 1;
-        self.jac.fill(0.0);
-        if !sys.jacobian(t, x, &mut self.jac) {
-            // Forward differences with Hairer's increments sqrt(eps · max(1e-5, |x_j|)).
-            self.u.copy_from_slice(x);
-            for (j, &xj) in x.iter().enumerate() {
-                let delta = (f64::EPSILON * xj.abs().max(1e-5)).sqrt();
-                self.u[j] = xj + delta;
-                eval_rhs(sys, stats, t, &self.u, &mut self.fu);
-                self.u[j] = xj;
-                for (i, (fu, f0)) in self.fu.iter().zip(&self.f0).enumerate() {
-                    self.jac[(i, j)] = (fu - f0) / delta;
-                }
-            }
-        }
+        let stage_ok =
+            self.stage
+                .refresh(sys, stats, t, x, [&mut self.f0, &mut self.u, &mut self.fu]);
         self.ft.fill(0.0);
         if !sys.time_derivative(t, x, &mut self.ft) {
-            let delta = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
+            let delta = increment(t);
             eval_rhs(sys, stats, t + delta, x, &mut self.fu);
-            for i in 0..n {
-                self.ft[i] = (self.fu[i] - self.f0[i]) / delta;
+            for ((ft, fu), f0) in self.ft.iter_mut().zip(&self.fu).zip(&self.f0) {
+                *ft = (fu - f0) / delta;
             }
         }
-        let kind = sys.mass();
-        if kind == Mass::StateDependent || (kind == Mass::Constant && self.mass.is_none()) {
-            let m = self.mass.get_or_insert_with(|| DMatrix::zeros(n, n));
-            m.fill(0.0);
-            sys.mass_matrix(t, x, m);
-        }
-        let mass_ok = self.mass.as_ref().is_none_or(|m| all_finite(m.as_slice()));
-        if all_finite(&self.f0)
-            && all_finite(&self.ft)
-            && all_finite(self.jac.as_slice())
-            && mass_ok
-        {
+        if stage_ok && all_finite(&self.f0) && all_finite(&self.ft) {
             self.fresh = true;
             Ok(())
         } else {
@@ -221,17 +207,10 @@ impl Scheme for Rodas4 {
             self.refresh(sys, stats, t, x)?;
         }
         let n = x.len();
-        let diag = 1.0 / (GAMMA * h);
-        let mut w = -&self.jac;
-        match &self.mass {
-            None => (0..n).for_each(|i| w[(i, i)] += diag),
-            Some(m) => w += m * diag,
-        }
         stats.lu_decompositions += 1;
-        let lu = LU::new(w);
-        if !lu.is_invertible() {
+        let Some(lu) = self.stage.factor(1.0 / (GAMMA * h))? else {
             return Ok(Trial::Singular);
-        }
+        };
         for i in 0..6 {
             let (done, rest) = self.k.split_at_mut(i);
             let f_stage: &[f64] = match i {
@@ -249,17 +228,13 @@ impl Scheme for Rodas4 {
                     &self.fu
                 }
             };
-            combine(self.coupling.as_mut_slice(), None, 1.0 / h, GC[i], done);
-            if let Some(m) = &self.mass {
-                self.b.gemv(1.0, m, &self.coupling, 0.0);
-            } else {
-                self.b.copy_from(&self.coupling);
-            }
+            combine(&mut self.coupling, None, 1.0 / h, GC[i], done);
+            self.stage.apply_mass(&self.coupling, &mut self.b);
             for ((b, f), ft) in self.b.iter_mut().zip(f_stage).zip(&self.ft) {
                 *b += f + h * D[i] * ft;
             }
-            lu.solve_mut(&mut self.b);
-            rest[0].copy_from_slice(self.b.as_slice());
+            lu.solve(&mut self.b);
+            rest[0].copy_from_slice(&self.b);
         }
         // The last stage is the local error estimate.
         let err = &self.k[5];
