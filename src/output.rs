@@ -91,3 +91,20 @@ pub fn left_from_earlier(dir: &Path, written: &[PathBuf]) -> Vec<String> {
     names.sort();
     names
 }
+
+/// Tells on standard error that folder `dir` also holds the files `left` (its
+/// own names, as [`left_from_earlier`] gives them), which this run did not write
+/// and left alone; nothing when there are none.
+pub fn note_left_from_earlier(dir: &Path, left: &[String]) {
+    if left.is_empty() {
+        return;
+    }
+    let shown = match left.len() {
+        n if n > 5 => format!("{} and {} more", left[..5].join(", "), n - 5),
+        _ => left.join(", "),
+    };
+    stderr(&format!(
+        "note: {} also holds {shown}, which this run did not write (from an earlier run?)",
+        dir.display()
+    ));
+}

@@ -956,6 +956,49 @@ fn a_formation_run_warns_when_the_formation_came_apart() {
 }
 
 #[test]
+fn paper_into_a_used_folder_names_what_it_did_not_write_and_leaves_it() {
+    // One small scenario (with an obstacle spring far off its path, so that the
+    // paper's figures 8 and 10 are drawn too) keeps the reproduction quick.
+    let scenarios = support::scratch("paper-one");
+    let with_obstacle = LEFT_BEHIND.replace(
+        "    horizon: 3.0,",
+        "    obstacles: [(center: (50.0, 20.0), shape: Square(side: 1.0), motion: Static)],\n    \
+         avoidance: (k: 10.0, mu: 0.1, b: 1.0),\n    horizon: 3.0,",
+    );
+    std::fs::write(scenarios.join("tiny.ron"), with_obstacle).unwrap();
+    let out = support::scratch("paper-used");
+    std::fs::create_dir_all(out.join("tiny")).unwrap();
+    std::fs::write(out.join("old-report.md"), "not ours").unwrap();
+    std::fs::write(out.join("tiny").join("old.png"), "not ours either").unwrap();
+    let o = bondkit(&[
+        "paper",
+        "--scenarios",
+        scenarios.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for written in ["report.md", "fig08-avoidance.svg", "tiny/trajectory.csv"] {
+        assert!(out.join(written).exists(), "{written}");
+    }
+    // Only the two files of nobody's run, those of the scenario's folder by
+    // their place in the output folder.
+    let note = format!(
+        "note: {} also holds old-report.md, tiny/old.png, which this run did not write (from an earlier run?)\n",
+        out.display()
+    );
+    assert_eq!(stderr(&o), note);
+    assert_eq!(
+        std::fs::read(out.join("old-report.md")).unwrap(),
+        b"not ours"
+    );
+    assert_eq!(
+        std::fs::read(out.join("tiny").join("old.png")).unwrap(),
+        b"not ours either"
+    );
+}
+
+#[test]
 fn a_bad_value_in_a_scenario_is_shown_at_its_place() {
     // The scenario with `from` replaced by `to`, run through `command`: it must
     // fail with exit code 1, and its message is returned.

@@ -178,17 +178,7 @@ fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
         let _ = writeln!(summary, "  wrote {}", f.display());
     }
     crate::output::stdout(&summary)?;
-    let left = crate::output::left_from_earlier(out, &files);
-    if !left.is_empty() {
-        let shown = match left.len() {
-            n if n > 5 => format!("{} and {} more", left[..5].join(", "), n - 5),
-            _ => left.join(", "),
-        };
-        crate::output::stderr(&format!(
-            "note: {} also holds {shown}, which this run did not write (from an earlier run?)",
-            out.display()
-        ));
-    }
+    crate::output::note_left_from_earlier(out, &crate::output::left_from_earlier(out, &files));
     let came_apart = run
         .scenario
         .topology()

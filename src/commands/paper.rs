@@ -59,7 +59,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     );
     // Scenarios are independent: run them on every core, one at a time each.
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<(usize, Result<Entry, String>)>> = Mutex::new(Vec::new());
+    type Reproduced = Result<(Entry, Vec<PathBuf>), String>;
+    let results: Mutex<Vec<(usize, Reproduced)>> = Mutex::new(Vec::new());
     let workers = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(scenarios.len());
@@ -84,11 +85,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut results = results.into_inner().expect("no worker panics");
     results.sort_by_key(|(i, _)| *i);
     let mut entries = Vec::new();
+    // What an earlier run left in the scenarios' folders, as `STEM/NAME`.
+    let mut left = Vec::new();
     for (_, r) in results {
-        entries.push(r.map_err(Failure::input)?);
+        let (entry, files) = r.map_err(Failure::input)?;
+        let folder = args.out.join(&entry.stem);
+        let stale = crate::output::left_from_earlier(&folder, &files);
+        left.extend(stale.into_iter().map(|n| format!("{}/{n}", entry.stem)));
+        entries.push(entry);
     }
     let eigen = figure_21_eigenvalues(&entries).map_err(|e| Failure::input(e.to_string()))?;
-    paper_figures(&entries, &args.out).map_err(|e| Failure::input(e.to_string()))?;
+    let mut written =
+        paper_figures(&entries, &args.out).map_err(|e| Failure::input(e.to_string()))?;
     let study = figure_21_study(&entries, workers);
     let pairs = interpolation_pairs(&entries).map_err(|e| Failure::input(e.to_string()))?;
     let seconds = clock.elapsed().as_secs_f64();
@@ -97,6 +105,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let path = args.out.join("report.md");
     std::fs::write(&path, report)
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+    written.push(path.clone());
+    let mut stale = crate::output::left_from_earlier(&args.out, &written);
+    stale.append(&mut left);
     let mut summary = String::new();
     for e in &entries {
         let m = &e.metrics;
@@ -112,5 +123,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         );
     }
     let _ = writeln!(summary, "wrote {} in {seconds:.1} s", path.display());
-    crate::output::stdout(&summary)
+    crate::output::stdout(&summary)?;
+    crate::output::note_left_from_earlier(&args.out, &stale);
+    Ok(())
 }

@@ -183,16 +183,16 @@ impl Entry {
 }
 
 /// Runs one scenario of the reproduction and writes its report ([`crate::write`])
-/// into `out/stem/`.
+/// into `out/stem/`; returns its entry and the files written.
 ///
 /// # Errors
 /// The run's errors, and [`crate::write`]'s.
-pub fn reproduce(stem: &str, scenario: &Scenario, out: &Path) -> Result<Entry> {
+pub fn reproduce(stem: &str, scenario: &Scenario, out: &Path) -> Result<(Entry, Vec<PathBuf>)> {
     let run = formation::run::run(scenario)?;
     let metrics = Metrics::of(&run)?;
     let energy = formation::energy::of(&run)?;
-    crate::write(&run, &metrics, &energy, &out.join(stem))?;
-    Entry::new(stem, run, metrics, energy)
+    let files = crate::write(&run, &metrics, &energy, &out.join(stem))?;
+    Ok((Entry::new(stem, run, metrics, energy)?, files))
 }
 
 /// The scenario files of a folder, sorted by name.
