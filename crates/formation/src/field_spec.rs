@@ -64,6 +64,40 @@ pub enum Dirichlet {
     },
 }
 
+impl Dirichlet {
+    /// Its numbers must be finite. Checked before the solve, which would refuse
+    /// them too but in the grid's words, so that a bad one is named by its field
+    /// in the file and shown there.
+    fn check(&self) -> Result<()> {
+        let pair = |name, v: [f64; 2]| {
+            v.into_iter()
+                .try_for_each(|x| finite_setting(name, x).map(drop))
+        };
+        let value = match self {
+            Dirichlet::Border { value } => value,
+            Dirichlet::Rect { x, y, value } | Dirichlet::OutsideRect { x, y, value } => {
+                pair("x (x range of a fixed rectangle)", *x)?;
+                pair("y (y range of a fixed rectangle)", *y)?;
+                value
+            }
+            Dirichlet::Disc {
+                center,
+                radius,
+                value,
+            } => {
+                pair("center (centre of a fixed disc)", *center)?;
+                finite_setting("radius (radius of a fixed disc)", *radius)?;
+                value
+            }
+            Dirichlet::Nearest { point, value } => {
+                pair("point (point of a fixed node)", *point)?;
+                value
+            }
+        };
+        finite_setting("value (a fixed value)", *value).map(drop)
+    }
+}
+
 /// The Laplace solver of a field.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FieldSolver {
@@ -137,12 +171,14 @@ impl FieldSpec {
     ///
     /// # Errors
     /// [`crate::Error::BadFieldSetting`] for the workspace, the node counts, the
-    /// tolerance, the initial guess or the law's gains.
+    /// tolerance, the initial guess, a number of the Dirichlet data that is not
+    /// finite, or the law's gains.
     pub fn check(&self) -> Result<()> {
         let [x, y] = self.workspace;
         Lattice::new(x, y, self.nodes[0], self.nodes[1])?;
         positive_setting("tolerance", self.tolerance)?;
         finite_setting("initial_guess", self.initial_guess)?;
+        self.dirichlet.iter().try_for_each(Dirichlet::check)?;
         self.check_work()?;
         match self.law {
             FieldLaw::Saturated { gain, max_force } => {

@@ -88,11 +88,13 @@ fn bad_value(text: &str, field: &str, value: f64) -> Option<usize> {
             .chain([(text.len() - colon, ' ')]);
         for (i, c) in value_chars {
             let here = colon + i;
-            let in_number = c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E');
+            // Words too, for `inf` and `NaN`: the names around them do not
+            // read as numbers.
+            let in_number = c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '+' | '_');
             match (start, in_number) {
                 (None, true) => start = Some(here),
                 (Some(s), false) => {
-                    if text[s..here].parse::<f64>().is_ok_and(|x| same(x, value)) {
+                    if number(&text[s..here]).is_some_and(|x| same(x, value)) {
                         return Some(s);
                     }
                     start = None;
@@ -111,6 +113,15 @@ fn bad_value(text: &str, field: &str, value: f64) -> Option<usize> {
         }
     }
     first
+}
+
+/// The value of a number as RON writes it: `1_000.5`, `2.0f64`, `-inf`, `NaN`.
+fn number(word: &str) -> Option<f64> {
+    let digits = word
+        .strip_suffix("f64")
+        .or_else(|| word.strip_suffix("f32"))
+        .unwrap_or(word);
+    digits.replace('_', "").parse().ok()
 }
 
 /// Equal as written values are: NaN matches NaN.
@@ -160,6 +171,12 @@ mod tests {
         assert_eq!(locate(TEXT, &bad("horizon", 99.0)), Some((12, 5)));
         // A number that ends the file.
         assert_eq!(locate("side: -2", &bad("side", -2.0)), Some((1, 7)));
+        // Non-finite values and RON's other ways of writing a number.
+        let pair = "at: (NaN, -inf), b: (1_000.5, 2.0f64)";
+        assert_eq!(locate(pair, &bad("at", f64::NAN)), Some((1, 6)));
+        assert_eq!(locate(pair, &bad("at", f64::NEG_INFINITY)), Some((1, 11)));
+        assert_eq!(locate(pair, &bad("b", 1000.5)), Some((1, 22)));
+        assert_eq!(locate(pair, &bad("b", 2.0)), Some((1, 31)));
     }
 
     #[test]

@@ -228,6 +228,125 @@ fn non_finite_positions_are_refused_at_their_field_before_anything_runs() {
 }
 
 #[test]
+fn a_non_finite_number_is_shown_at_itself_inside_its_tuple() {
+    let read = |name: &str| {
+        let path = format!(
+            "{}/../../scenarios/paper/{name}.ron",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        std::fs::read_to_string(path).unwrap()
+    };
+    // Each tuple-valued setting with one member made infinite or NaN; the
+    // line and column are those of that member in the mutated file.
+    for (file, from, to, message, line, column) in [
+        (
+            "s1",
+            "apex: (1.0, 1.0)",
+            "apex: (1.0, NaN)",
+            "pyramid apex must be finite, got NaN",
+            9,
+            21,
+        ),
+        (
+            "s1",
+            "goal: (9.0, 9.0)",
+            "goal: (9.0, NaN)",
+            "goal must be finite, got NaN",
+            24,
+            17,
+        ),
+        (
+            "s1",
+            "center: (3.5, 3.5)",
+            "center: (inf, 3.5)",
+            "centre of an obstacle must be finite, got inf",
+            25,
+            27,
+        ),
+        (
+            "s1",
+            "to: (9.0, 9.0)",
+            "to: (9.0, -inf)",
+            "end of the path must be finite, got -inf",
+            20,
+            61,
+        ),
+        (
+            "s1",
+            "durations: (16.0, 20.0)",
+            "durations: (16.0, inf)",
+            "duration of the y axis must be positive, got inf",
+            20,
+            85,
+        ),
+        (
+            "s1-moving",
+            "velocity: (-0.45, 0.45)",
+            "velocity: (-0.45, NaN)",
+            "velocity of an obstacle must be finite, got NaN",
+            25,
+            97,
+        ),
+        (
+            "s2-saddle",
+            "position: (1.0, 1.0)",
+            "position: (1.0, inf)",
+            "start of a robot must be finite, got inf",
+            9,
+            57,
+        ),
+        (
+            "s2",
+            "((0.0, 10.0), (0.0, 10.0))",
+            "((0.0, 10.0), (NaN, 10.0))",
+            "bad potential-field setting `workspace.1.0 (y from)` = NaN",
+            23,
+            35,
+        ),
+        (
+            "s2",
+            "y: (3.0, 4.0)",
+            "y: (3.0, inf)",
+            "bad potential-field setting `y (y range of a fixed rectangle)` = inf",
+            27,
+            42,
+        ),
+        (
+            "s2",
+            "Border(value: 1.0),",
+            "Border(value: 1.0), Disc(center: (5.0, NaN), radius: 0.5, value: 1.0),",
+            "bad potential-field setting `center (centre of a fixed disc)` = NaN",
+            26,
+            52,
+        ),
+        (
+            "s2",
+            "point: (9.0, 9.0)",
+            "point: (-inf, 9.0)",
+            "bad potential-field setting `point (point of a fixed node)` = -inf",
+            28,
+            29,
+        ),
+        (
+            "s2",
+            "point: (9.0, 9.0), value: 0.0",
+            "point: (9.0, 9.0), value: NaN",
+            "bad potential-field setting `value (a fixed value)` = NaN",
+            28,
+            47,
+        ),
+    ] {
+        let text = read(file);
+        assert_eq!(text.matches(from).count(), 1, "{file}: {from}");
+        let mutated = text.replace(from, to);
+        let e = Scenario::from_ron(&mutated).unwrap().check().unwrap_err();
+        assert_eq!(e.to_string(), message, "{to}");
+        let at = formation::source::locate(&mutated, &e);
+        assert_eq!(at, Some((line, column)), "{file}: {to}");
+    }
+}
+
+#[test]
 fn bad_solver_settings_are_bad_input_in_the_files_own_words() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper/s1.ron");
     let s1 = std::fs::read_to_string(path).unwrap();
@@ -282,7 +401,7 @@ fn bad_field_settings_and_a_bad_apex_are_refused_at_their_place_before_anything_
             "apex: (NaN, 1.0)",
             "pyramid apex must be finite, got NaN",
             9,
-            9,
+            16,
         ),
         (
             &s1,
@@ -290,7 +409,7 @@ fn bad_field_settings_and_a_bad_apex_are_refused_at_their_place_before_anything_
             "axis_degrees: inf",
             "pyramid axis must be finite, got inf",
             11,
-            9,
+            23,
         ),
         (
             &saddle,
