@@ -484,3 +484,20 @@ fn a_sensor_is_named_in_messages_as_the_file_writes_it() {
     );
     assert!(!error.contains("Dq"), "{error}");
 }
+
+#[test]
+fn a_place_in_a_string_value_is_found_in_the_text_through_its_escapes() {
+    use bondgraph::model::file::offset_in_string;
+    // `\u{78}` is six bytes of text for one of value, `\"` two for one; in a
+    // raw string a backslash is itself.
+    let text = r###"(a: "\u{78}+\"zz", b: r#"x\+zz"#, c: "xy")"###;
+    let a = text.find('"').unwrap();
+    assert_eq!(&text[offset_in_string(text, a, 2).unwrap()..][..2], "\\\"");
+    assert_eq!(&text[offset_in_string(text, a, 3).unwrap()..][..2], "zz");
+    let b = text.find("r#").unwrap();
+    assert_eq!(&text[offset_in_string(text, b, 3).unwrap()..][..2], "zz");
+    let c = text.rfind("\"xy").unwrap();
+    assert_eq!(offset_in_string(text, c, 1), Some(c + 2));
+    // No string there.
+    assert_eq!(offset_in_string(text, 0, 0), None);
+}

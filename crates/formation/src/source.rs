@@ -1,7 +1,7 @@
 //! Where in a scenario file an error comes from, so that a message can give the
 //! line and column of the value or name at fault.
 
-use bondgraph::model::file::{find_quoted, line_column};
+use bondgraph::model::file::{find_quoted, line_column, offset_in_string};
 
 use crate::error::Error;
 
@@ -24,15 +24,17 @@ pub fn locate(text: &str, error: &Error) -> Option<(usize, usize)> {
         Error::UnidirectionalCycle { .. } => key(text, "links").next(),
         Error::MissingSetting { at, .. } => key(text, at).next(),
         Error::ForceLaw { name, axis, error } => {
-            // The law's `fx:`/`fy:` after its name, then the place in the string.
+            // The law's `fx:`/`fy:` after its name, then the place in the
+            // string, whose escapes the parsed law no longer has.
             let named = definitions(text, name).next()?;
             let field = key(text, axis).find(|&at| at > named)?;
-            let quote = field + text[field..].find('"')?;
+            let colon = field + text[field..].find(':')? + 1;
+            let string = colon + text[colon..].len() - text[colon..].trim_start().len();
             let within = match error.as_ref() {
                 bondgraph::symbolic::Error::Syntax { span, .. } => span.start,
                 _ => 0,
             };
-            Some(quote + 1 + within)
+            offset_in_string(text, string, within)
         }
         Error::FieldTooSlow { .. } => key(text, "field")
             .next()

@@ -537,6 +537,21 @@ fn a_bad_force_law_is_refused_at_its_place_naming_the_law() {
             "in fy of force `pull`: unexpected end of expression",
             59,
         ),
+        // Escapes before the bad name: `\u{78}` (six characters) reads `x`,
+        // `\t` (two) a tab, so `zz`, at byte 4 of the law, is written at
+        // column 46 + 9 and 46 + 5.
+        (
+            "\\u{78} + zz",
+            "0",
+            "in fx of force `pull`: unknown name `zz`",
+            55,
+        ),
+        (
+            "x +\\tzz",
+            "0",
+            "in fx of force `pull`: unknown name `zz`",
+            51,
+        ),
     ] {
         let line =
             format!("    forces: [(name: \"pull\", on: Agents, fx: \"{fx}\", fy: \"{fy}\")],\n");

@@ -26,6 +26,41 @@ pub(super) struct Str {
 }
 
 impl Str {
+    /// The string literal that starts at `at` (its opening quote, or the `r`
+    /// of a raw string `r#"…"#`), and the offset just after it; None when no
+    /// string starts there. A string left open runs to the end of the text.
+    pub fn at(text: &str, at: usize) -> Option<(Str, usize)> {
+        let b = text.as_bytes();
+        match b.get(at)? {
+            b'"' => {
+                let (content_end, verbatim) = quoted_end(b, at + 1);
+                let string = Str {
+                    at,
+                    content: at + 1,
+                    content_end,
+                    verbatim,
+                };
+                Some((string, (content_end + 1).min(b.len())))
+            }
+            b'r' => {
+                let hashes = raw_string_hashes(b, at)?;
+                let content = at + 2 + hashes;
+                let closing = format!("\"{}", "#".repeat(hashes));
+                let content_end = text[content..]
+                    .find(&closing)
+                    .map_or(b.len(), |n| content + n);
+                let string = Str {
+                    at,
+                    content,
+                    content_end,
+                    verbatim: true,
+                };
+                Some((string, (content_end + closing.len()).min(b.len())))
+            }
+            _ => None,
+        }
+    }
+
     /// The offset in `text` of byte `decoded` of the string's value, counting
     /// each escape (`\n`, `\u{56}`) as the bytes it stands for.
     pub fn offset_of(&self, text: &str, decoded: usize) -> usize {
@@ -273,6 +308,15 @@ fn tokens(text: &str) -> Vec<Token<'_>> {
     let mut i = 0;
     while i < b.len() {
         let start = i;
+        if let Some((string, end)) = Str::at(text, i) {
+            out.push(Token {
+                kind: Kind::Str(string),
+                at: start,
+                end,
+            });
+            i = end;
+            continue;
+        }
         let kind = match b[i] {
             c if c.is_ascii_whitespace() => {
                 i += 1;
@@ -285,31 +329,6 @@ fn tokens(text: &str) -> Vec<Token<'_>> {
             b'/' if b.get(i + 1) == Some(&b'*') => {
                 i = block_comment_end(b, i);
                 continue;
-            }
-            b'"' => {
-                let (content_end, verbatim) = quoted_end(b, i + 1);
-                i = (content_end + 1).min(b.len());
-                Kind::Str(Str {
-                    at: start,
-                    content: start + 1,
-                    content_end,
-                    verbatim,
-                })
-            }
-            b'r' if raw_string_hashes(b, i).is_some() => {
-                let hashes = raw_string_hashes(b, i).unwrap_or(0);
-                let content = i + 2 + hashes;
-                let closing = format!("\"{}", "#".repeat(hashes));
-                let content_end = text[content..]
-                    .find(&closing)
-                    .map_or(b.len(), |n| content + n);
-                i = (content_end + closing.len()).min(b.len());
-                Kind::Str(Str {
-                    at: start,
-                    content,
-                    content_end,
-                    verbatim: true,
-                })
             }
             c if is_ident_start(c) => {
                 while i < b.len() && is_ident(b[i]) {

@@ -725,6 +725,14 @@ impl<'a> Places<'a> {
     }
 }
 
+/// The byte offset in `text` of byte `decoded` of the value of the string
+/// literal that starts at `at` (its opening quote, or the `r` of a raw string),
+/// each escape (`\n`, `\u{56}`) counted as the bytes it stands for: where an
+/// error at that place of the value is shown. None when no string starts at `at`.
+pub fn offset_in_string(text: &str, at: usize, decoded: usize) -> Option<usize> {
+    Str::at(text, at).map(|(string, _)| string.offset_of(text, decoded))
+}
+
 /// Byte offset of the first `"needle"` at or after `from`.
 pub fn find_quoted(text: &str, needle: &str, from: usize) -> Option<usize> {
     let quoted = format!("\"{needle}\"");
