@@ -10,8 +10,10 @@ mod laws;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use formation::metrics::{COME_APART, Metrics};
+use formation::run::Progress;
 use formation::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -117,15 +119,33 @@ fn joules(x: f64) -> String {
 
 fn run_one(path: &Path, out: &Path) -> Result<(), Failure> {
     let scenario = load(path)?;
+    // Drawn only when standard error is a terminal (indicatif hides it otherwise).
     let bar = ProgressBar::new(1000);
     bar.set_style(
-        ProgressStyle::with_template("{prefix} {bar:40} t = {msg}").expect("a valid template"),
+        ProgressStyle::with_template("{prefix} {bar:40} {msg}").expect("a valid template"),
     );
     bar.set_prefix(scenario.name.clone());
     let horizon = scenario.horizon;
-    let result = formation::run::run_with_progress(&scenario, |t| {
-        bar.set_position((1000.0 * t / horizon) as u64);
-        bar.set_message(format!("{t:.2}"));
+    let field = scenario.field.as_ref().map_or(String::new(), |f| {
+        format!("field {:?}, to reach {:.0e}", f.solver, f.tolerance)
+    });
+    // A sweep of a small field takes microseconds: a new message every tenth of
+    // a second costs the solve nothing.
+    let mut shown = Instant::now();
+    let result = formation::run::run_with_progress(&scenario, |p| match p {
+        Progress::Field(r) => {
+            if shown.elapsed() > Duration::from_millis(100) {
+                shown = Instant::now();
+                bar.set_message(format!(
+                    "{field}: residual {:.1e} after {} iterations",
+                    r.residual, r.iterations
+                ));
+            }
+        }
+        Progress::Time(t) => {
+            bar.set_position((1000.0 * t / horizon) as u64);
+            bar.set_message(format!("t = {t:.2}"));
+        }
     });
     bar.finish_and_clear();
     let run = result.map_err(|e| match e {

@@ -15,9 +15,13 @@ use crate::potential::{
     Shape, SolveReport, Solver, Stop,
 };
 
-/// The most node updates (sweeps × nodes) a Gauss–Seidel or SOR field solve
-/// may take: at about a nanosecond each, some minutes. The paper's 100 × 100
-/// Gauss–Seidel solve to 1e-12 takes about 3·10⁸.
+/// The most node updates (sweeps × nodes) a field solve may take: at about a
+/// nanosecond each, some minutes. The paper's 100 × 100 Gauss–Seidel solve to
+/// 1e-12 takes about 3·10⁸. A Gauss–Seidel or SOR solve estimated to need more
+/// is refused up front; every solve, whatever its method, stops with
+/// [`Error::FieldNotConverged`] after this many node updates' worth of
+/// iterations (counting a cycle or CG iteration as one update per node, which
+/// it exceeds by a small factor).
 pub const MAX_FIELD_WORK: f64 = 1e11;
 
 /// Fixed (Dirichlet) values on part of the grid.
@@ -224,8 +228,18 @@ impl FieldSpec {
     /// Builds the grid, solves Laplace's equation, wraps the force law.
     ///
     /// # Errors
-    /// The potential module's errors: bad settings, no convergence.
+    /// The potential module's errors: bad settings, no convergence (within
+    /// [`MAX_FIELD_WORK`]).
     pub fn solve(&self) -> Result<SolvedField> {
+        self.solve_with_progress(|_| {})
+    }
+
+    /// As [`FieldSpec::solve`], calling `progress` after every sweep, cycle or
+    /// iteration of the solve ([`Grid::solve_with_progress`]).
+    ///
+    /// # Errors
+    /// As [`FieldSpec::solve`].
+    pub fn solve_with_progress(&self, progress: impl FnMut(SolveReport)) -> Result<SolvedField> {
         let [x, y] = self.workspace;
         let mut grid = Grid::new(x, y, self.nodes[0], self.nodes[1])?;
         for d in &self.dirichlet {
@@ -258,7 +272,7 @@ impl FieldSpec {
             FieldSolver::Multigrid => Solver::Multigrid(Multigrid::default()),
             FieldSolver::ConjugateGradient => Solver::ConjugateGradient,
         };
-        let report = grid.solve(solver, Stop::residual(self.tolerance))?;
+        let report = grid.solve_with_progress(solver, self.stop(), progress)?;
         let field = Arc::new(Field::with_interpolation(&grid, self.interpolation));
         let force = self.force(field.clone())?;
         Ok(SolvedField {
@@ -266,6 +280,13 @@ impl FieldSpec {
             report,
             force,
         })
+    }
+
+    /// The stop rule: the tolerance, and iterations enough for
+    /// [`MAX_FIELD_WORK`] node updates, so that no solve runs unbounded.
+    fn stop(&self) -> Stop {
+        let nodes = self.nodes[0] as f64 * self.nodes[1] as f64;
+        Stop::residual(self.tolerance).max_iterations((MAX_FIELD_WORK / nodes).max(1.0) as usize)
     }
 
     /// The force law of this field on a solved `field` (one of
@@ -287,5 +308,33 @@ impl FieldSpec {
             force: Arc::new(move |p| f.eval(p).force),
             jacobian: Arc::new(move |p| j.eval(p).jacobian),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_solve_stops_at_the_work_limit() {
+        let spec = |solver, nodes| FieldSpec {
+            workspace: [[0.0, 1.0], [0.0, 1.0]],
+            nodes,
+            dirichlet: vec![Dirichlet::Border { value: 1.0 }],
+            initial_guess: 0.0,
+            solver,
+            tolerance: 1e-12,
+            interpolation: Interpolation::default(),
+            law: FieldLaw::Energy { gain: 1.0 },
+            on: Targets::All,
+        };
+        // 1e11 node updates: 1e7 sweeps of 100 × 100 nodes, 1000 iterations
+        // of 10⁸, whatever the method.
+        for solver in [FieldSolver::GaussSeidel, FieldSolver::ConjugateGradient] {
+            let stop = spec(solver, [100, 100]).stop();
+            assert_eq!((stop.tol, stop.max_iterations), (1e-12, 10_000_000));
+            let stop = spec(solver, [10_000, 10_000]).stop();
+            assert_eq!(stop.max_iterations, 1000);
+        }
     }
 }

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use bondgraph::equations::Equations;
 
 use crate::error::Result;
-use crate::potential::Field;
+use crate::potential::{Field, SolveReport};
 use crate::scenario::Scenario;
 use crate::virtual_graph::bond_graph;
 
@@ -65,6 +65,16 @@ pub struct FieldRun {
     pub residual: f64,
 }
 
+/// How far a run has got, for a display of its progress.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Progress {
+    /// The potential field's solve, after a sweep, cycle or iteration: how many
+    /// so far and the residual reached.
+    Field(SolveReport),
+    /// The integration, after a step: the simulated time reached.
+    Time(f64),
+}
+
 fn seconds(d: Duration) -> f64 {
     d.as_secs_f64()
 }
@@ -80,10 +90,12 @@ pub fn run(scenario: &Scenario) -> Result<Run> {
     run_with_progress(scenario, |_| {})
 }
 
-/// As [`run`], calling `progress` with the simulated time after every step.
-pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Result<Run> {
+/// As [`run`], calling `progress` after every iteration of the field's solve
+/// and every step of the integration.
+pub fn run_with_progress(scenario: &Scenario, mut progress: impl FnMut(Progress)) -> Result<Run> {
     let clock = Instant::now();
-    let (formation, solved) = scenario.formation_with_field()?;
+    let (formation, solved) =
+        scenario.formation_with_field_progress(|r| progress(Progress::Field(r)))?;
     let times = scenario.output_times()?;
     let field = solved
         .zip(scenario.field.as_ref())
@@ -105,7 +117,7 @@ pub fn run_with_progress(scenario: &Scenario, progress: impl FnMut(f64)) -> Resu
         .simulate(scenario.horizon)
         .options(scenario.solver.options())
         .at(times)
-        .run_with_progress(progress)?;
+        .run_with_progress(|t| progress(Progress::Time(t)))?;
     let [compile, simulate] = trajectory.timings().map(seconds);
     let robots: Vec<String> = formation
         .topology

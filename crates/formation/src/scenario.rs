@@ -9,6 +9,7 @@ use crate::error::{Error, Result};
 use crate::field_spec::{FieldSpec, SolvedField};
 use crate::formation::{ForceLaw, Formation, LeaderControl};
 use crate::obstacle::{Obstacle, SpringDamper};
+use crate::potential::SolveReport;
 use crate::topology::{Gains, Link, Robot, Topology, pyramid};
 
 /// How the robots and links are given.
@@ -317,8 +318,25 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::formation`], and the field's ([`FieldSpec::solve`]).
     pub fn formation_with_field(&self) -> Result<(Formation, Option<SolvedField>)> {
+        self.formation_with_field_progress(|_| {})
+    }
+
+    /// As [`Scenario::formation_with_field`], calling `progress` after every
+    /// sweep, cycle or iteration of the field's solve
+    /// ([`FieldSpec::solve_with_progress`]).
+    ///
+    /// # Errors
+    /// As [`Scenario::formation_with_field`].
+    pub fn formation_with_field_progress(
+        &self,
+        progress: impl FnMut(SolveReport),
+    ) -> Result<(Formation, Option<SolvedField>)> {
         let mut formation = self.formation()?;
-        let solved = self.field.as_ref().map(FieldSpec::solve).transpose()?;
+        let solved = self
+            .field
+            .as_ref()
+            .map(|field| field.solve_with_progress(progress))
+            .transpose()?;
         if let Some(s) = &solved {
             formation.fields.push(s.force.clone());
         }

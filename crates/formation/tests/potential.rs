@@ -302,6 +302,26 @@ fn budgets_and_stalls_are_errors() {
         matches!(err, Error::FieldNotConverged { iterations: 5, .. }),
         "{err}"
     );
+    assert!(
+        err.to_string()
+            .starts_with("Gauss-Seidel did not reach residual 1e-10 in 5 iterations"),
+        "{err}"
+    );
+    // Every method keeps to its budget (the bench problem needs hundreds of SOR
+    // sweeps and about ten cycles to reach 1e-10 from its flat start).
+    for (solver, budget) in [
+        (Solver::Sor { omega: None }, 7),
+        (Solver::Multigrid(Multigrid::default()), 2),
+    ] {
+        let err = bench_problem(40)
+            .solve(solver, Stop::residual(1e-10).max_iterations(budget))
+            .unwrap_err();
+        assert!(
+            matches!(err, Error::FieldNotConverged { iterations, .. } if iterations == budget),
+            "{}: {err}",
+            solver.name()
+        );
+    }
     let err = g
         .solve(
             Solver::ConjugateGradient,
@@ -322,6 +342,40 @@ fn budgets_and_stalls_are_errors() {
     match err {
         Error::FieldStalled { residual, .. } => assert!(residual < 1e-14),
         e => panic!("{e}"),
+    }
+}
+
+#[test]
+#[allow(clippy::float_cmp, reason = "the last report is the very residual returned")]
+fn every_solver_reports_each_iteration_as_it_goes() {
+    for solver in [
+        Solver::GaussSeidel,
+        Solver::Sor { omega: None },
+        Solver::Multigrid(Multigrid::default()),
+        Solver::ConjugateGradient,
+    ] {
+        let mut seen = Vec::new();
+        let report = bench_problem(40)
+            .solve_with_progress(solver, Stop::residual(1e-10), |r| seen.push(r))
+            .unwrap();
+        // One report per iteration, numbered 1, 2, …, the last the solve's own
+        // count.
+        let counts: Vec<usize> = seen.iter().map(|r| r.iterations).collect();
+        assert_eq!(
+            counts,
+            (1..=report.iterations).collect::<Vec<_>>(),
+            "{}",
+            solver.name()
+        );
+        let last = seen.last().unwrap();
+        assert_eq!(last.levels, report.levels);
+        // CG reports the residual of its recurrence; the final report is
+        // recomputed from the field, and agrees with it to round-off.
+        match solver {
+            Solver::ConjugateGradient => assert!(last.residual < 1e-10, "{last:?}"),
+            _ => assert_eq!(last.residual, report.residual, "{}", solver.name()),
+        }
+        assert!(seen[0].residual > report.residual, "{}", solver.name());
     }
 }
 

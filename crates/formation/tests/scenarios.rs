@@ -566,3 +566,31 @@ fn a_bad_force_law_is_refused_at_its_place_naming_the_law() {
         );
     }
 }
+
+#[test]
+fn a_run_reports_its_field_solve_and_then_its_integration() {
+    use formation::run::{Progress, run_with_progress};
+    let mut s = load("s2-saddle.ron");
+    s.horizon = 0.5;
+    let mut seen = Vec::new();
+    let r = run_with_progress(&s, |p| seen.push(p)).unwrap();
+    let field = r.field.as_ref().unwrap();
+    // Every cycle of the field's solve, one by one, before the first step.
+    let cycles: Vec<usize> = seen
+        .iter()
+        .map_while(|p| match p {
+            Progress::Field(report) => Some(report.iterations),
+            Progress::Time(_) => None,
+        })
+        .collect();
+    assert_eq!(cycles, (1..=field.iterations).collect::<Vec<_>>());
+    let times: Vec<f64> = seen[cycles.len()..]
+        .iter()
+        .map(|p| match p {
+            Progress::Time(t) => *t,
+            Progress::Field(_) => panic!("a field report after the solve"),
+        })
+        .collect();
+    assert!(times.windows(2).all(|w| w[0] < w[1]), "{times:?}");
+    assert!((times.last().unwrap() - 0.5).abs() < 1e-12, "{times:?}");
+}

@@ -47,13 +47,16 @@ pub(crate) struct Limits {
     pub(crate) max_iterations: usize,
 }
 
-/// Solves `A·u = f` on the free nodes in place, from the current `u`.
+/// Solves `A·u = f` on the free nodes in place, from the current `u`; calls
+/// `progress` with the iterations made and the largest |residual| of the
+/// recurrence after each.
 pub(crate) fn solve<A: Operator, R: Rhs>(
     op: &A,
     u: &mut [f64],
     f: R,
     limits: Limits,
     s: &mut Scratch,
+    progress: &mut dyn FnMut(usize, f64),
 ) -> Outcome {
     let Limits {
         tol,
@@ -92,6 +95,7 @@ pub(crate) fn solve<A: Operator, R: Rhs>(
                 rr_new += r[k] * r[k];
                 m = m.max(r[k].abs());
             }
+            progress(iterations, m);
             if m < thr {
                 break;
             }

@@ -206,8 +206,23 @@ impl Grid {
     /// needs `O(n²)` sweeps on an `n × n` grid, SOR `O(n)`, multigrid `O(1)` cycles and
     /// CG `O(n)` iterations.
     pub fn solve(&mut self, solver: Solver, stop: Stop) -> Result<SolveReport> {
+        self.solve_with_progress(solver, stop, |_| {})
+    }
+
+    /// As [`Grid::solve`], calling `progress` after every sweep, cycle or CG
+    /// iteration with the iterations made so far and the residual they reached
+    /// (for CG, that of its recurrence), so that a long solve can show it is alive.
+    ///
+    /// # Errors
+    /// As [`Grid::solve`].
+    pub fn solve_with_progress(
+        &mut self,
+        solver: Solver,
+        stop: Stop,
+        mut progress: impl FnMut(SolveReport),
+    ) -> Result<SolveReport> {
         let op = self.operator()?;
-        solve::run(&solver, &stop, &op, &mut self.u)
+        solve::run(&solver, &stop, &op, &mut self.u, &mut progress)
     }
 
     /// Largest scaled residual |mean(neighbours) − u| over the free nodes.

@@ -207,7 +207,7 @@ fn cycle<A: Operator, R: Rhs>(
             rel: COARSEST_REDUCTION,
             max_iterations: 4 * op.mesh().free() + 16,
         };
-        return cg::solve(op, u, f, limits, cg).residual;
+        return cg::solve(op, u, f, limits, cg, &mut |_, _| {}).residual;
     };
     for _ in 0..settings.pre_smooth {
         sweep_red_black::<_, _, false>(op, u, f, 1.0);

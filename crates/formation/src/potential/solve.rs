@@ -1,4 +1,5 @@
-//! The solvers' common driver: settings, stop rule, report, and the iteration loop.
+//! The solvers' common driver: settings, stop rule, report, and the iteration loop,
+//! which tells a caller how far it has got after every sweep, cycle or iteration.
 
 use super::cg;
 use super::multigrid::{Hierarchy, Multigrid};
@@ -138,16 +139,19 @@ impl Iteration for Cycles<'_> {
     }
 }
 
-/// Solves on `mesh` in place.
+/// Solves on `mesh` in place, calling `progress` with the iterations made and the
+/// residual reached after each one.
 pub(crate) fn run(
     solver: &Solver,
     stop: &Stop,
     op: &Laplace,
     u: &mut [f64],
+    progress: &mut dyn FnMut(SolveReport),
 ) -> Result<SolveReport> {
     stop.validate()?;
+    let sweeps = |omega| Sweeps { op, omega };
     match *solver {
-        Solver::GaussSeidel => iterate(solver, stop, op, u, Sweeps { op, omega: None }, 1),
+        Solver::GaussSeidel => iterate(solver, stop, op, u, sweeps(None), 1, progress),
         Solver::Sor { omega } => {
             let omega = match omega {
                 None => {
@@ -162,17 +166,14 @@ pub(crate) fn run(
                     });
                 }
             };
-            let sweeps = Sweeps {
-                op,
-                omega: Some(omega),
-            };
-            iterate(solver, stop, op, u, sweeps, 1)
+            iterate(solver, stop, op, u, sweeps(Some(omega)), 1, progress)
         }
         Solver::Multigrid(settings) => {
             settings.validate()?;
             let hierarchy = Hierarchy::new(settings, op);
             let levels = hierarchy.levels();
-            iterate(solver, stop, op, u, Cycles { op, hierarchy }, levels)
+            let cycles = Cycles { op, hierarchy };
+            iterate(solver, stop, op, u, cycles, levels, progress)
         }
         Solver::ConjugateGradient => {
             let limits = cg::Limits {
@@ -180,7 +181,15 @@ pub(crate) fn run(
                 rel: 0.0,
                 max_iterations: stop.max_iterations,
             };
-            let out = cg::solve(op, u, Zero, limits, &mut cg::Scratch::new(op.mesh().len()));
+            let mut scratch = cg::Scratch::new(op.mesh().len());
+            let mut each = |iterations, residual| {
+                progress(SolveReport {
+                    iterations,
+                    residual,
+                    levels: 1,
+                });
+            };
+            let out = cg::solve(op, u, Zero, limits, &mut scratch, &mut each);
             let report = SolveReport {
                 iterations: out.iterations,
                 residual: out.residual,
@@ -206,6 +215,7 @@ fn iterate(
     u: &mut [f64],
     mut method: impl Iteration,
     levels: usize,
+    progress: &mut dyn FnMut(SolveReport),
 ) -> Result<SolveReport> {
     let report = |iterations, residual| SolveReport {
         iterations,
@@ -223,6 +233,7 @@ fn iterate(
         }
         iterations += 1;
         residual = method.step(u);
+        progress(report(iterations, residual));
         if residual < best {
             (best, since_best) = (residual, 0);
         } else {
