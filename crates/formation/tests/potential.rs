@@ -307,8 +307,8 @@ fn budgets_and_stalls_are_errors() {
             .starts_with("Gauss-Seidel did not reach residual 1e-10 in 5 iterations"),
         "{err}"
     );
-    // Every method keeps to its budget (the bench problem needs hundreds of SOR
-    // sweeps and about ten cycles to reach 1e-10 from its flat start).
+    // Every method keeps to its budget, far below what the bench problem needs
+    // to reach 1e-10 from its flat start.
     for (solver, budget) in [
         (Solver::Sor { omega: None }, 7),
         (Solver::Multigrid(Multigrid::default()), 2),
@@ -346,7 +346,10 @@ fn budgets_and_stalls_are_errors() {
 }
 
 #[test]
-#[allow(clippy::float_cmp, reason = "the last report is the very residual returned")]
+#[allow(
+    clippy::float_cmp,
+    reason = "the last report is the very residual returned"
+)]
 fn every_solver_reports_each_iteration_as_it_goes() {
     for solver in [
         Solver::GaussSeidel,
