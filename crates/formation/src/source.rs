@@ -1,7 +1,7 @@
 //! Where in a scenario file an error comes from, so that a message can give the
 //! line and column of the value or name at fault.
 
-use bondgraph::model::file::{find_quoted, line_column};
+use bondgraph::model::file::{find_quoted, line_column, offset_in_string};
 
 use crate::error::Error;
 
@@ -24,15 +24,17 @@ pub fn locate(text: &str, error: &Error) -> Option<(usize, usize)> {
         Error::UnidirectionalCycle { .. } => key(text, "links").next(),
         Error::MissingSetting { at, .. } => key(text, at).next(),
         Error::ForceLaw { name, axis, error } => {
-            // The law's `fx:`/`fy:` after its name, then the place in the string.
+            // The law's `fx:`/`fy:` after its name, then the place in the
+            // string, whose escapes the parsed law no longer has.
             let named = definitions(text, name).next()?;
             let field = key(text, axis).find(|&at| at > named)?;
-            let quote = field + text[field..].find('"')?;
+            let colon = field + text[field..].find(':')? + 1;
+            let string = colon + text[colon..].len() - text[colon..].trim_start().len();
             let within = match error.as_ref() {
                 bondgraph::symbolic::Error::Syntax { span, .. } => span.start,
                 _ => 0,
             };
-            Some(quote + 1 + within)
+            offset_in_string(text, string, within)
         }
         Error::FieldTooSlow { .. } => key(text, "field")
             .next()
@@ -88,11 +90,13 @@ fn bad_value(text: &str, field: &str, value: f64) -> Option<usize> {
             .chain([(text.len() - colon, ' ')]);
         for (i, c) in value_chars {
             let here = colon + i;
-            let in_number = c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E');
+            // Words too, for `inf` and `NaN`: the names around them do not
+            // read as numbers.
+            let in_number = c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '+' | '_');
             match (start, in_number) {
                 (None, true) => start = Some(here),
                 (Some(s), false) => {
-                    if text[s..here].parse::<f64>().is_ok_and(|x| same(x, value)) {
+                    if number(&text[s..here]).is_some_and(|x| same(x, value)) {
                         return Some(s);
                     }
                     start = None;
@@ -111,6 +115,15 @@ fn bad_value(text: &str, field: &str, value: f64) -> Option<usize> {
         }
     }
     first
+}
+
+/// The value of a number as RON writes it: `1_000.5`, `2.0f64`, `-inf`, `NaN`.
+fn number(word: &str) -> Option<f64> {
+    let digits = word
+        .strip_suffix("f64")
+        .or_else(|| word.strip_suffix("f32"))
+        .unwrap_or(word);
+    digits.replace('_', "").parse().ok()
 }
 
 /// Equal as written values are: NaN matches NaN.
@@ -160,6 +173,12 @@ mod tests {
         assert_eq!(locate(TEXT, &bad("horizon", 99.0)), Some((12, 5)));
         // A number that ends the file.
         assert_eq!(locate("side: -2", &bad("side", -2.0)), Some((1, 7)));
+        // Non-finite values and RON's other ways of writing a number.
+        let pair = "at: (NaN, -inf), b: (1_000.5, 2.0f64)";
+        assert_eq!(locate(pair, &bad("at", f64::NAN)), Some((1, 6)));
+        assert_eq!(locate(pair, &bad("at", f64::NEG_INFINITY)), Some((1, 11)));
+        assert_eq!(locate(pair, &bad("b", 1000.5)), Some((1, 22)));
+        assert_eq!(locate(pair, &bad("b", 2.0)), Some((1, 31)));
     }
 
     #[test]
