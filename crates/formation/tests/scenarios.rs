@@ -72,6 +72,29 @@ fn results_do_not_depend_on_the_step_size() {
 }
 
 #[test]
+fn the_stiff_strategy_2_run_is_short_and_does_not_depend_on_its_tolerance() {
+    // S2's robots come to rest on a goal node that acts as a very stiff spring;
+    // its file integrates with Rodas4 at a loose tolerance. That must cost few
+    // steps, and a tenfold tighter tolerance must not move the answer.
+    let file = run(&load("s2.ron")).unwrap();
+    assert!(file.stats.steps < 5_000, "{} steps", file.stats.steps);
+    let mut tight = load("s2.ron");
+    tight.solver.rtol /= 10.0;
+    tight.solver.atol /= 10.0;
+    let tight = run(&tight).unwrap();
+    let (a, b) = (
+        file.positions.last().unwrap(),
+        tight.positions.last().unwrap(),
+    );
+    for (p, q) in a.iter().zip(b) {
+        assert!(
+            (p[0] - q[0]).abs() < 2e-5 && (p[1] - q[1]).abs() < 2e-5,
+            "{p:?} vs {q:?}"
+        );
+    }
+}
+
+#[test]
 fn bad_scenarios_are_rejected_with_reasons() {
     let text = std::fs::read_to_string(format!(
         "{}/../../scenarios/paper/s1.ron",
