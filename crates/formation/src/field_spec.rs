@@ -69,19 +69,32 @@ pub enum Dirichlet {
 }
 
 impl Dirichlet {
-    /// Its numbers must be finite. Checked before the solve, which would refuse
-    /// them too but in the grid's words, so that a bad one is named by its field
-    /// in the file and shown there.
+    /// Its numbers must be finite, a range must not run backwards and a radius
+    /// must not be negative. Checked before the solve, which would refuse them
+    /// too but in the grid's words, so that a bad one is named by its field in
+    /// the file and shown there.
     fn check(&self) -> Result<()> {
         let pair = |name, v: [f64; 2]| {
             v.into_iter()
                 .try_for_each(|x| finite_setting(name, x).map(drop))
         };
+        let range = |name, backwards, v: [f64; 2]| {
+            pair(name, v)?;
+            match v[1] < v[0] {
+                true => Err(Error::BadFieldSetting {
+                    name: backwards,
+                    value: v[1],
+                }),
+                false => Ok(()),
+            }
+        };
         let value = match self {
             Dirichlet::Border { value } => value,
             Dirichlet::Rect { x, y, value } | Dirichlet::OutsideRect { x, y, value } => {
-                pair("x (x range of a fixed rectangle)", *x)?;
-                pair("y (y range of a fixed rectangle)", *y)?;
+                let x_to = "x (x range of a fixed rectangle, which ends below its start)";
+                let y_to = "y (y range of a fixed rectangle, which ends below its start)";
+                range("x (x range of a fixed rectangle)", x_to, *x)?;
+                range("y (y range of a fixed rectangle)", y_to, *y)?;
                 value
             }
             Dirichlet::Disc {
@@ -91,6 +104,12 @@ impl Dirichlet {
             } => {
                 pair("center (centre of a fixed disc)", *center)?;
                 finite_setting("radius (radius of a fixed disc)", *radius)?;
+                if *radius < 0.0 {
+                    return Err(Error::BadFieldSetting {
+                        name: "radius (radius of a fixed disc, negative)",
+                        value: *radius,
+                    });
+                }
                 value
             }
             Dirichlet::Nearest { point, value } => {

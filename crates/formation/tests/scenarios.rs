@@ -344,6 +344,22 @@ fn a_non_finite_number_is_shown_at_itself_inside_its_tuple() {
         ),
         (
             "s2",
+            "y: (3.0, 4.0)",
+            "y: (4.0, 3.0)",
+            "bad potential-field setting `y (y range of a fixed rectangle, which ends below its start)` = 3",
+            27,
+            42,
+        ),
+        (
+            "s2",
+            "Border(value: 1.0),",
+            "Border(value: 1.0), Disc(center: (5.0, 5.0), radius: -0.5, value: 1.0),",
+            "bad potential-field setting `radius (radius of a fixed disc, negative)` = -0.5",
+            26,
+            66,
+        ),
+        (
+            "s2",
             "point: (9.0, 9.0)",
             "point: (-inf, 9.0)",
             "bad potential-field setting `point (point of a fixed node)` = -inf",
