@@ -11,13 +11,17 @@
 //! pyramid fly apart: the column `shape` (largest |l − l₀| at the end) shows it,
 //! and the step count of such a run is the cost of following that blow-up.
 //!
-//!     cargo run --release --example formation_scaling [-- LEVELS...]
+//! `rodas4` among the arguments integrates with Rodas4 instead (its stage
+//! matrices kept in the Jacobian's sparsity pattern, so memory stays linear in
+//! the robots), and `stable` runs only the string-stable friction.
+//!
+//!     cargo run --release --example formation_scaling [-- LEVELS... [rodas4] [stable]]
 
 #![allow(clippy::print_stdout)] // an example that reports its measurements
 
 use formation::cascade;
 use formation::metrics::Metrics;
-use formation::scenario::{FormationSpec, Scenario};
+use formation::scenario::{FormationSpec, MethodSpec, Scenario};
 
 /// The scenario's own friction, and one that makes the cascade string-stable.
 const FRICTIONS: [(f64, &str); 2] = [
@@ -26,10 +30,16 @@ const FRICTIONS: [(f64, &str); 2] = [
 ];
 
 fn main() {
-    let levels: Vec<u32> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
-        .collect();
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let levels: Vec<u32> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    let method = match args.iter().any(|a| a == "rodas4") {
+        true => MethodSpec::Rodas4,
+        false => MethodSpec::Dopri5,
+    };
+    let frictions = match args.iter().any(|a| a == "stable") {
+        true => &FRICTIONS[1..],
+        false => &FRICTIONS[..],
+    };
     let levels = if levels.is_empty() {
         vec![10, 30, 100]
     } else {
@@ -52,7 +62,8 @@ fn main() {
         deepest.b,
         cascade::string_stable_friction(base.mass, deepest.k, deepest.b)
     );
-    for (friction, why) in FRICTIONS {
+    println!("integrator: {method:?}");
+    for &(friction, why) in frictions {
         println!(
             "b_r = {friction} N·s/m ({why}): each level amplifies by up to {:.3}",
             cascade::peak_gain(base.mass, deepest.k, deepest.b, friction)
@@ -67,6 +78,7 @@ fn main() {
                 *levels = l;
             }
             s.friction = friction;
+            s.solver.method = method;
             s.solver.rtol = 1e-6;
             s.solver.atol = 1e-6;
             s.output_step = 1.0;

@@ -1083,9 +1083,11 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
         // The peaks of (b·s + k) / (m·s² + (b + b_r)·s + k) at m = 1.5, b_r = 1,
         // found by a frequency sweep outside bondkit: (200, 20) and (20, 9).
         "amplified by up to 1.316 in S3 and 1.109 in S3-soft",
-        // Strategy 2 under both interpolations of its field.
-        "| S2 | Bilinear |",
-        "| S2 | Hermite |",
+        // Strategy 2 under both interpolations of its field, and by the stiff
+        // method of its file.
+        "| S2 | Bilinear | Dopri5, rtol 1e-9, atol 1e-9 |",
+        "| S2 | Hermite | Dopri5, rtol 1e-9, atol 1e-9 |",
+        "| S2 | Hermite | Rodas4, rtol 1e-5, atol 1e-5 |",
         "| S2-saddle | Hermite |",
         // The energy of each strategy.
         "## Virtual energy",
@@ -1105,9 +1107,21 @@ fn paper_reproduces_every_scenario_into_one_folder_with_a_report() {
         "potential runs report their field solve"
     );
     assert!(summary("fold")["final_min_pair_distance"].as_f64().unwrap() < 0.1);
+    // The energy balance closes to the integration's accuracy: within ten times
+    // the relative tolerance of each file (1e-9 for most, 1e-5 for strategy 2).
     for stem in PAPER_SCENARIOS {
-        let residual = summary(stem)["energy"]["relative_residual"].as_f64();
-        assert!(residual.unwrap() < 1e-6, "{stem}: {residual:?}");
+        let file =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/paper/{stem}.ron"));
+        let scenario =
+            formation::scenario::Scenario::from_ron(&std::fs::read_to_string(file).unwrap())
+                .unwrap();
+        let residual = summary(stem)["energy"]["relative_residual"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            residual < 10.0 * scenario.solver.rtol,
+            "{stem}: {residual:e}"
+        );
     }
     // Only a moving obstacle feeds energy in through the obstacle springs.
     assert!(summary("s1-moving")["energy"]["work"]["obstacles"].is_number());
