@@ -38,13 +38,9 @@ impl DenseStage {
         let n = x.len();
         self.jac.fill(0.0);
         if !sys.jacobian(t, x, &mut self.jac) {
-            // Forward differences with Hairer's increments sqrt(eps · max(1e-5, |x_j|)).
             u.copy_from_slice(x);
-            for (j, &xj) in x.iter().enumerate() {
-                let delta = increment(xj);
-                u[j] = xj + delta;
-                eval_rhs(sys, stats, t, u, fu);
-                u[j] = xj;
+            for j in 0..n {
+                let delta = perturbed_rhs(sys, stats, t, u, j, fu);
                 for (i, (fu, f0)) in fu.iter().zip(f0.iter()).enumerate() {
                     self.jac[(i, j)] = (fu - f0) / delta;
                 }
@@ -97,4 +93,23 @@ pub(crate) fn solve(lu: &DenseFactors, b: &mut [f64]) {
 /// Hairer's forward-difference increment `sqrt(eps · max(1e-5, |x_j|))`.
 pub(crate) fn increment(xj: f64) -> f64 {
     (f64::EPSILON * xj.abs().max(1e-5)).sqrt()
+}
+
+/// `fu = f(t, u)` with state `j` of `u` moved by its [`increment`] (and put
+/// back after); returns the increment. One column of a forward-difference
+/// Jacobian is `(fu − f0) / increment`.
+pub(crate) fn perturbed_rhs<S: System + ?Sized>(
+    sys: &S,
+    stats: &mut Stats,
+    t: f64,
+    u: &mut [f64],
+    j: usize,
+    fu: &mut [f64],
+) -> f64 {
+    let uj = u[j];
+    let delta = increment(uj);
+    u[j] = uj + delta;
+    eval_rhs(sys, stats, t, u, fu);
+    u[j] = uj;
+    delta
 }

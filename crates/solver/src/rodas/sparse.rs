@@ -11,8 +11,8 @@ use faer::sparse::linalg::LuError;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 
-use super::dense::increment;
-use crate::system::{all_finite, eval_rhs};
+use super::dense::perturbed_rhs;
+use crate::system::all_finite;
 use crate::{Error, Stats, System};
 
 #[derive(Debug)]
@@ -117,15 +117,12 @@ impl SparseStage {
         self.analytic = self.analytic && sys.sparse_jacobian(t, x, &mut self.jac);
         if !self.analytic {
             u.copy_from_slice(x);
-            for (j, &xj) in x.iter().enumerate() {
+            for j in 0..self.n {
                 let column = &self.by_column[self.column_start[j]..self.column_start[j + 1]];
                 if column.is_empty() {
                     continue;
                 }
-                let delta = increment(xj);
-                u[j] = xj + delta;
-                eval_rhs(sys, stats, t, u, fu);
-                u[j] = xj;
+                let delta = perturbed_rhs(sys, stats, t, u, j, fu);
                 for &k in column {
                     let i = self.rows[k];
                     self.jac[k] = (fu[i] - f0[i]) / delta;
