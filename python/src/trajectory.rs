@@ -48,6 +48,7 @@ pub fn stats<'py>(py: Python<'py>, s: &solver::Stats) -> PyResult<Bound<'py, PyD
     dict.set_item("rhs_evaluations", s.rhs_evals)?;
     dict.set_item("jacobians", s.jacobian_evals)?;
     dict.set_item("lu_factorisations", s.lu_decompositions)?;
+    dict.set_item("lu_entries", s.lu_entries)?;
     Ok(dict)
 }
 

@@ -180,8 +180,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .map_err(|e| Failure::input(e.to_string()))?;
     }
     let s = trajectory.stats();
+    let factors = match s.lu_entries {
+        0 => String::new(),
+        entries => format!(" ({entries} entries at most)"),
+    };
     crate::output::stderr(&format!(
-        "steps {} (rejected {}), rhs evaluations {}, Jacobians {}, LU factorisations {}",
+        "steps {} (rejected {}), rhs evaluations {}, Jacobians {}, LU factorisations {}{factors}",
         s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.lu_decompositions
     ));
     printed

@@ -39,6 +39,7 @@ struct SolverSummary {
     rhs_evaluations: usize,
     jacobian_evaluations: usize,
     lu_decompositions: usize,
+    lu_entries: usize,
 }
 
 /// The trajectory as CSV: `t`, then `NAME_x, NAME_y, NAME_vx, NAME_vy` per robot.
@@ -90,6 +91,7 @@ pub fn summary_json(run: &Run, metrics: &Metrics, energy: &Energy) -> String {
             rhs_evaluations: s.rhs_evals,
             jacobian_evaluations: s.jacobian_evals,
             lu_decompositions: s.lu_decompositions,
+            lu_entries: s.lu_entries,
         },
         field: run.field.as_ref().map(|f| FieldSummary {
             solver: &f.solver,

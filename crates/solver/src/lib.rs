@@ -44,7 +44,11 @@
 //!   right-hand-side evaluations per step). A large system that gives its
 //!   Jacobian's pattern ([`System::jacobian_pattern`]) is factorised sparse,
 //!   in memory linear in the pattern's entries; without one Rodas4 takes at
-//!   most [`MAX_DENSE_STATES`] states.
+//!   most [`MAX_DENSE_STATES`] states. The sparse factorisation's time grows
+//!   with the pattern's fill: for a chain about linearly, for a
+//!   two-dimensional mesh of `n` states (a deep formation) about as `n^1.5`
+//!   per step, so a large model that is not stiff runs far faster with
+//!   Dormand–Prince. [`Stats::lu_entries`] shows the factors' size.
 //! * [`Method::Rk4`]: classical Runge–Kutta on fixed steps
 //!   ([`Options::fixed_step`]), for reproducible fixed-rate simulation.
 //!

@@ -15,4 +15,8 @@ pub struct Stats {
     pub jacobian_evals: usize,
     /// LU factorisations of the iteration matrix.
     pub lu_decompositions: usize,
+    /// The most entries the LU factors of the iteration matrix held (`n²` for
+    /// dense factors): their memory, and a measure of the fill of a sparse
+    /// factorisation against the matrix's own entries.
+    pub lu_entries: usize,
 }

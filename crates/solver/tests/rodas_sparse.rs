@@ -100,6 +100,86 @@ fn a_stiff_heat_chain_decays_as_its_modes_do() {
     assert!(sol.stats.steps < 1_000, "{} steps", sol.stats.steps);
 }
 
+/// The heat chain with integrals of its energy beside it,
+/// `q_k' = w_k Σ x_i²`: states nothing depends on, whose Jacobian rows are
+/// dense (as the works of an energy balance are).
+struct HeatWithIntegrals {
+    heat: Heat,
+    weights: Vec<f64>,
+}
+
+impl System for HeatWithIntegrals {
+    fn dim(&self) -> usize {
+        self.heat.n + self.weights.len()
+    }
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        let n = self.heat.n;
+        self.heat.rhs(t, &x[..n], &mut dx[..n]);
+        let squares: f64 = x[..n].iter().map(|v| v * v).sum();
+        for (d, w) in dx[n..].iter_mut().zip(&self.weights) {
+            *d = w * squares;
+        }
+    }
+    fn jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        let n = self.heat.n;
+        let mut entries = self.heat.jacobian_pattern()?;
+        entries.extend((0..self.weights.len()).flat_map(|k| (0..n).map(move |j| (n + k, j))));
+        Some(entries)
+    }
+    fn sparse_jacobian(&self, t: f64, x: &[f64], values: &mut [f64]) -> bool {
+        let n = self.heat.n;
+        let heat = 3 * n - 2;
+        self.heat.sparse_jacobian(t, &x[..n], &mut values[..heat]);
+        for (row, w) in values[heat..].chunks_mut(n).zip(&self.weights) {
+            for (v, xj) in row.iter_mut().zip(&x[..n]) {
+                *v = 2.0 * w * xj;
+            }
+        }
+        true
+    }
+}
+
+#[test]
+fn integrals_with_dense_rows_leave_the_factors_linear_in_the_chain() {
+    // The weights make the dense rows' entries (2·w·x ≈ 10⁷) far larger than
+    // W's diagonal (1/(γh) + 2κ ≈ 10⁵): were those rows pivot candidates,
+    // partial pivoting would take them and fill the factors to ~n².
+    let n = 2_000;
+    let sys = HeatWithIntegrals {
+        heat: Heat {
+            n,
+            kappa: 1e4,
+            sparse: true,
+            analytic: true,
+        },
+        weights: vec![5e6, -2e6],
+    };
+    let (slow, rate) = sys.heat.mode(1);
+    let mut x0 = slow.clone();
+    x0.extend([0.0, 0.0]);
+    let t = 1.0 / rate.abs();
+    let sol = solve_at(&sys, 0.0, &x0, &[t], rodas(1e-9, 1e-9)).expect("runs");
+    // x = v e^{λt}, so ∫ Σ x_i² = |v|² (e^{2λt} − 1) / (2λ).
+    let norm2: f64 = slow.iter().map(|v| v * v).sum();
+    let integral = norm2 * ((2.0 * rate * t).exp() - 1.0) / (2.0 * rate);
+    for (k, w) in sys.weights.iter().enumerate() {
+        let q = sol.x[0][n + k];
+        let exact = w * integral;
+        assert!(
+            ((q - exact) / exact).abs() < 1e-6,
+            "integral {k}: {q} against {exact}"
+        );
+    }
+    // W has 3n − 2 + 2n + 2 entries; factors without fill from the dense rows
+    // stay within a small multiple of them (n² = 4·10⁶ with it).
+    let w_entries = 5 * n;
+    assert!(
+        sol.stats.lu_entries <= 3 * w_entries,
+        "{} entries in the factors of {w_entries}",
+        sol.stats.lu_entries
+    );
+}
+
 /// `x_i' = c (x_{i−1} − x_i)`, `x_{−1} = 0`: upwind advection, a lower
 /// bidiagonal (non-symmetric) Jacobian. From `x = e₀` the exact solution is the
 /// Poisson pulse `x_k(t) = e^{−ct} (ct)^k / k!`.

@@ -12,16 +12,16 @@ pub(crate) struct DenseStage {
     jac: DMatrix<f64>,
     /// `None` for the identity; evaluated once if constant.
     mass: Option<DMatrix<f64>>,
+    /// The factors of the last `W`.
+    lu: Option<LU<f64, Dyn, Dyn>>,
 }
-
-/// The LU factors of a dense `W`.
-pub(crate) type DenseFactors = LU<f64, Dyn, Dyn>;
 
 impl DenseStage {
     pub(crate) fn new(n: usize) -> Self {
         Self {
             jac: DMatrix::zeros(n, n),
             mass: None,
+            lu: None,
         }
     }
 
@@ -56,15 +56,32 @@ impl DenseStage {
             && self.mass.as_ref().is_none_or(|m| all_finite(m.as_slice()))
     }
 
-    /// The factors of `W = M·diag − J`, or `None` when `W` is singular.
-    pub(crate) fn factor(&self, diag: f64) -> Option<DenseFactors> {
+    /// Factorises `W = M·diag − J`; `false` when it is singular.
+    pub(crate) fn factor(&mut self, diag: f64) -> bool {
         let mut w = -&self.jac;
         match &self.mass {
             None => (0..w.nrows()).for_each(|i| w[(i, i)] += diag),
             Some(m) => w += m * diag,
         }
         let lu = LU::new(w);
-        lu.is_invertible().then_some(lu)
+        let invertible = lu.is_invertible();
+        self.lu = Some(lu);
+        invertible
+    }
+
+    /// The entries of the factors: `n²`, `L` and `U` sharing one matrix.
+    pub(crate) fn factor_entries(&self) -> usize {
+        self.jac.len()
+    }
+
+    /// Solves `W·y = b` in place with the last factorisation.
+    pub(crate) fn solve(&self, b: &mut [f64]) {
+        let n = b.len();
+        let lu = self
+            .lu
+            .as_ref()
+            .expect("Rodas4 factorises before it solves");
+        lu.solve_mut(&mut DVectorViewMut::from_slice(b, n));
     }
 
     /// `out = M·v` (a copy of `v` for the identity).
@@ -82,12 +99,6 @@ impl DenseStage {
             }
         }
     }
-}
-
-/// Solves `W·y = b` in place.
-pub(crate) fn solve(lu: &DenseFactors, b: &mut [f64]) {
-    let n = b.len();
-    lu.solve_mut(&mut DVectorViewMut::from_slice(b, n));
 }
 
 /// Hairer's forward-difference increment `sqrt(eps · max(1e-5, |x_j|))`.

@@ -208,9 +208,11 @@ impl Scheme for Rodas4 {
         }
         let n = x.len();
         stats.lu_decompositions += 1;
-        let Some(lu) = self.stage.factor(1.0 / (GAMMA * h))? else {
+        let factored = self.stage.factor(1.0 / (GAMMA * h))?;
+        stats.lu_entries = stats.lu_entries.max(self.stage.factor_entries());
+        if !factored {
             return Ok(Trial::Singular);
-        };
+        }
         for i in 0..6 {
             let (done, rest) = self.k.split_at_mut(i);
             let f_stage: &[f64] = match i {
@@ -233,7 +235,7 @@ impl Scheme for Rodas4 {
             for ((b, f), ft) in self.b.iter_mut().zip(f_stage).zip(&self.ft) {
                 *b += f + h * D[i] * ft;
             }
-            lu.solve(&mut self.b);
+            self.stage.solve(&mut self.b);
             rest[0].copy_from_slice(&self.b);
         }
         // The last stage is the local error estimate.

@@ -1,8 +1,8 @@
 //! The matrix `W = M/(γh) − J` of Rodas4's stage equations, dense or sparse,
 //! and the choice between the two.
 
-use super::dense::{self, DenseFactors, DenseStage};
-use super::sparse::{self, SparseFactors, SparseStage};
+use super::dense::DenseStage;
+use super::sparse::SparseStage;
 use crate::system::Mass;
 use crate::{Error, Stats, System};
 
@@ -21,12 +21,6 @@ pub const MAX_DENSE_STATES: usize = 10_000;
 pub(crate) enum StageMatrix {
     Dense(DenseStage),
     Sparse(Box<SparseStage>),
-}
-
-/// The LU factors of `W` for one step size.
-pub(crate) enum Factors {
-    Dense(DenseFactors),
-    Sparse(Box<SparseFactors>),
 }
 
 impl StageMatrix {
@@ -68,15 +62,32 @@ impl StageMatrix {
         }
     }
 
-    /// The factors of `W = M·diag − J`, or `None` when it is singular.
+    /// Factorises `W = M·diag − J` for the stage solves; `false` when it is
+    /// singular.
     ///
     /// # Errors
     /// No memory for sparse factors.
-    pub(crate) fn factor(&mut self, diag: f64) -> Result<Option<Factors>, Error> {
-        Ok(match self {
-            Self::Dense(d) => d.factor(diag).map(Factors::Dense),
-            Self::Sparse(s) => s.factor(diag)?.map(|lu| Factors::Sparse(Box::new(lu))),
-        })
+    pub(crate) fn factor(&mut self, diag: f64) -> Result<bool, Error> {
+        match self {
+            Self::Dense(d) => Ok(d.factor(diag)),
+            Self::Sparse(s) => s.factor(diag),
+        }
+    }
+
+    /// The entries of the last factorisation's `L` and `U`.
+    pub(crate) fn factor_entries(&self) -> usize {
+        match self {
+            Self::Dense(d) => d.factor_entries(),
+            Self::Sparse(s) => s.factor_entries(),
+        }
+    }
+
+    /// Solves `W·y = b` in place with the last factorisation.
+    pub(crate) fn solve(&mut self, b: &mut [f64]) {
+        match self {
+            Self::Dense(d) => d.solve(b),
+            Self::Sparse(s) => s.solve(b),
+        }
     }
 
     /// `out = M·v`.
@@ -84,16 +95,6 @@ impl StageMatrix {
         match self {
             Self::Dense(d) => d.apply_mass(v, out),
             Self::Sparse(_) => out.copy_from_slice(v),
-        }
-    }
-}
-
-impl Factors {
-    /// Solves `W·y = b` in place.
-    pub(crate) fn solve(&self, b: &mut [f64]) {
-        match self {
-            Self::Dense(lu) => dense::solve(lu, b),
-            Self::Sparse(lu) => sparse::solve(lu, b),
         }
     }
 }
