@@ -1,7 +1,11 @@
-//! Symbolic differentiation: one bottom-up pass over the DAG, so every shared
-//! sub-expression is differentiated once.
+//! Symbolic differentiation. Forward (one variable): one bottom-up pass over
+//! the DAG, so every shared sub-expression is differentiated once. Reverse (a
+//! gradient): one top-down pass that hands each node's sensitivity to the
+//! operands it depends through, so all partials of one expression cost one
+//! pass, not one pass per variable: a sum over every state (an energy, a
+//! power) has its whole gradient in time linear in its size.
 
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::arena::children;
 use super::{Arena, ExprId, Func1, Func2, Node, Operands};
@@ -25,6 +29,62 @@ impl Arena {
             d.insert(id, r);
         }
         Ok(d[&e])
+    }
+
+    pub(super) fn gradient_of(&mut self, e: ExprId, vars: &[ExprId]) -> Result<Vec<ExprId>> {
+        let zero = self.num(0.0);
+        let one = self.num(1.0);
+        let wanted: FxHashSet<ExprId> = vars.iter().copied().collect();
+        let order = self.post_order(&[e]);
+        // The nodes some wanted variable is reached through: only they pass a
+        // sensitivity on.
+        let mut leads = FxHashSet::default();
+        for &id in &order {
+            if wanted.contains(&id) || children(self.node(id)).any(|c| leads.contains(&c)) {
+                leads.insert(id);
+            }
+        }
+        // ∂e/∂node as terms, one per path into it, summed when the node comes
+        // up: in reverse post-order every node's users come before it.
+        let mut terms: FxHashMap<ExprId, Vec<ExprId>> = FxHashMap::default();
+        terms.insert(e, vec![one]);
+        let mut sensitivity: FxHashMap<ExprId, ExprId> = FxHashMap::default();
+        for &id in order.iter().rev().filter(|id| leads.contains(id)) {
+            let Some(paths) = terms.remove(&id) else {
+                continue;
+            };
+            let s = self.sum(&paths);
+            sensitivity.insert(id, s);
+            if s == zero {
+                continue;
+            }
+            let operands: Operands = children(self.node(id)).collect();
+            for (i, &c) in operands.iter().enumerate() {
+                if leads.contains(&c) {
+                    let partial = self.partial(id, i, operands.len())?;
+                    let term = self.mul(s, partial);
+                    terms.entry(c).or_default().push(term);
+                }
+            }
+        }
+        Ok(vars
+            .iter()
+            .map(|v| sensitivity.get(v).copied().unwrap_or(zero))
+            .collect())
+    }
+
+    /// ∂node/∂(its operand `i` of `arity`): the forward rule with that
+    /// operand's derivative one and the others' zero (a sum's directly, so that
+    /// a wide sum costs its width, not its width squared).
+    fn partial(&mut self, id: ExprId, i: usize, arity: usize) -> Result<ExprId> {
+        let (zero, one) = (self.num(0.0), self.num(1.0));
+        if let Node::Add(_) = self.node(id) {
+            return Ok(one);
+        }
+        let unit: Operands = (0..arity)
+            .map(|k| if k == i { one } else { zero })
+            .collect();
+        self.derive_node(id, &unit)
     }
 
     /// The derivative of node `id` given the derivatives `dk` of its operands.
@@ -193,6 +253,48 @@ mod tests {
                 "d/dx {src} at ({px}, {py}): {got} vs {want}"
             );
         }
+    }
+
+    #[test]
+    fn the_gradient_of_a_wide_sum_is_each_terms_derivative() {
+        // Σ c_i x_i² + x_0 x_1: ∂/∂x_i = 2 c_i x_i (+ the cross term's).
+        let mut a = Arena::new();
+        let n = 2_000;
+        let xs: Vec<ExprId> = (0..n)
+            .map(|i| a.symbol(SymbolKind::State, &format!("x{i}")))
+            .collect();
+        let mut terms: Vec<ExprId> = xs
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| {
+                let c = a.num(1.0 + i as f64);
+                let two = a.num(2.0);
+                let square = a.pow(x, two);
+                a.mul(c, square)
+            })
+            .collect();
+        terms.push(a.mul(xs[0], xs[1]));
+        let e = a.sum(&terms);
+        let t = a.time();
+        let mut vars = xs.clone();
+        vars.push(t);
+        let gradient = a.gradient(e, &vars).expect("differentiable");
+        let value = |i: usize| 0.5 - (i as f64) * 1e-3;
+        let at = |id: ExprId| xs.iter().position(|&x| x == id).map(value);
+        for (i, &g) in gradient[..n].iter().enumerate() {
+            let cross = match i {
+                0 => value(1),
+                1 => value(0),
+                _ => 0.0,
+            };
+            let want = 2.0 * (1.0 + i as f64) * value(i) + cross;
+            let got = a.eval(g, &at).expect("bound");
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "x{i}: {got} vs {want}"
+            );
+        }
+        assert_eq!(gradient[n], a.num(0.0), "e does not depend on t");
     }
 
     #[test]

@@ -477,15 +477,22 @@ impl Arena {
     pub fn diff(&mut self, e: ExprId, var: ExprId) -> Result<ExprId> {
         self.derivative(e, var)
     }
+    /// ∂e/∂vars, simplified, in one pass over `e` however many `vars` there
+    /// are (reverse mode; [`Arena::diff`] passes over `e` once per variable).
+    /// Each of `vars` must be a symbol or `t`.
+    ///
+    /// # Errors
+    /// As [`Arena::diff`], for an external function without a partial that a
+    /// variable is reached through.
+    pub fn gradient(&mut self, e: ExprId, vars: &[ExprId]) -> Result<Vec<ExprId>> {
+        self.gradient_of(e, vars)
+    }
     /// The Jacobian ∂exprs/∂wrt, one row per expression.
     ///
     /// # Errors
     /// As [`Arena::diff`].
     pub fn jacobian(&mut self, exprs: &[ExprId], wrt: &[ExprId]) -> Result<Vec<Vec<ExprId>>> {
-        exprs
-            .iter()
-            .map(|&e| wrt.iter().map(|&w| self.diff(e, w)).collect())
-            .collect()
+        exprs.iter().map(|&e| self.gradient(e, wrt)).collect()
     }
     /// Re-canonicalises `e` (constructors already do; this is for callers that
     /// want an explicit pass, e.g. after building nodes bottom-up by hand).

@@ -296,6 +296,24 @@ proptest! {
     }
 
     #[test]
+    fn gradient_matches_the_derivative_of_each_variable(r in raw(), vals in point()) {
+        // The forward derivative is held to finite differences above.
+        let mut c = case(&r);
+        let vars = c.vars.clone();
+        let gradient = c.arena.gradient(c.e, &vars).expect("built-ins are differentiable");
+        for (k, (&v, g)) in vars.iter().zip(gradient).enumerate() {
+            let d = c.arena.diff(c.e, v).expect("built-ins are differentiable");
+            let (forward, reverse) = (c.eval(d, &vals), c.eval(g, &vals));
+            prop_assume!(forward.is_finite() && forward.abs() < 1e9);
+            prop_assert!(
+                (forward - reverse).abs() <= 1e-9 * (1.0 + forward.abs()),
+                "d/d{} {}: forward {} = {forward}, reverse {} = {reverse}",
+                VARS[k], c.arena.to_text(c.e), c.arena.to_text(d), c.arena.to_text(g)
+            );
+        }
+    }
+
+    #[test]
     fn text_round_trips(r in raw()) {
         let mut c = case(&r);
         let text = c.arena.to_text(c.e);

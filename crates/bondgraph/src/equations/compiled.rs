@@ -162,10 +162,9 @@ impl Equations {
                 .filter_map(|s| state_index.get(s).copied())
                 .collect();
             columns.sort_unstable();
-            for j in columns {
-                jacobian_pattern.push((i, j));
-                jacobian_entries.push(self.arena.diff(f, xs[j])?);
-            }
+            let vars: Vec<ExprId> = columns.iter().map(|&j| xs[j]).collect();
+            jacobian_entries.extend(self.arena.gradient(f, &vars)?);
+            jacobian_pattern.extend(columns.into_iter().map(|j| (i, j)));
         }
         let time_derivative = match jacobian {
             true => self.time_derivative(&rhs, &leaves)?,
