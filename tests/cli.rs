@@ -740,6 +740,12 @@ fn dopri5_out_of_steps_on_a_stiff_model_suggests_rodas4() {
     );
     let o = run(&["--method", "rodas4"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // Two states (p_La, p_J), factorised dense: 2² entries.
+    assert!(
+        stderr(&o).contains("(factors of at most 4 entries)"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

@@ -182,7 +182,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let s = trajectory.stats();
     let factors = match s.lu_entries {
         0 => String::new(),
-        entries => format!(" ({entries} entries at most)"),
+        entries => format!(" (factors of at most {entries} entries)"),
     };
     crate::output::stderr(&format!(
         "steps {} (rejected {}), rhs evaluations {}, Jacobians {}, LU factorisations {}{factors}",

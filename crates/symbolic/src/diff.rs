@@ -54,7 +54,9 @@ impl Arena {
                 continue;
             };
             let s = self.sum(&paths);
-            sensitivity.insert(id, s);
+            if wanted.contains(&id) {
+                sensitivity.insert(id, s);
+            }
             if s == zero {
                 continue;
             }
